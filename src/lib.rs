@@ -1,0 +1,5 @@
+//! amps-lab: attention-aware policy shaping (AMPS, Best Action, Similarity) for teaching a
+//! Kinova Gen3 to push a cup on a grid.
+//!
+//! The learning core (task, learner, teachers, the session step loop) has no terminal types;
+//! the terminal UI lives behind the `tui` feature.
