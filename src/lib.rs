@@ -3,3 +3,7 @@
 //!
 //! The learning core (task, learner, teachers, the session step loop) has no terminal types;
 //! the terminal UI lives behind the `tui` feature.
+
+pub mod arm;
+pub mod cli;
+pub mod task;

@@ -1,0 +1,238 @@
+//! The cup-pushing task: an `n × n` grid, four push directions, rewards and episode metrics.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A grid cell, `(row, col)`, both 0-based. Row 0 is the top of the screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct Cell {
+    pub row: u16,
+    pub col: u16,
+}
+
+impl Cell {
+    pub const fn new(row: u16, col: u16) -> Self {
+        Self { row, col }
+    }
+
+    /// Manhattan distance to another cell.
+    pub fn manhattan(self, other: Cell) -> u32 {
+        u32::from(self.row.abs_diff(other.row)) + u32::from(self.col.abs_diff(other.col))
+    }
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({},{})", self.row, self.col)
+    }
+}
+
+/// A push direction. The order (Up, Down, Left, Right) is the action index everywhere:
+/// probability vectors, tie-breaking ("lowest index") and recorded files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Action {
+    Up = 0,
+    Down = 1,
+    Left = 2,
+    Right = 3,
+}
+
+impl Action {
+    pub const ALL: [Action; 4] = [Action::Up, Action::Down, Action::Left, Action::Right];
+
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    pub const fn from_index(i: usize) -> Action {
+        Self::ALL[i]
+    }
+
+    /// `(Δrow, Δcol)` of the push.
+    pub const fn delta(self) -> (i32, i32) {
+        match self {
+            Action::Up => (-1, 0),
+            Action::Down => (1, 0),
+            Action::Left => (0, -1),
+            Action::Right => (0, 1),
+        }
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Action::Up => "up",
+            Action::Down => "down",
+            Action::Left => "left",
+            Action::Right => "right",
+        }
+    }
+
+    /// A one-character arrow for grid overlays.
+    pub const fn arrow(self) -> char {
+        match self {
+            Action::Up => '↑',
+            Action::Down => '↓',
+            Action::Left => '←',
+            Action::Right => '→',
+        }
+    }
+}
+
+impl fmt::Display for Action {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A set of actions as a 4-bit mask (bit i = action index i).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct ActionSet(pub u8);
+
+impl ActionSet {
+    pub const EMPTY: ActionSet = ActionSet(0);
+    pub const ALL: ActionSet = ActionSet(0b1111);
+
+    pub const fn contains(self, a: Action) -> bool {
+        self.0 & (1 << a as u8) != 0
+    }
+    pub const fn with(self, a: Action) -> ActionSet {
+        ActionSet(self.0 | (1 << a as u8))
+    }
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    pub const fn len(self) -> u32 {
+        self.0.count_ones()
+    }
+    pub const fn intersect(self, other: ActionSet) -> ActionSet {
+        ActionSet(self.0 & other.0)
+    }
+    pub const fn minus(self, other: ActionSet) -> ActionSet {
+        ActionSet(self.0 & !other.0)
+    }
+    /// `self ⊇ other`.
+    pub const fn is_superset(self, other: ActionSet) -> bool {
+        other.0 & !self.0 == 0
+    }
+    /// The actions in index order.
+    pub fn iter(self) -> impl Iterator<Item = Action> {
+        Action::ALL.into_iter().filter(move |a| self.contains(*a))
+    }
+}
+
+/// The square grid the cup is pushed on. Start `(0,0)`, goal `(n-1, n-1)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Grid {
+    pub size: u16,
+}
+
+/// Reward for entering the goal cell (the episode ends).
+pub const GOAL_REWARD: f64 = 10.0;
+/// Reward for entering any other cell.
+pub const STEP_REWARD: f64 = -1.0;
+
+impl Grid {
+    /// The smallest grid that has a start distinct from the goal.
+    pub const MIN_SIZE: u16 = 2;
+    /// The largest grid: cell indices must fit comfortably in memory-dense tables.
+    pub const MAX_SIZE: u16 = 1024;
+
+    pub fn new(size: u16) -> Result<Grid, TaskError> {
+        if !(Self::MIN_SIZE..=Self::MAX_SIZE).contains(&size) {
+            return Err(TaskError::GridSize(size));
+        }
+        Ok(Grid { size })
+    }
+
+    pub const fn cells(self) -> usize {
+        self.size as usize * self.size as usize
+    }
+    pub const fn start(self) -> Cell {
+        Cell::new(0, 0)
+    }
+    pub const fn goal(self) -> Cell {
+        Cell::new(self.size - 1, self.size - 1)
+    }
+    /// Row-major index of a cell (the order the `seed-code` profile scans cells in).
+    pub const fn index(self, c: Cell) -> usize {
+        c.row as usize * self.size as usize + c.col as usize
+    }
+    pub const fn cell(self, index: usize) -> Cell {
+        Cell::new((index / self.size as usize) as u16, (index % self.size as usize) as u16)
+    }
+    pub fn contains(self, c: Cell) -> bool {
+        c.row < self.size && c.col < self.size
+    }
+
+    /// The pushes that keep the cup on the grid.
+    pub const fn available(self, c: Cell) -> ActionSet {
+        let mut m = 0u8;
+        if c.row > 0 {
+            m |= 1 << Action::Up as u8;
+        }
+        if c.row + 1 < self.size {
+            m |= 1 << Action::Down as u8;
+        }
+        if c.col > 0 {
+            m |= 1 << Action::Left as u8;
+        }
+        if c.col + 1 < self.size {
+            m |= 1 << Action::Right as u8;
+        }
+        ActionSet(m)
+    }
+
+    /// Where the cup ends up; `None` if the push would leave the grid.
+    pub fn next(self, c: Cell, a: Action) -> Option<Cell> {
+        if !self.available(c).contains(a) {
+            return None;
+        }
+        let (dr, dc) = a.delta();
+        Some(Cell::new(
+            (i32::from(c.row) + dr) as u16,
+            (i32::from(c.col) + dc) as u16,
+        ))
+    }
+
+    /// Reward for entering `c`.
+    pub fn reward(self, c: Cell) -> f64 {
+        if c == self.goal() { GOAL_REWARD } else { STEP_REWARD }
+    }
+
+    /// Moves on a shortest path from start to goal.
+    pub fn shortest_path(self) -> u32 {
+        self.start().manhattan(self.goal())
+    }
+}
+
+/// Invalid task parameters.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TaskError {
+    #[error("grid size {0} is out of range (must be {min}..={max})", min = Grid::MIN_SIZE, max = Grid::MAX_SIZE)]
+    GridSize(u16),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn corners_and_edges_lose_the_pushes_that_leave_the_grid() {
+        let g = Grid::new(7).unwrap();
+        assert_eq!(g.available(Cell::new(0, 0)), ActionSet(0b1010));
+        assert_eq!(g.available(Cell::new(6, 6)), ActionSet(0b0101));
+        assert_eq!(g.available(Cell::new(3, 3)), ActionSet::ALL);
+        assert_eq!(g.available(Cell::new(0, 3)).len(), 3);
+        assert_eq!(g.next(Cell::new(0, 0), Action::Up), None);
+        assert_eq!(g.next(Cell::new(0, 0), Action::Right), Some(Cell::new(0, 1)));
+        assert_eq!(g.shortest_path(), 12);
+    }
+
+    #[test]
+    fn grid_size_is_validated() {
+        assert!(Grid::new(1).is_err());
+        assert!(Grid::new(2).is_ok());
+    }
+}
