@@ -5,5 +5,14 @@
 //! the terminal UI lives behind the `tui` feature.
 
 pub mod arm;
+pub mod attention;
 pub mod cli;
+pub mod experiment;
+pub mod feedback;
+pub mod learner;
+pub mod policy;
+pub mod profile;
+pub mod rng;
+pub mod session;
 pub mod task;
+pub mod teacher;

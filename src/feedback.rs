@@ -1,0 +1,497 @@
+//! What the teacher has said: per-cell label counts, `A_seen` and `A_good`, and the running
+//! aggregates Best Action and Similarity read, kept up to date as labels arrive so that no
+//! step ever scans the grid.
+
+use crate::policy::pr_c;
+use crate::profile::{Features, SimilarityRule};
+use crate::task::{Action, ActionSet, Cell, Grid};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+
+/// One label's value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LabelValue {
+    /// +1: a good move.
+    Good,
+    /// −1: a bad move.
+    Bad,
+    /// Seen, with no verdict (the `seed-code` rule's first visit of a pair).
+    Seen,
+}
+
+impl LabelValue {
+    pub const fn delta(self) -> i64 {
+        match self {
+            LabelValue::Good => 1,
+            LabelValue::Bad => -1,
+            LabelValue::Seen => 0,
+        }
+    }
+}
+
+/// Feature codes of the cells and, for each code in use, the codes Similarity treats as
+/// similar. Computed once per grid.
+#[derive(Debug, Clone)]
+struct FeatureIndex {
+    cell_code: Vec<u32>,
+    /// For code `g`: the codes similar to it (empty for codes no cell has).
+    similar: Vec<Vec<u32>>,
+    /// Whether a cell's own code counts as similar (then the cell itself must be excluded).
+    includes_own: bool,
+}
+
+fn wall_code(grid: Grid, c: Cell) -> u32 {
+    let n = grid.size - 1;
+    u32::from(c.row == 0)
+        | u32::from(c.row == n) << 1
+        | u32::from(c.col == 0) << 2
+        | u32::from(c.col == n) << 3
+}
+
+fn coordinate_bits(grid: Grid) -> u32 {
+    u32::BITS - u32::from(grid.size - 1).leading_zeros()
+}
+
+fn coordinate_code(grid: Grid, c: Cell) -> u32 {
+    u32::from(c.row) | u32::from(c.col) << coordinate_bits(grid)
+}
+
+/// The published code's relation on wall bits (design/algorithms.md §7).
+fn seed_code_similar(f: u32, g: u32) -> bool {
+    if f == g {
+        return false;
+    }
+    let zeros_in_both = (!f & !g & 0b1111).count_ones();
+    if f.count_ones() == 1 {
+        zeros_in_both >= 2
+    } else {
+        f & g != 0 || zeros_in_both >= 3
+    }
+}
+
+impl FeatureIndex {
+    fn new(grid: Grid, features: Features, rule: SimilarityRule, radius: u32) -> Self {
+        let (bits, cell_code): (u32, Vec<u32>) = match features {
+            Features::Walls => (
+                4,
+                (0..grid.cells())
+                    .map(|i| wall_code(grid, grid.cell(i)))
+                    .collect(),
+            ),
+            Features::Coordinates => (
+                2 * coordinate_bits(grid),
+                (0..grid.cells())
+                    .map(|i| coordinate_code(grid, grid.cell(i)))
+                    .collect(),
+            ),
+        };
+        let space = 1usize << bits;
+        let mut used = vec![false; space];
+        for &c in &cell_code {
+            used[c as usize] = true;
+        }
+        let mut similar = vec![Vec::new(); space];
+        for f in (0..space as u32).filter(|&f| used[f as usize]) {
+            similar[f as usize] = match rule {
+                SimilarityRule::SeedCodeWalls => (0..16)
+                    .filter(|&g| used[g as usize] && seed_code_similar(f, g))
+                    .collect(),
+                SimilarityRule::Hamming => within_radius(f, bits, radius)
+                    .into_iter()
+                    .filter(|&g| used[g as usize])
+                    .collect(),
+            };
+        }
+        FeatureIndex {
+            cell_code,
+            similar,
+            includes_own: rule == SimilarityRule::Hamming,
+        }
+    }
+}
+
+/// Every code within Hamming distance `radius` of `f` over `bits` bits, `f` included, sorted.
+fn within_radius(f: u32, bits: u32, radius: u32) -> Vec<u32> {
+    let mut out = vec![f];
+    let mut frontier = vec![(f, 0u32)];
+    for _ in 0..radius {
+        let mut next = Vec::new();
+        for &(g, lowest) in &frontier {
+            for b in lowest..bits {
+                let h = g ^ (1 << b);
+                out.push(h);
+                next.push((h, b + 1));
+            }
+        }
+        frontier = next;
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// The feedback memory of one run.
+#[derive(Debug, Clone)]
+pub struct FeedbackMemory {
+    grid: Grid,
+    /// +1 labels per (cell, action), row-major × 4.
+    positive: Vec<u32>,
+    /// −1 labels per (cell, action).
+    negative: Vec<u32>,
+    /// Cached `(Pr_c, ln Pr_c)` per (cell, action), refreshed when a label arrives.
+    pr_c: Vec<(f64, f64)>,
+    seen: Vec<ActionSet>,
+    good: Vec<ActionSet>,
+    c: f64,
+    /// +1 labels per action over all cells (Best Action, `paper`).
+    positive_by_action: [u64; 4],
+    /// +1 labels per (feature code, action) (Similarity, `paper`).
+    positive_by_code: Vec<[u64; 4]>,
+    /// Cells with δ > 0, per (feature code, action), ordered row-major (the `seed-code` scans).
+    delta_positive: Vec<[BTreeSet<u32>; 4]>,
+    features: FeatureIndex,
+    labels: u64,
+}
+
+/// A boost target and what backs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Evidence {
+    pub action: Action,
+    /// The +1 labels behind the choice (`paper`), or the δ of the pair found (`seed-code`).
+    pub support: i64,
+    /// The cell the `seed-code` scan stopped at.
+    pub from_cell: Option<Cell>,
+}
+
+impl FeedbackMemory {
+    pub fn new(grid: Grid, c: f64, features: Features, rule: SimilarityRule, radius: u32) -> Self {
+        let n = grid.cells();
+        let features = FeatureIndex::new(grid, features, rule, radius);
+        let codes = features.similar.len();
+        FeedbackMemory {
+            grid,
+            positive: vec![0; n * 4],
+            negative: vec![0; n * 4],
+            pr_c: vec![pr_c(0, c); n * 4],
+            seen: vec![ActionSet::EMPTY; n],
+            good: vec![ActionSet::EMPTY; n],
+            c,
+            positive_by_action: [0; 4],
+            positive_by_code: vec![[0; 4]; codes],
+            delta_positive: (0..codes).map(|_| Default::default()).collect(),
+            features,
+            labels: 0,
+        }
+    }
+
+    /// Record one label for `action` taken in `cell`.
+    pub fn record(&mut self, cell: Cell, action: Action, value: LabelValue) {
+        let ci = self.grid.index(cell);
+        let i = ci * 4 + action.index();
+        let before = self.delta_at(i);
+        match value {
+            LabelValue::Good => {
+                self.positive[i] += 1;
+                self.good[ci] = self.good[ci].with(action);
+                self.positive_by_action[action.index()] += 1;
+                self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] += 1;
+            }
+            LabelValue::Bad => self.negative[i] += 1,
+            LabelValue::Seen => {}
+        }
+        self.seen[ci] = self.seen[ci].with(action);
+        self.labels += u64::from(value != LabelValue::Seen);
+        let after = self.delta_at(i);
+        if before != after {
+            self.pr_c[i] = pr_c(after, self.c);
+            let set =
+                &mut self.delta_positive[self.features.cell_code[ci] as usize][action.index()];
+            match (before > 0, after > 0) {
+                (false, true) => {
+                    set.insert(ci as u32);
+                }
+                (true, false) => {
+                    set.remove(&(ci as u32));
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn delta_at(&self, i: usize) -> i64 {
+        i64::from(self.positive[i]) - i64::from(self.negative[i])
+    }
+
+    /// δ(s, a): +1 labels minus −1 labels.
+    pub fn delta(&self, cell: Cell, action: Action) -> i64 {
+        self.delta_at(self.grid.index(cell) * 4 + action.index())
+    }
+    pub fn positive(&self, cell: Cell, action: Action) -> u32 {
+        self.positive[self.grid.index(cell) * 4 + action.index()]
+    }
+    pub fn negative(&self, cell: Cell, action: Action) -> u32 {
+        self.negative[self.grid.index(cell) * 4 + action.index()]
+    }
+    /// `(Pr_c, ln Pr_c)` for the four actions of a cell.
+    pub fn pr_c(&self, cell: Cell) -> ([f64; 4], [f64; 4]) {
+        let base = self.grid.index(cell) * 4;
+        let mut p = [0.0; 4];
+        let mut lp = [0.0; 4];
+        for k in 0..4 {
+            (p[k], lp[k]) = self.pr_c[base + k];
+        }
+        (p, lp)
+    }
+    pub fn seen(&self, cell: Cell) -> ActionSet {
+        self.seen[self.grid.index(cell)]
+    }
+    pub fn good(&self, cell: Cell) -> ActionSet {
+        self.good[self.grid.index(cell)]
+    }
+    /// Labels with a verdict (+1 or −1) recorded so far.
+    pub fn labels(&self) -> u64 {
+        self.labels
+    }
+
+    /// Best Action, `paper`: the available action with the most +1 labels over all cells
+    /// (ties to the lowest index; `None` while every count is 0).
+    pub fn most_positive_overall(&self, available: ActionSet) -> Option<Evidence> {
+        argmax_count(&self.positive_by_action, available)
+    }
+
+    /// Similarity, `paper`: +1 labels summed over the cells similar to `cell` (itself excluded).
+    pub fn most_positive_among_similar(
+        &self,
+        cell: Cell,
+        available: ActionSet,
+    ) -> Option<Evidence> {
+        let ci = self.grid.index(cell);
+        let code = self.features.cell_code[ci] as usize;
+        let mut sums = [0u64; 4];
+        for &g in &self.features.similar[code] {
+            for (s, v) in sums.iter_mut().zip(self.positive_by_code[g as usize]) {
+                *s += v;
+            }
+        }
+        if self.features.includes_own {
+            for (k, s) in sums.iter_mut().enumerate() {
+                *s -= u64::from(self.positive[ci * 4 + k]);
+            }
+        }
+        argmax_count(&sums, available)
+    }
+
+    /// Best Action, `seed-code`: the first cell row-major with an available action of δ > 0.
+    pub fn first_positive_cell(&self, available: ActionSet) -> Option<Evidence> {
+        self.first_positive_in(0..self.delta_positive.len(), available)
+    }
+
+    /// Similarity, `seed-code`: the same scan over the cells similar to `cell`.
+    pub fn first_positive_similar_cell(
+        &self,
+        cell: Cell,
+        available: ActionSet,
+    ) -> Option<Evidence> {
+        let code = self.features.cell_code[self.grid.index(cell)] as usize;
+        self.first_positive_in(
+            self.features.similar[code].iter().map(|&g| g as usize),
+            available,
+        )
+    }
+
+    fn first_positive_in(
+        &self,
+        codes: impl Iterator<Item = usize>,
+        available: ActionSet,
+    ) -> Option<Evidence> {
+        let mut first: Option<u32> = None;
+        for g in codes {
+            for a in available.iter() {
+                if let Some(&ci) = self.delta_positive[g][a.index()].first() {
+                    first = Some(first.map_or(ci, |f| f.min(ci)));
+                }
+            }
+        }
+        let ci = first?;
+        let cell = self.grid.cell(ci as usize);
+        available
+            .iter()
+            .map(|a| (a, self.delta_at(ci as usize * 4 + a.index())))
+            .find(|&(_, d)| d > 0)
+            .map(|(action, support)| Evidence {
+                action,
+                support,
+                from_cell: Some(cell),
+            })
+    }
+}
+
+fn argmax_count(counts: &[u64; 4], available: ActionSet) -> Option<Evidence> {
+    let mut best: Option<(Action, u64)> = None;
+    for a in available.iter() {
+        let v = counts[a.index()];
+        if v > 0 && best.is_none_or(|(_, b)| v > b) {
+            best = Some((a, v));
+        }
+    }
+    best.map(|(action, v)| Evidence {
+        action,
+        support: v as i64,
+        from_cell: None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn memory(rule: SimilarityRule) -> FeedbackMemory {
+        FeedbackMemory::new(Grid::new(7).unwrap(), 0.9, Features::Walls, rule, 1)
+    }
+
+    #[test]
+    fn labels_build_seen_good_and_delta() {
+        let mut m = memory(SimilarityRule::Hamming);
+        let s = Cell::new(2, 3);
+        m.record(s, Action::Down, LabelValue::Good);
+        m.record(s, Action::Down, LabelValue::Good);
+        m.record(s, Action::Up, LabelValue::Bad);
+        assert_eq!(m.delta(s, Action::Down), 2);
+        assert_eq!(m.delta(s, Action::Up), -1);
+        assert_eq!(
+            m.seen(s),
+            ActionSet::EMPTY.with(Action::Down).with(Action::Up)
+        );
+        assert_eq!(m.good(s), ActionSet::EMPTY.with(Action::Down));
+        assert!((m.pr_c(s).0[Action::Down.index()] - 0.987805).abs() < 1e-6);
+        assert_eq!(m.labels(), 3);
+    }
+
+    #[test]
+    fn best_action_counts_positive_labels_everywhere() {
+        let mut m = memory(SimilarityRule::Hamming);
+        assert_eq!(m.most_positive_overall(ActionSet::ALL), None);
+        m.record(Cell::new(0, 0), Action::Right, LabelValue::Good);
+        m.record(Cell::new(1, 1), Action::Down, LabelValue::Good);
+        m.record(Cell::new(2, 1), Action::Down, LabelValue::Good);
+        m.record(Cell::new(3, 1), Action::Down, LabelValue::Bad);
+        let e = m.most_positive_overall(ActionSet::ALL).unwrap();
+        assert_eq!((e.action, e.support), (Action::Down, 2));
+        // Down unavailable on the bottom row: Right is the best that remains.
+        let bottom = Grid::new(7).unwrap().available(Cell::new(6, 2));
+        assert_eq!(
+            m.most_positive_overall(bottom).unwrap().action,
+            Action::Right
+        );
+    }
+
+    #[test]
+    fn similarity_uses_cells_with_close_features_and_excludes_the_cell_itself() {
+        let mut m = memory(SimilarityRule::Hamming);
+        // (3,3) is interior (code 0000); (0,3) is on the top wall (1000): distance 1.
+        m.record(Cell::new(0, 3), Action::Right, LabelValue::Good);
+        let e = m
+            .most_positive_among_similar(Cell::new(3, 3), ActionSet::ALL)
+            .unwrap();
+        assert_eq!(e.action, Action::Right);
+        // A label in the cell itself does not count as similar evidence.
+        let mut m = memory(SimilarityRule::Hamming);
+        m.record(Cell::new(3, 3), Action::Down, LabelValue::Good);
+        assert_eq!(
+            m.most_positive_among_similar(Cell::new(3, 3), ActionSet::ALL),
+            None
+        );
+        // …but another interior cell's label does (distance 0).
+        assert_eq!(
+            m.most_positive_among_similar(Cell::new(4, 4), ActionSet::ALL)
+                .unwrap()
+                .action,
+            Action::Down
+        );
+        // A corner (1010) is at distance 2 from the interior: not similar with radius 1.
+        let mut m = memory(SimilarityRule::Hamming);
+        m.record(Cell::new(0, 0), Action::Right, LabelValue::Good);
+        assert_eq!(
+            m.most_positive_among_similar(Cell::new(3, 3), ActionSet::ALL),
+            None
+        );
+    }
+
+    #[test]
+    fn seed_code_relation_matches_its_description() {
+        let interior = 0b0000;
+        let top = 0b0001;
+        let left = 0b0100;
+        let top_left = 0b0101;
+        let bottom = 0b0010;
+        // Interior (no 1): similar when ≥ 3 zeros in both → edges, not corners.
+        assert!(seed_code_similar(interior, top));
+        assert!(!seed_code_similar(interior, top_left));
+        assert!(!seed_code_similar(interior, interior));
+        // An edge (one 1): similar when ≥ 2 zeros in both.
+        assert!(seed_code_similar(top, interior));
+        assert!(seed_code_similar(top, left));
+        assert!(seed_code_similar(top, top_left));
+        // A corner (two 1s): shares a 1, or ≥ 3 zeros in both.
+        assert!(seed_code_similar(top_left, top));
+        assert!(!seed_code_similar(top_left, bottom));
+        assert!(!seed_code_similar(top_left, interior));
+    }
+
+    #[test]
+    fn seed_code_scans_find_the_first_positive_cell_row_major() {
+        let mut m = memory(SimilarityRule::SeedCodeWalls);
+        m.record(Cell::new(4, 2), Action::Left, LabelValue::Good);
+        m.record(Cell::new(2, 5), Action::Up, LabelValue::Good);
+        m.record(Cell::new(2, 5), Action::Down, LabelValue::Good);
+        let e = m.first_positive_cell(ActionSet::ALL).unwrap();
+        assert_eq!((e.from_cell, e.action), (Some(Cell::new(2, 5)), Action::Up));
+        // Only Left available in the current cell: (4,2) is the first with Left δ > 0.
+        let e = m
+            .first_positive_cell(ActionSet::EMPTY.with(Action::Left))
+            .unwrap();
+        assert_eq!(e.from_cell, Some(Cell::new(4, 2)));
+        // δ back to 0 removes the cell from the scan.
+        m.record(Cell::new(2, 5), Action::Up, LabelValue::Bad);
+        m.record(Cell::new(2, 5), Action::Down, LabelValue::Bad);
+        assert_eq!(
+            m.first_positive_cell(ActionSet::ALL).unwrap().from_cell,
+            Some(Cell::new(4, 2))
+        );
+        // Similar cells of the interior cell (3,3) are the edge cells; (4,2) is interior.
+        assert_eq!(
+            m.first_positive_similar_cell(Cell::new(3, 3), ActionSet::ALL),
+            None
+        );
+        m.record(Cell::new(0, 3), Action::Down, LabelValue::Good);
+        assert_eq!(
+            m.first_positive_similar_cell(Cell::new(3, 3), ActionSet::ALL)
+                .unwrap()
+                .from_cell,
+            Some(Cell::new(0, 3))
+        );
+    }
+
+    #[test]
+    fn coordinate_features_find_neighbours_in_code_space() {
+        let grid = Grid::new(8).unwrap();
+        let mut m =
+            FeedbackMemory::new(grid, 0.9, Features::Coordinates, SimilarityRule::Hamming, 1);
+        // (2,3) → row bits 010; (3,3) differs by one bit.
+        m.record(Cell::new(3, 3), Action::Up, LabelValue::Good);
+        assert_eq!(
+            m.most_positive_among_similar(Cell::new(2, 3), ActionSet::ALL)
+                .unwrap()
+                .action,
+            Action::Up
+        );
+        // (5,3) → row 101 differs from 010 in three bits.
+        assert_eq!(
+            m.most_positive_among_similar(Cell::new(5, 3), ActionSet::ALL),
+            None
+        );
+        assert_eq!(within_radius(0b00, 2, 1), vec![0b00, 0b01, 0b10]);
+        assert_eq!(within_radius(0b00, 2, 2), vec![0, 1, 2, 3]);
+    }
+}

@@ -1,0 +1,433 @@
+//! Profiles: every choice the learner makes, as data.
+//!
+//! `paper` is the method as the paper describes it, with its open points settled
+//! (design/algorithms.md §2–6); `seed-code` is how the authors' published code behaves (§7).
+//! Every field has a default so a user can mix readings in a TOML file, and the session header
+//! records them all.
+
+use crate::attention::AttentionSchedule;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// How the base action distribution is formed from Q.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Exploration {
+    /// `softmax(Q/τ)` with τ following the schedule (`paper`).
+    Boltzmann,
+    /// With probability `epsilon` uniform over the available actions, else `softmax(Q/τ)`
+    /// (`seed-code`, where ε = τ = 0.5).
+    EpsilonSoftmax { epsilon: f64 },
+}
+
+/// How an action is picked from the final vector.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Selection {
+    /// Sample from the final probabilities (`paper`).
+    Sample,
+    /// The largest entry, exact ties broken uniformly at random (`seed-code`).
+    Argmax,
+}
+
+/// Which next-cell entries the Q target maximises over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum QTarget {
+    /// The actions available in the next cell (`paper`).
+    Available,
+    /// All four entries, unavailable ones counting as 0 (`seed-code`).
+    AllEntries,
+}
+
+/// How the AMPS restriction and the Best Action / Similarity boost are applied.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoostApply {
+    /// Scale the boosted action's restricted probability by `boost` and renormalise (`paper`).
+    Scale,
+    /// Remember the boosted entry before the restriction, restrict, then set the entry to
+    /// `boost ×` the remembered value: a boost can revive a masked action (`seed-code`).
+    ReviveFromUnmasked,
+}
+
+/// Which cells count as unexplored, where Best Action and Similarity may boost (`paper`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Unexplored {
+    /// `A_good(s)` is empty: exactly where AMPS has nothing to exploit.
+    NoPositiveFeedback,
+    /// `A_seen(s)` is empty.
+    NoFeedback,
+    /// Every unattended step.
+    Always,
+}
+
+/// How Best Action picks its action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BestActionRule {
+    /// The available action with the most +1 labels over all cells (`paper`).
+    MostPositive,
+    /// The first cell in row-major order with an available action whose δ > 0; its first such
+    /// action (`seed-code`).
+    FirstPositiveCell,
+}
+
+/// How Similarity finds similar cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SimilarityRule {
+    /// Feature strings within Hamming distance `radius`; +1 labels summed per action (`paper`).
+    Hamming,
+    /// The published code's relation on the four wall bits, first positive cell row-major
+    /// (`seed-code`).
+    SeedCodeWalls,
+}
+
+/// The binary feature string of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Features {
+    /// `[row = 0, row = n−1, col = 0, col = n−1]`.
+    Walls,
+    /// The binary digits of the row and of the column.
+    Coordinates,
+}
+
+/// Every choice the learner makes. See design/algorithms.md.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, rename_all = "kebab-case")]
+pub struct Profile {
+    /// The reading this profile started from (`paper`, `seed-code`), for display.
+    pub name: String,
+    /// Q-learning rate α.
+    pub alpha: f64,
+    /// Discount γ.
+    pub gamma: f64,
+    /// Boltzmann temperature τ at episode 0.
+    pub tau: f64,
+    /// τ is multiplied by this after each episode.
+    pub tau_decay: f64,
+    /// τ never falls below this (it must stay > 0).
+    pub tau_min: f64,
+    pub exploration: Exploration,
+    pub selection: Selection,
+    pub q_target: QTarget,
+    /// Whether the policy-shaping factor `Pr_c` multiplies the base distribution.
+    pub shaping: bool,
+    /// The probability that a label is right, C.
+    pub c: f64,
+    /// The attention schedule experiments and autoplay use unless told otherwise.
+    pub attention: AttentionSchedule,
+    /// Best Action / Similarity scale factor ("increases … by 50%").
+    pub boost: f64,
+    pub boost_apply: BoostApply,
+    pub unexplored: Unexplored,
+    pub best_action: BestActionRule,
+    pub similarity: SimilarityRule,
+    pub features: Features,
+    /// Similarity's Hamming radius.
+    pub radius: u32,
+    /// Added to the return of an episode that ends without reaching the goal; never changes
+    /// the score.
+    pub timeout_penalty: f64,
+}
+
+impl Default for Profile {
+    fn default() -> Self {
+        Profile::paper()
+    }
+}
+
+/// A named starting point for a [`Profile`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProfileName {
+    Paper,
+    SeedCode,
+}
+
+impl ProfileName {
+    pub const ALL: [ProfileName; 2] = [ProfileName::Paper, ProfileName::SeedCode];
+
+    pub fn profile(self) -> Profile {
+        match self {
+            ProfileName::Paper => Profile::paper(),
+            ProfileName::SeedCode => Profile::seed_code(),
+        }
+    }
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            ProfileName::Paper => "paper",
+            ProfileName::SeedCode => "seed-code",
+        }
+    }
+}
+
+impl fmt::Display for ProfileName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for ProfileName {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|p| p.as_str() == s)
+            .ok_or_else(|| format!("unknown profile '{s}' (expected one of: paper, seed-code)"))
+    }
+}
+
+impl Profile {
+    /// The method as the paper describes it.
+    pub fn paper() -> Profile {
+        Profile {
+            name: "paper".into(),
+            alpha: 0.1,
+            gamma: 0.9,
+            tau: 0.5,
+            tau_decay: 0.99,
+            tau_min: 1e-3,
+            exploration: Exploration::Boltzmann,
+            selection: Selection::Sample,
+            q_target: QTarget::Available,
+            shaping: true,
+            c: 0.9,
+            attention: AttentionSchedule::paper(),
+            boost: 1.5,
+            boost_apply: BoostApply::Scale,
+            unexplored: Unexplored::NoPositiveFeedback,
+            best_action: BestActionRule::MostPositive,
+            similarity: SimilarityRule::Hamming,
+            features: Features::Walls,
+            radius: 1,
+            timeout_penalty: 0.0,
+        }
+    }
+
+    /// How the authors' published code behaves (design/algorithms.md §7).
+    pub fn seed_code() -> Profile {
+        Profile {
+            name: "seed-code".into(),
+            tau_decay: 1.0,
+            exploration: Exploration::EpsilonSoftmax { epsilon: 0.5 },
+            selection: Selection::Argmax,
+            q_target: QTarget::AllEntries,
+            shaping: false,
+            attention: AttentionSchedule::seed_code(),
+            boost_apply: BoostApply::ReviveFromUnmasked,
+            unexplored: Unexplored::Always,
+            best_action: BestActionRule::FirstPositiveCell,
+            similarity: SimilarityRule::SeedCodeWalls,
+            ..Profile::paper()
+        }
+    }
+
+    /// Check that the numbers make sense together; the message names the field.
+    pub fn validate(&self) -> Result<(), ProfileError> {
+        let bad = |field: &'static str, why: &'static str| Err(ProfileError { field, why });
+        let finite = [
+            ("alpha", self.alpha),
+            ("gamma", self.gamma),
+            ("tau", self.tau),
+            ("tau-decay", self.tau_decay),
+            ("tau-min", self.tau_min),
+            ("c", self.c),
+            ("boost", self.boost),
+            ("timeout-penalty", self.timeout_penalty),
+        ];
+        if let Some((field, _)) = finite.iter().find(|(_, v)| !v.is_finite()) {
+            return bad(field, "must be a finite number");
+        }
+        if !(0.0..=1.0).contains(&self.alpha) {
+            return bad("alpha", "must be in [0, 1]");
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return bad("gamma", "must be in [0, 1]");
+        }
+        if self.tau_min <= 0.0 {
+            return bad("tau-min", "must be > 0");
+        }
+        if self.tau < self.tau_min {
+            return bad("tau", "must be ≥ tau-min");
+        }
+        if !(self.tau_decay > 0.0 && self.tau_decay <= 1.0) {
+            return bad("tau-decay", "must be in (0, 1]");
+        }
+        if !(self.c > 0.0 && self.c <= 1.0) {
+            return bad("c", "must be in (0, 1]");
+        }
+        if self.boost <= 0.0 {
+            return bad("boost", "must be > 0");
+        }
+        if let Exploration::EpsilonSoftmax { epsilon } = self.exploration
+            && !(0.0..=1.0).contains(&epsilon)
+        {
+            return bad("exploration.epsilon", "must be in [0, 1]");
+        }
+        if self.similarity == SimilarityRule::SeedCodeWalls && self.features != Features::Walls {
+            return bad("similarity", "seed-code-walls needs features = walls");
+        }
+        if self.radius > 8 {
+            return bad("radius", "must be at most 8");
+        }
+        self.attention.validate().map_err(|why| ProfileError {
+            field: "attention",
+            why,
+        })
+    }
+}
+
+/// A profile field with a value that cannot work.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("profile field '{field}' {why}")]
+pub struct ProfileError {
+    pub field: &'static str,
+    pub why: &'static str,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn both_profiles_are_valid_and_round_trip_through_toml() {
+        for name in ProfileName::ALL {
+            let p = name.profile();
+            p.validate().unwrap();
+            let text = toml::to_string(&p).unwrap();
+            let back: Profile = toml::from_str(&text).unwrap();
+            assert_eq!(back, p);
+        }
+    }
+
+    #[test]
+    fn a_partial_profile_takes_the_rest_from_paper() {
+        let p: Profile = toml::from_str("alpha = 0.2\nunexplored = \"always\"").unwrap();
+        assert_eq!(p.alpha, 0.2);
+        assert_eq!(p.unexplored, Unexplored::Always);
+        assert_eq!(p.gamma, Profile::paper().gamma);
+    }
+
+    #[test]
+    fn invalid_fields_are_named() {
+        let p = Profile {
+            c: 1.5,
+            ..Profile::paper()
+        };
+        assert_eq!(p.validate().unwrap_err().field, "c");
+        let p = Profile {
+            tau_min: 0.0,
+            ..Profile::paper()
+        };
+        assert_eq!(p.validate().unwrap_err().field, "tau-min");
+    }
+}
+
+/// A profile named on the command line could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum ProfileLoadError {
+    #[error("unknown profile '{0}' (expected paper, seed-code, or the path of a .toml profile)")]
+    Unknown(String),
+    #[error("cannot read profile file {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("profile file {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("profile file {path}: {source}")]
+    Invalid { path: String, source: ProfileError },
+}
+
+impl Profile {
+    /// `paper`, `seed-code`, or a TOML file whose optional `base` key names the profile its
+    /// other keys override (default `paper`); unknown keys are errors.
+    pub fn load(spec: &str) -> Result<Profile, ProfileLoadError> {
+        if let Ok(name) = spec.parse::<ProfileName>() {
+            return Ok(name.profile());
+        }
+        if !spec.ends_with(".toml") && !std::path::Path::new(spec).exists() {
+            return Err(ProfileLoadError::Unknown(spec.to_string()));
+        }
+        let path = spec.to_string();
+        let text = std::fs::read_to_string(spec).map_err(|source| ProfileLoadError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        Self::from_toml(&text).map_err(|e| match e {
+            FromTomlError::Parse(message) => ProfileLoadError::Parse {
+                path: path.clone(),
+                message,
+            },
+            FromTomlError::Invalid(source) => ProfileLoadError::Invalid { path, source },
+        })
+    }
+
+    /// Parse a profile from TOML text (see [`Profile::load`]).
+    pub fn from_toml(text: &str) -> Result<Profile, FromTomlError> {
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e| FromTomlError::Parse(e.to_string()))?;
+        let base = match table.remove("base") {
+            None => ProfileName::Paper,
+            Some(toml::Value::String(s)) => s.parse().map_err(FromTomlError::Parse)?,
+            Some(other) => {
+                return Err(FromTomlError::Parse(format!(
+                    "'base' must be a profile name, not {other}"
+                )));
+            }
+        };
+        let mut merged = toml::Table::try_from(base.profile())
+            .map_err(|e| FromTomlError::Parse(e.to_string()))?;
+        for (key, value) in table {
+            if !merged.contains_key(&key) {
+                let known: Vec<&str> = merged.keys().map(String::as_str).collect();
+                return Err(FromTomlError::Parse(format!(
+                    "unknown key '{key}' (known keys: base, {})",
+                    known.join(", ")
+                )));
+            }
+            merged.insert(key, value);
+        }
+        let p: Profile = merged
+            .try_into()
+            .map_err(|e: toml::de::Error| FromTomlError::Parse(e.to_string()))?;
+        p.validate().map_err(FromTomlError::Invalid)?;
+        Ok(p)
+    }
+}
+
+/// Why TOML text is not a profile.
+#[derive(Debug, thiserror::Error)]
+pub enum FromTomlError {
+    #[error("{0}")]
+    Parse(String),
+    #[error(transparent)]
+    Invalid(ProfileError),
+}
+
+#[cfg(test)]
+mod load_tests {
+    use super::*;
+
+    #[test]
+    fn a_toml_profile_mixes_readings() {
+        let p = Profile::from_toml("base = \"seed-code\"\nattention = { kind = \"episodes\", ranges = [[0, 4], [20, 25]] }").unwrap();
+        assert_eq!(p.selection, Selection::Argmax);
+        assert_eq!(p.attention, AttentionSchedule::paper());
+        let e = Profile::from_toml("alpah = 0.2").unwrap_err().to_string();
+        assert!(e.contains("alpah") && e.contains("alpha"), "{e}");
+        assert!(matches!(
+            Profile::from_toml("c = 3.0"),
+            Err(FromTomlError::Invalid(_))
+        ));
+        assert!(matches!(
+            Profile::load("nonsense"),
+            Err(ProfileLoadError::Unknown(_))
+        ));
+    }
+}

@@ -1,0 +1,645 @@
+//! The step loop every mode drives: live teaching, autoplay, replay verification, batch
+//! experiments and a real arm all call [`Session::decide`] / [`Session::commit`] (or
+//! [`Session::step`]) and [`Session::apply`]. Operator inputs arrive as data; randomness comes
+//! from the run's own named streams; nothing here reads a clock.
+
+use crate::attention::AttentionSchedule;
+use crate::feedback::LabelValue;
+use crate::learner::{Algorithm, Decision, Learner};
+use crate::profile::{Profile, ProfileError};
+use crate::rng::RunStreams;
+use crate::task::{Action, Cell, Grid, TaskError};
+use crate::teacher::{LabelSource, Labels, StepView, Teacher};
+use serde::{Deserialize, Serialize};
+
+/// Who controls attention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AttentionControl {
+    /// The schedule decides; an operator override lasts until the end of the episode.
+    Schedule,
+    /// The operator toggles it; the schedule only sets the state at the start.
+    Operator,
+}
+
+/// Everything that determines a run. Recorded in session headers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub struct SessionConfig {
+    pub profile: Profile,
+    pub algorithm: Algorithm,
+    pub grid: u16,
+    pub episodes: u32,
+    pub max_steps: u32,
+    pub teacher: Teacher,
+    pub attention: AttentionSchedule,
+    pub attention_control: AttentionControl,
+    pub seed: u64,
+    /// Run index: a different run of the same seed draws from different streams.
+    pub run: u64,
+}
+
+impl SessionConfig {
+    /// The paper's experiment for one algorithm: 50 episodes of at most 40 steps, the
+    /// profile's attention schedule, its teacher.
+    pub fn new(profile: Profile, algorithm: Algorithm) -> Self {
+        let teacher = default_teacher(&profile);
+        SessionConfig {
+            attention: profile.attention.clone(),
+            profile,
+            algorithm,
+            grid: 7,
+            episodes: 50,
+            max_steps: 40,
+            teacher,
+            attention_control: AttentionControl::Schedule,
+            seed: 0,
+            run: 0,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Grid::new(self.grid)?;
+        self.profile.validate()?;
+        if self.episodes == 0 {
+            return Err(ConfigError::Invalid("episodes must be at least 1".into()));
+        }
+        if self.max_steps == 0 {
+            return Err(ConfigError::Invalid("max-steps must be at least 1".into()));
+        }
+        self.attention
+            .validate()
+            .map_err(|why| ConfigError::Invalid(format!("attention {why}")))?;
+        self.teacher.validate().map_err(ConfigError::Invalid)?;
+        Ok(())
+    }
+}
+
+/// The teacher a profile's experiments use: the oracle, or the published code's rule.
+pub fn default_teacher(profile: &Profile) -> Teacher {
+    if profile.name == "seed-code" {
+        Teacher::SeedRule
+    } else {
+        Teacher::Oracle
+    }
+}
+
+/// Parameters that cannot make a run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// An operator input, applied between steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "input", rename_all = "kebab-case")]
+pub enum Input {
+    /// A good/bad label for the step just taken. Given while attention is off, it turns
+    /// attention on first: the operator is evidently watching.
+    Label {
+        value: LabelValue,
+        source: LabelSource,
+    },
+    /// Attention on or off.
+    Attention { on: bool },
+    /// Put the cup back at the start and begin the episode again (after an arm fault); the
+    /// learning so far is kept.
+    RestartEpisode,
+}
+
+/// What an input did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Applied {
+    pub input: Input,
+    /// The step a label applied to (global index) and its pair.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<StepRef>,
+    /// Attention after the input.
+    pub attending: bool,
+    /// The label switched attention on.
+    #[serde(default)]
+    pub attention_turned_on: bool,
+}
+
+/// A committed step a label can refer to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StepRef {
+    pub index: u64,
+    pub cell: Cell,
+    pub action: Action,
+}
+
+/// An input the session cannot take now.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum InputError {
+    #[error("no step has been taken yet, so there is nothing to label")]
+    NothingToLabel,
+    #[error("a step is in progress; apply inputs between steps")]
+    StepPending,
+    #[error("the session has finished")]
+    Finished,
+    #[error("{0} labels are given by the teacher, not as inputs")]
+    NotAnInputSource(LabelSourceName),
+}
+
+/// A label source's display name (for errors).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LabelSourceName(pub LabelSource);
+
+impl std::fmt::Display for LabelSourceName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
+/// The metrics of a finished episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    pub episode: u32,
+    /// At least one step was taken with attention.
+    pub attended: bool,
+    pub attended_steps: u32,
+    /// Moves made, the goal-reaching move included.
+    pub steps: u32,
+    pub reached: bool,
+    /// Sum of rewards (plus the timeout penalty when the goal was not reached).
+    pub ret: f64,
+    /// `max_steps − steps` when the goal was reached, else 0: the paper's metric.
+    pub score: u32,
+    /// Labels with a verdict given during the episode.
+    pub labels: u32,
+}
+
+/// One committed step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StepOutcome {
+    /// Global 0-based step index in the session.
+    pub index: u64,
+    pub decision: Decision,
+    pub next: Cell,
+    pub reward: f64,
+    pub q_before: f64,
+    pub q_after: f64,
+    /// The teacher's labels for this step (none for a human teacher: theirs come as inputs).
+    #[serde(with = "labels_serde", default)]
+    pub labels: Labels,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label_source: Option<LabelSource>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode_end: Option<EpisodeSummary>,
+}
+
+mod labels_serde {
+    use crate::feedback::LabelValue;
+    use crate::teacher::Labels;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(l: &Labels, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(l.iter())
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Labels, D::Error> {
+        let v: Vec<LabelValue> = Vec::deserialize(d)?;
+        Labels::from_slice(&v)
+            .ok_or_else(|| serde::de::Error::custom("a step has at most two labels"))
+    }
+}
+
+/// One learning run and its step loop.
+#[derive(Debug, Clone)]
+pub struct Session {
+    config: SessionConfig,
+    grid: Grid,
+    learner: Learner,
+    streams: RunStreams,
+    teacher: Teacher,
+    episode: u32,
+    step: u32,
+    cell: Cell,
+    tau: f64,
+    /// The operator's attention (operator control), or an override for this episode.
+    attention_override: Option<bool>,
+    /// Attention used by the last decision, for display between steps.
+    attending_now: bool,
+    pending: Option<Decision>,
+    last: Option<StepRef>,
+    index: u64,
+    acc_return: f64,
+    acc_attended: u32,
+    acc_labels: u32,
+    summaries: Vec<EpisodeSummary>,
+}
+
+impl Session {
+    pub fn new(config: SessionConfig) -> Result<Session, ConfigError> {
+        config.validate()?;
+        let grid = Grid::new(config.grid)?;
+        let learner = Learner::new(grid, config.profile.clone(), config.algorithm);
+        let teacher = if config.algorithm.uses_labels() {
+            config.teacher
+        } else {
+            Teacher::None
+        };
+        let attention_override = match config.attention_control {
+            AttentionControl::Operator => Some(config.attention.attends_episode(0)),
+            AttentionControl::Schedule => None,
+        };
+        let mut s = Session {
+            streams: RunStreams::new(config.seed, config.run),
+            tau: config.profile.tau,
+            grid,
+            learner,
+            teacher,
+            episode: 0,
+            step: 0,
+            cell: grid.start(),
+            attention_override,
+            attending_now: false,
+            pending: None,
+            last: None,
+            index: 0,
+            acc_return: 0.0,
+            acc_attended: 0,
+            acc_labels: 0,
+            summaries: Vec::with_capacity(config.episodes as usize),
+            config,
+        };
+        s.attending_now = s.scheduled_attention();
+        Ok(s)
+    }
+
+    pub fn config(&self) -> &SessionConfig {
+        &self.config
+    }
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+    pub fn learner(&self) -> &Learner {
+        &self.learner
+    }
+    pub fn teacher(&self) -> Teacher {
+        self.teacher
+    }
+    /// The cup's cell.
+    pub fn cell(&self) -> Cell {
+        self.cell
+    }
+    /// 0-based episode (equal to the episode count once finished).
+    pub fn episode(&self) -> u32 {
+        self.episode
+    }
+    /// 0-based step within the episode.
+    pub fn step_in_episode(&self) -> u32 {
+        self.step
+    }
+    /// Steps committed so far.
+    pub fn steps_taken(&self) -> u64 {
+        self.index
+    }
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+    pub fn is_finished(&self) -> bool {
+        self.episode >= self.config.episodes
+    }
+    pub fn pending(&self) -> Option<&Decision> {
+        self.pending.as_ref()
+    }
+    pub fn last_step(&self) -> Option<StepRef> {
+        self.last
+    }
+    pub fn summaries(&self) -> &[EpisodeSummary] {
+        &self.summaries
+    }
+    /// Whether the teacher is attending now (for the next step). Per-step schedules decide at
+    /// each step; between steps this shows the last step's draw.
+    pub fn attending(&self) -> bool {
+        match (self.attention_override, self.config.attention.per_step()) {
+            (Some(on), _) => on,
+            (None, Some(_)) => self.attending_now,
+            (None, None) => self.config.attention.attends_episode(self.episode),
+        }
+    }
+    /// Verdict labels given so far.
+    pub fn labels_given(&self) -> u64 {
+        self.learner.memory().labels()
+    }
+
+    fn scheduled_attention(&self) -> bool {
+        self.config.attention.attends_episode(self.episode)
+    }
+
+    /// Choose the next action (idempotent until [`Session::commit`]): a driver with an arm
+    /// decides, moves the arm, and commits when the move completes.
+    pub fn decide(&mut self) -> Option<&Decision> {
+        if self.is_finished() {
+            return None;
+        }
+        if self.pending.is_none() {
+            let attending = match (self.attention_override, self.config.attention.per_step()) {
+                (Some(on), _) => on,
+                (None, Some(p)) => self.streams.attention.uniform() < p,
+                (None, None) => self.scheduled_attention(),
+            };
+            self.attending_now = attending;
+            let d = self.learner.decide(
+                self.episode,
+                self.step,
+                self.cell,
+                attending,
+                self.tau,
+                &mut self.streams,
+            );
+            self.pending = Some(d);
+        }
+        self.pending.as_ref()
+    }
+
+    /// Carry out the pending decision (deciding first if needed): move the cup, update Q, let
+    /// the teacher label, and close the episode if it ended. `None` once finished.
+    pub fn commit(&mut self) -> Option<StepOutcome> {
+        self.decide()?;
+        let d = self.pending.take()?;
+        let action = d.chosen;
+        let next = self
+            .grid
+            .next(d.cell, action)
+            .expect("decisions choose available actions");
+        let reward = self.grid.reward(next);
+        let (q_before, q_after) = self.learner.update(d.cell, action, next, reward);
+
+        let mut labels = Labels::default();
+        if d.attending || self.teacher.labels_unattended() {
+            let view = StepView {
+                cell: d.cell,
+                action,
+                next,
+                q_before,
+                q_after,
+            };
+            labels = self.teacher.judge(
+                self.grid,
+                &view,
+                self.learner.memory(),
+                &mut self.streams.teacher,
+            );
+            for v in labels.iter() {
+                self.learner.memory_mut().record(d.cell, action, v);
+                self.acc_labels += u32::from(v != LabelValue::Seen);
+            }
+        }
+
+        let index = self.index;
+        self.index += 1;
+        self.last = Some(StepRef {
+            index,
+            cell: d.cell,
+            action,
+        });
+        self.acc_return += reward;
+        self.acc_attended += u32::from(d.attending);
+        self.step += 1;
+        self.cell = next;
+        let reached = next == self.grid.goal();
+        let episode_end =
+            (reached || self.step >= self.config.max_steps).then(|| self.end_episode(reached));
+        Some(StepOutcome {
+            index,
+            decision: d,
+            next,
+            reward,
+            q_before,
+            q_after,
+            label_source: (!labels.is_empty())
+                .then(|| self.teacher.source())
+                .flatten(),
+            labels,
+            episode_end,
+        })
+    }
+
+    /// Decide and commit in one go (batch runs, arms that complete instantly).
+    pub fn step(&mut self) -> Option<StepOutcome> {
+        self.commit()
+    }
+
+    fn end_episode(&mut self, reached: bool) -> EpisodeSummary {
+        let p = &self.config.profile;
+        let summary = EpisodeSummary {
+            episode: self.episode,
+            attended: self.acc_attended > 0,
+            attended_steps: self.acc_attended,
+            steps: self.step,
+            reached,
+            ret: self.acc_return + if reached { 0.0 } else { p.timeout_penalty },
+            score: if reached {
+                self.config.max_steps - self.step
+            } else {
+                0
+            },
+            labels: self.acc_labels,
+        };
+        self.summaries.push(summary);
+        self.episode += 1;
+        self.tau = (self.tau * p.tau_decay).max(p.tau_min);
+        self.reset_episode_state();
+        if self.config.attention_control == AttentionControl::Schedule {
+            self.attention_override = None;
+        }
+        summary
+    }
+
+    fn reset_episode_state(&mut self) {
+        self.step = 0;
+        self.cell = self.grid.start();
+        self.acc_return = 0.0;
+        self.acc_attended = 0;
+        self.acc_labels = 0;
+    }
+
+    /// Apply an operator input between steps.
+    pub fn apply(&mut self, input: Input) -> Result<Applied, InputError> {
+        if self.pending.is_some() {
+            return Err(InputError::StepPending);
+        }
+        if self.is_finished() {
+            return Err(InputError::Finished);
+        }
+        let mut applied = Applied {
+            input,
+            target: None,
+            attending: false,
+            attention_turned_on: false,
+        };
+        match input {
+            Input::Label { value, source } => {
+                if source != LabelSource::Key {
+                    return Err(InputError::NotAnInputSource(LabelSourceName(source)));
+                }
+                let target = self.last.ok_or(InputError::NothingToLabel)?;
+                if !self.attending() {
+                    self.attention_override = Some(true);
+                    applied.attention_turned_on = true;
+                }
+                self.learner
+                    .memory_mut()
+                    .record(target.cell, target.action, value);
+                self.acc_labels += u32::from(value != LabelValue::Seen);
+                applied.target = Some(target);
+            }
+            Input::Attention { on } => self.attention_override = Some(on),
+            Input::RestartEpisode => self.reset_episode_state(),
+        }
+        applied.attending = self.attending();
+        self.attending_now = applied.attending;
+        Ok(applied)
+    }
+
+    /// Run to the end with no inputs (batch experiments).
+    pub fn run_to_end(&mut self) -> &[EpisodeSummary] {
+        while self.step().is_some() {}
+        &self.summaries
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profile::ProfileName;
+
+    fn session(profile: ProfileName, algorithm: Algorithm, seed: u64) -> Session {
+        let mut c = SessionConfig::new(profile.profile(), algorithm);
+        c.seed = seed;
+        Session::new(c).unwrap()
+    }
+
+    #[test]
+    fn a_run_has_fifty_episodes_with_consistent_metrics() {
+        for profile in ProfileName::ALL {
+            for algorithm in Algorithm::ALL {
+                let mut s = session(profile, algorithm, 3);
+                let summaries = s.run_to_end().to_vec();
+                assert_eq!(summaries.len(), 50);
+                for e in &summaries {
+                    assert!(e.steps >= 1 && e.steps <= 40);
+                    if e.reached {
+                        assert!(e.steps >= 12, "no path is shorter than 12");
+                        assert_eq!(e.score, 40 - e.steps);
+                        assert_eq!(e.ret, -(e.steps as f64 - 1.0) + 10.0);
+                    } else {
+                        assert_eq!((e.steps, e.score), (40, 0));
+                        assert_eq!(e.ret, -40.0);
+                    }
+                }
+                assert!(s.step().is_none());
+            }
+        }
+    }
+
+    #[test]
+    fn same_seed_same_run_and_other_seed_other_run() {
+        let a = session(ProfileName::Paper, Algorithm::Similarity, 11)
+            .run_to_end()
+            .to_vec();
+        let b = session(ProfileName::Paper, Algorithm::Similarity, 11)
+            .run_to_end()
+            .to_vec();
+        let c = session(ProfileName::Paper, Algorithm::Similarity, 12)
+            .run_to_end()
+            .to_vec();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn the_oracle_labels_only_attended_steps_and_q_learning_gets_none() {
+        let mut s = session(ProfileName::Paper, Algorithm::Amps, 1);
+        let e = s.run_to_end().to_vec();
+        for x in &e {
+            assert_eq!(x.attended, matches!(x.episode, 0..=4 | 20..=25));
+            assert_eq!(x.labels > 0, x.attended, "episode {}", x.episode);
+        }
+        let mut q = session(ProfileName::Paper, Algorithm::QLearning, 1);
+        q.run_to_end();
+        assert_eq!(q.labels_given(), 0);
+    }
+
+    #[test]
+    fn inputs_apply_between_steps_only() {
+        let mut c = SessionConfig::new(Profile::paper(), Algorithm::Amps);
+        c.teacher = Teacher::Human;
+        c.attention = AttentionSchedule::never();
+        c.attention_control = AttentionControl::Operator;
+        let mut s = Session::new(c).unwrap();
+        let key = |value| Input::Label {
+            value,
+            source: LabelSource::Key,
+        };
+        assert_eq!(
+            s.apply(key(LabelValue::Good)),
+            Err(InputError::NothingToLabel)
+        );
+        assert!(!s.attending());
+        s.decide();
+        assert_eq!(
+            s.apply(Input::Attention { on: true }),
+            Err(InputError::StepPending)
+        );
+        let out = s.commit().unwrap();
+        // Human teacher: no automatic labels.
+        assert!(out.labels.is_empty());
+        // A label while unattended turns attention on and lands on the step just taken.
+        let applied = s.apply(key(LabelValue::Bad)).unwrap();
+        assert!(applied.attention_turned_on && applied.attending);
+        assert_eq!(applied.target.unwrap().action, out.decision.chosen);
+        assert_eq!(
+            s.learner()
+                .memory()
+                .delta(out.decision.cell, out.decision.chosen),
+            -1
+        );
+        assert_eq!(s.labels_given(), 1);
+        let d = *s.decide().unwrap();
+        assert!(d.attending);
+        s.commit();
+        s.apply(Input::Attention { on: false }).unwrap();
+        assert!(!s.decide().unwrap().attending);
+        s.commit();
+        s.apply(Input::RestartEpisode).unwrap();
+        assert_eq!((s.cell(), s.step_in_episode()), (Cell::new(0, 0), 0));
+        assert!(matches!(
+            s.apply(Input::Label {
+                value: LabelValue::Good,
+                source: LabelSource::Oracle
+            }),
+            Err(InputError::NotAnInputSource(_))
+        ));
+    }
+
+    #[test]
+    fn tau_decays_per_episode_in_paper_and_stays_in_seed_code() {
+        let mut s = session(ProfileName::Paper, Algorithm::Amps, 0);
+        s.run_to_end();
+        assert!((s.tau() - 0.5 * 0.99f64.powi(50)).abs() < 1e-12);
+        let mut s = session(ProfileName::SeedCode, Algorithm::Amps, 0);
+        s.run_to_end();
+        assert_eq!(s.tau(), 0.5);
+    }
+
+    #[test]
+    fn bad_configs_are_rejected() {
+        let mut c = SessionConfig::new(Profile::paper(), Algorithm::Amps);
+        c.grid = 1;
+        assert!(matches!(Session::new(c.clone()), Err(ConfigError::Task(_))));
+        c.grid = 7;
+        c.max_steps = 0;
+        assert!(Session::new(c.clone()).is_err());
+        c.max_steps = 40;
+        c.episodes = 0;
+        assert!(Session::new(c).is_err());
+    }
+}
