@@ -7,11 +7,13 @@
 pub mod arm;
 pub mod attention;
 pub mod cli;
+pub mod driver;
 pub mod experiment;
 pub mod feedback;
 pub mod learner;
 pub mod policy;
 pub mod profile;
+pub mod record;
 pub mod rng;
 pub mod session;
 pub mod task;

@@ -96,7 +96,7 @@ pub enum ConfigError {
 }
 
 /// An operator input, applied between steps.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "input", rename_all = "kebab-case")]
 pub enum Input {
     /// A good/bad label for the step just taken. Given while attention is off, it turns
@@ -110,10 +110,13 @@ pub enum Input {
     /// Put the cup back at the start and begin the episode again (after an arm fault); the
     /// learning so far is kept.
     RestartEpisode,
+    /// Change who labels automatically (live teaching: `o` lets the oracle label while the
+    /// operator attends, and hands back to the human).
+    Teacher { teacher: Teacher },
 }
 
 /// What an input did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Applied {
     pub input: Input,
     /// The step a label applied to (global index) and its pair.
@@ -143,6 +146,8 @@ pub enum InputError {
     StepPending,
     #[error("the session has finished")]
     Finished,
+    #[error("the teacher's parameters are out of range")]
+    InvalidTeacher,
     #[error("{0} labels are given by the teacher, not as inputs")]
     NotAnInputSource(LabelSourceName),
 }
@@ -422,6 +427,12 @@ impl Session {
         })
     }
 
+    /// Drop the pending decision without carrying it out (the arm failed to execute it). The
+    /// random draws it used stay consumed, so a replay that abandons at the same point agrees.
+    pub fn abandon_pending(&mut self) -> Option<Decision> {
+        self.pending.take()
+    }
+
     /// Decide and commit in one go (batch runs, arms that complete instantly).
     pub fn step(&mut self) -> Option<StepOutcome> {
         self.commit()
@@ -493,6 +504,12 @@ impl Session {
             }
             Input::Attention { on } => self.attention_override = Some(on),
             Input::RestartEpisode => self.reset_episode_state(),
+            Input::Teacher { teacher } => {
+                teacher.validate().map_err(|_| InputError::InvalidTeacher)?;
+                if self.config.algorithm.uses_labels() {
+                    self.teacher = teacher;
+                }
+            }
         }
         applied.attending = self.attending();
         self.attending_now = applied.attending;

@@ -1,0 +1,450 @@
+//! The driver: the session step loop with an arm and a recorder attached. Every live mode
+//! (teaching, autoplay, a real Gen3) goes through it, so the choreography lives in one place:
+//! decide → the arm pushes → commit when the push completes → record; operator inputs are
+//! queued and applied between steps; episode ends run the cup routine; a failed move abandons
+//! its decision (no step counted, no label lost) and waits for recovery.
+//!
+//! No terminal types and no clock: the caller passes the elapsed time.
+
+use crate::arm::{Arm, ArmFault, ArmState, ArmStatus, Progress, RoutineStep};
+use crate::learner::Decision;
+use crate::record::writer::{Recorder, RecorderStatus};
+use crate::record::{ArmFaultRecord, ArmRecord, EndReason, EndRecord, Event, StepFailed};
+use crate::session::{Applied, Input, InputError, Session, StepOutcome};
+use crate::task::Cell;
+use std::collections::VecDeque;
+use std::time::Duration;
+
+/// What the driver is doing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Phase {
+    /// Between steps, waiting for the go-ahead.
+    Ready,
+    /// The arm is executing a routine step (a push, or the cup routine between episodes).
+    Moving { step: RoutineStep, fraction: f64 },
+    /// The arm is not ready (disconnected, in fault) between steps; nothing is lost, and
+    /// stepping resumes when it is ready again.
+    Waiting { reason: String },
+    /// A move failed; the operator recovers (or autoplay does, if allowed).
+    Faulted { fault: ArmFault },
+    /// Every episode has run.
+    Finished,
+}
+
+/// Why a move was started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Purpose {
+    /// Executes the pending decision; commit on completion.
+    Push,
+    /// Part of the cup routine.
+    Routine,
+}
+
+/// A real arm's time is real; a simulated arm's clock runs at `Scaled` speed or completes every
+/// move at once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ArmTime {
+    Scaled(f64),
+    Instant,
+}
+
+/// What one tick did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TickReport {
+    /// Steps committed.
+    pub steps: u32,
+    /// Inputs applied.
+    pub applied: Vec<Applied>,
+    /// Inputs refused (e.g. a label before the first step), with why.
+    pub refused: Vec<(Input, InputError)>,
+}
+
+/// The session, its arm and its recorder.
+pub struct Driver {
+    session: Session,
+    arm: Option<Box<dyn Arm>>,
+    recorder: Option<Recorder>,
+    queue: VecDeque<Input>,
+    routine: VecDeque<RoutineStep>,
+    current: Option<(RoutineStep, Purpose)>,
+    phase: Phase,
+    last: Option<StepOutcome>,
+    trail: Vec<Cell>,
+    arm_time: ArmTime,
+    auto_recover: bool,
+    ended: bool,
+}
+
+impl std::fmt::Debug for Driver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Driver")
+            .field("phase", &self.phase)
+            .field("arm", &self.arm.as_ref().map(|a| a.kind()))
+            .field("steps", &self.session.steps_taken())
+            .finish_non_exhaustive()
+    }
+}
+
+/// A generous virtual time slice that completes any simulated move.
+const INSTANT: Duration = Duration::from_secs(3600);
+
+impl Driver {
+    /// Attach an arm (or none) and a recorder (or none). With an arm, the run starts with the
+    /// cup routine's first steps: Home, then grip the cup at the start cell.
+    pub fn new(session: Session, arm: Option<Box<dyn Arm>>, recorder: Option<Recorder>) -> Driver {
+        let start = session.grid().start();
+        let routine = if arm.is_some() {
+            VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }])
+        } else {
+            VecDeque::new()
+        };
+        Driver {
+            session,
+            arm,
+            recorder,
+            queue: VecDeque::new(),
+            routine,
+            current: None,
+            phase: Phase::Ready,
+            last: None,
+            trail: vec![start],
+            arm_time: ArmTime::Scaled(1.0),
+            auto_recover: false,
+            ended: false,
+        }
+    }
+
+    pub fn session(&self) -> &Session {
+        &self.session
+    }
+    pub fn phase(&self) -> &Phase {
+        &self.phase
+    }
+    /// The last committed step.
+    pub fn last_outcome(&self) -> Option<&StepOutcome> {
+        self.last.as_ref()
+    }
+    /// The decision the arm is executing now.
+    pub fn pending(&self) -> Option<&Decision> {
+        self.session.pending()
+    }
+    /// The cells of the current episode so far.
+    pub fn trail(&self) -> &[Cell] {
+        &self.trail
+    }
+    pub fn arm_state(&self) -> Option<ArmState> {
+        self.arm.as_ref().map(|a| a.state())
+    }
+    pub fn arm_kind(&self) -> &'static str {
+        self.arm.as_ref().map_or("none", |a| a.kind())
+    }
+    pub fn recorder_status(&self) -> Option<RecorderStatus> {
+        self.recorder.as_ref().map(Recorder::status)
+    }
+    /// Inputs waiting for the move in progress to finish.
+    pub fn queued(&self) -> usize {
+        self.queue.len()
+    }
+    pub fn set_arm_time(&mut self, t: ArmTime) {
+        self.arm_time = t;
+    }
+    /// Let faults clear themselves (autoplay on a simulated arm with fault injection).
+    pub fn set_auto_recover(&mut self, on: bool) {
+        self.auto_recover = on;
+    }
+
+    /// Queue an operator input; it is applied at the next point between steps.
+    pub fn queue(&mut self, input: Input) {
+        self.queue.push_back(input);
+    }
+
+    /// Stop all arm motion now (the operator's stop key). The move in progress fails.
+    pub fn stop_arm(&mut self) {
+        if let Some(arm) = self.arm.as_mut() {
+            arm.stop();
+        }
+    }
+
+    /// After a fault: clear the arm's faults (an explicit operator action), restart the
+    /// episode, and put the cup back at the start (Home, then grip at the start cell).
+    pub fn recover(&mut self) -> Result<(), crate::arm::ArmError> {
+        if !matches!(self.phase, Phase::Faulted { .. } | Phase::Waiting { .. }) {
+            return Ok(());
+        }
+        if let Some(arm) = self.arm.as_mut() {
+            arm.clear_faults()?;
+        }
+        if matches!(self.phase, Phase::Faulted { .. }) {
+            self.queue.push_front(Input::RestartEpisode);
+            let start = self.session.grid().start();
+            self.routine = VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }]);
+        }
+        self.phase = Phase::Ready;
+        Ok(())
+    }
+
+    /// Advance by `elapsed`, starting at most `allowance` new steps. Moves in progress go on
+    /// whatever the allowance (a real arm cannot be paused mid-push).
+    pub fn tick(&mut self, elapsed: Duration, allowance: u32) -> TickReport {
+        let mut report = TickReport::default();
+        let mut budget = match self.arm_time {
+            ArmTime::Scaled(s) => elapsed.mul_f64(s.max(0.0)),
+            ArmTime::Instant => INSTANT,
+        };
+        loop {
+            if let Some((step, purpose)) = self.current {
+                let arm = self.arm.as_mut().expect("moves need an arm");
+                let progress = arm.poll(budget);
+                if self.arm_time != ArmTime::Instant {
+                    budget = Duration::ZERO;
+                }
+                match progress {
+                    Progress::Moving { fraction } => {
+                        self.phase = Phase::Moving { step, fraction };
+                        return report;
+                    }
+                    Progress::Done | Progress::Idle => {
+                        self.current = None;
+                        if purpose == Purpose::Push {
+                            self.commit(&mut report);
+                        }
+                    }
+                    Progress::Failed(fault) => {
+                        self.current = None;
+                        self.fail(fault);
+                        return report;
+                    }
+                }
+                continue;
+            }
+            match &self.phase {
+                Phase::Faulted { .. } if self.auto_recover => {
+                    if self.recover().is_err() {
+                        return report;
+                    }
+                }
+                Phase::Faulted { .. } => return report,
+                _ => {}
+            }
+            self.apply_queued(&mut report);
+            if let Some(step) = self.routine.pop_front() {
+                self.begin(step, Purpose::Routine);
+                if self.current.is_none() {
+                    return report;
+                }
+                continue;
+            }
+            if self.session.is_finished() {
+                self.phase = Phase::Finished;
+                return report;
+            }
+            if let Some(reason) = self.arm_not_ready() {
+                self.phase = Phase::Waiting { reason };
+                return report;
+            }
+            if report.steps >= allowance {
+                self.phase = Phase::Ready;
+                return report;
+            }
+            let Some(d) = self.session.decide().copied() else {
+                continue;
+            };
+            if self.arm.is_some() {
+                self.begin(
+                    RoutineStep::Push {
+                        from: d.cell,
+                        action: d.chosen,
+                    },
+                    Purpose::Push,
+                );
+                if self.current.is_none() {
+                    return report;
+                }
+            } else {
+                self.commit(&mut report);
+            }
+        }
+    }
+
+    fn arm_not_ready(&self) -> Option<String> {
+        match self.arm.as_ref()?.state().status {
+            ArmStatus::Disconnected { reason } => Some(format!("arm disconnected: {reason}")),
+            ArmStatus::Faulted { reason } => Some(format!("arm in fault: {reason}")),
+            ArmStatus::Idle | ArmStatus::Moving => None,
+        }
+    }
+
+    fn begin(&mut self, step: RoutineStep, purpose: Purpose) {
+        let arm = self.arm.as_mut().expect("routine steps need an arm");
+        match arm.begin(step) {
+            Ok(()) => {
+                self.current = Some((step, purpose));
+                self.phase = Phase::Moving {
+                    step,
+                    fraction: 0.0,
+                };
+            }
+            Err(e) => {
+                let fault = match e {
+                    crate::arm::ArmError::Fault(f) => f,
+                    other => ArmFault::Aborted {
+                        reason: other.to_string(),
+                    },
+                };
+                self.fail(fault);
+            }
+        }
+    }
+
+    /// A move failed: abandon the decision it carried (recorded, so replay agrees), and wait.
+    fn fail(&mut self, fault: ArmFault) {
+        let steps = self.session.steps_taken();
+        let event = match self.session.abandon_pending() {
+            Some(decision) => Event::StepFailed(StepFailed {
+                steps,
+                decision,
+                fault: fault.clone(),
+            }),
+            None => Event::ArmFault(ArmFaultRecord {
+                steps,
+                fault: fault.clone(),
+            }),
+        };
+        self.record(&event);
+        tracing::warn!(%fault, "arm move failed");
+        self.routine.clear();
+        self.phase = Phase::Faulted { fault };
+    }
+
+    fn commit(&mut self, report: &mut TickReport) {
+        let Some(out) = self.session.commit() else {
+            return;
+        };
+        self.record(&Event::Step(out));
+        if let Some(state) = self.arm_state() {
+            self.record(&Event::Arm(ArmRecord {
+                steps: self.session.steps_taken(),
+                state,
+            }));
+        }
+        report.steps += 1;
+        self.trail.push(out.next);
+        if out.episode_end.is_some() {
+            self.trail = vec![self.session.grid().start()];
+            if self.arm.is_some() {
+                let start = self.session.grid().start();
+                let reached = out.episode_end.is_some_and(|e| e.reached);
+                if self.session.is_finished() {
+                    if reached {
+                        self.routine
+                            .push_back(RoutineStep::Release { cell: out.next });
+                    }
+                    self.routine.push_back(RoutineStep::Home);
+                } else if reached {
+                    self.routine.extend([
+                        RoutineStep::Release { cell: out.next },
+                        RoutineStep::Grip { cell: start },
+                    ]);
+                } else {
+                    self.routine.push_back(RoutineStep::CarryBack {
+                        from: out.next,
+                        to: start,
+                    });
+                }
+            }
+        }
+        self.last = Some(out);
+    }
+
+    fn apply_queued(&mut self, report: &mut TickReport) {
+        while let Some(input) = self.queue.pop_front() {
+            match self.session.apply(input) {
+                Ok(applied) => {
+                    if matches!(input, Input::RestartEpisode) {
+                        self.trail = vec![self.session.grid().start()];
+                    }
+                    self.record(&Event::Input(applied));
+                    report.applied.push(applied);
+                }
+                Err(e) => report.refused.push((input, e)),
+            }
+        }
+    }
+
+    fn record(&mut self, event: &Event) {
+        if let Some(r) = self.recorder.as_mut() {
+            r.write(event);
+        }
+    }
+
+    /// End the session: apply what is queued, stop the arm, write the end event and close the
+    /// recording. Safe to call more than once.
+    pub fn finish(&mut self, reason: EndReason) -> Option<RecorderStatus> {
+        if self.ended {
+            return self.recorder_status();
+        }
+        self.ended = true;
+        if self.current.is_some() {
+            self.stop_arm();
+            let fault = ArmFault::Stopped;
+            self.current = None;
+            self.fail(fault);
+        } else if self.session.pending().is_none() {
+            let mut report = TickReport::default();
+            self.apply_queued(&mut report);
+        }
+        let end = Event::End(EndRecord {
+            reason,
+            steps: self.session.steps_taken(),
+            episodes: self.session.summaries().len() as u32,
+            labels: self.session.labels_given(),
+        });
+        self.recorder.take().map(|r| r.finish(&end))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::learner::Algorithm;
+    use crate::profile::Profile;
+    use crate::session::SessionConfig;
+
+    fn driver() -> Driver {
+        Driver::new(
+            Session::new(SessionConfig::new(Profile::paper(), Algorithm::BestAction)).unwrap(),
+            None,
+            None,
+        )
+    }
+
+    #[test]
+    fn without_an_arm_steps_follow_the_allowance() {
+        let mut d = driver();
+        assert_eq!(d.tick(Duration::ZERO, 0).steps, 0);
+        assert_eq!(d.tick(Duration::ZERO, 5).steps, 5);
+        assert_eq!(d.session().steps_taken(), 5);
+        assert_eq!(d.trail().len(), 6);
+        let mut steps = 0;
+        while d.phase() != &Phase::Finished {
+            steps += d.tick(Duration::ZERO, 1000).steps;
+        }
+        assert_eq!(u64::from(steps) + 5, d.session().steps_taken());
+        assert_eq!(d.session().summaries().len(), 50);
+    }
+
+    #[test]
+    fn inputs_are_applied_between_steps_and_refusals_reported() {
+        let mut d = driver();
+        d.queue(Input::Label {
+            value: crate::feedback::LabelValue::Good,
+            source: crate::teacher::LabelSource::Key,
+        });
+        let r = d.tick(Duration::ZERO, 1);
+        assert_eq!(r.refused.len(), 1, "nothing to label before the first step");
+        d.queue(Input::Attention { on: false });
+        let r = d.tick(Duration::ZERO, 1);
+        assert_eq!(r.applied.len(), 1);
+        assert!(!d.session().attending());
+    }
+}
