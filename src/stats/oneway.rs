@@ -1,0 +1,317 @@
+//! The one-way tests on groups given in order.
+
+use super::range::StudentizedRange;
+use super::{
+    Analysis, Anova, CONFIDENCE, Comparison, Group, GroupSummary, Levene, StatsError, Welch,
+};
+
+/// One group, rescaled by a common power of two so that sums of squares cannot overflow.
+/// Powers of two rescale exactly, so every statistic is the same as on the raw values.
+#[derive(Debug)]
+struct Scaled<'a> {
+    name: &'a str,
+    values: Vec<f64>,
+    n: f64,
+    mean: f64,
+    var: f64,
+}
+
+/// Run every test on `groups` (at least two, each with at least two finite values).
+///
+/// A group whose values are all equal is an error ([`StatsError::ZeroVariance`]) rather than
+/// an infinite or undefined statistic, so the result never holds NaN or infinity.
+pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
+    if groups.len() < 2 {
+        return Err(StatsError::TooFewGroups {
+            found: groups.len(),
+        });
+    }
+    for g in groups {
+        if g.values.len() < 2 {
+            return Err(StatsError::TooFewValues {
+                group: g.name.clone(),
+                n: g.values.len(),
+            });
+        }
+        if let Some((index, &value)) = g.values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(StatsError::NonFiniteValue {
+                group: g.name.clone(),
+                index: index + 1,
+                value,
+            });
+        }
+    }
+    let largest = groups
+        .iter()
+        .flat_map(|g| g.values.iter())
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    // largest = m·2^exponent with m in [0.5, 1): scaled values lie in [−1, 1].
+    let exponent = if largest > 0.0 {
+        libm::frexp(largest).1
+    } else {
+        0
+    };
+    let scaled: Vec<Scaled> = groups.iter().map(|g| scale(g, exponent)).collect();
+    let constant: Vec<String> = scaled
+        .iter()
+        .filter(|g| g.var <= 0.0)
+        .map(|g| g.name.to_owned())
+        .collect();
+    if !constant.is_empty() {
+        return Err(StatsError::ZeroVariance {
+            test: "Welch's ANOVA and Games–Howell",
+            groups: constant,
+        });
+    }
+    let unscale = |x: f64| libm::ldexp(x, exponent);
+
+    let k = scaled.len();
+    let total: usize = groups.iter().map(|g| g.values.len()).sum();
+    let anova = one_way(
+        &scaled
+            .iter()
+            .map(|g| (g.n, g.mean, g.var))
+            .collect::<Vec<_>>(),
+    )?;
+    let welch = welch(&scaled)?;
+    let levene = levene(&scaled)?;
+
+    let mse = {
+        let ssw: f64 = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum();
+        ssw / (total - k) as f64
+    };
+    let tukey_dist = StudentizedRange::new(k, (total - k) as f64)?;
+    let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
+    let mut tukey = Vec::new();
+    let mut games_howell = Vec::new();
+    for (i, a) in scaled.iter().enumerate() {
+        for b in &scaled[i + 1..] {
+            let diff = b.mean - a.mean;
+            let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
+            tukey.push(comparison(a, b, diff, se, tukey_q, &tukey_dist, unscale));
+
+            let (va, vb) = (a.var / a.n, b.var / b.n);
+            let se = (0.5 * (va + vb)).sqrt();
+            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
+            let dist = StudentizedRange::new(k, df)?;
+            let q = dist.quantile(CONFIDENCE)?;
+            games_howell.push(comparison(a, b, diff, se, q, &dist, unscale));
+        }
+    }
+    let analysis = Analysis {
+        groups: scaled
+            .iter()
+            .map(|g| GroupSummary {
+                name: g.name.to_owned(),
+                n: g.values.len(),
+                mean: unscale(g.mean),
+                sd: unscale(g.var.sqrt()),
+            })
+            .collect(),
+        anova,
+        welch,
+        levene,
+        tukey,
+        games_howell,
+    };
+    ensure_finite(&analysis)?;
+    Ok(analysis)
+}
+
+fn scale(group: &Group, exponent: i32) -> Scaled<'_> {
+    let values: Vec<f64> = group
+        .values
+        .iter()
+        .map(|&v| libm::ldexp(v, -exponent))
+        .collect();
+    let n = values.len() as f64;
+    let rough = values.iter().sum::<f64>() / n;
+    // One correction pass: the mean is then accurate to rounding even for large offsets.
+    let mean = rough + values.iter().map(|v| v - rough).sum::<f64>() / n;
+    let constant = values.iter().all(|&v| v == values[0]);
+    let var = if constant {
+        0.0
+    } else {
+        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    };
+    Scaled {
+        name: &group.name,
+        values,
+        n,
+        mean,
+        var,
+    }
+}
+
+fn comparison(
+    a: &Scaled,
+    b: &Scaled,
+    diff: f64,
+    se: f64,
+    q_crit: f64,
+    dist: &StudentizedRange,
+    unscale: impl Fn(f64) -> f64,
+) -> Comparison {
+    let half = q_crit * se;
+    Comparison {
+        a: a.name.to_owned(),
+        b: b.name.to_owned(),
+        diff: unscale(diff),
+        lower: unscale(diff - half),
+        upper: unscale(diff + half),
+        p: dist.sf(diff.abs() / se),
+    }
+}
+
+/// Classical one-way ANOVA from `(n, mean, variance)` per group.
+fn one_way(groups: &[(f64, f64, f64)]) -> Result<Anova, StatsError> {
+    let k = groups.len();
+    let total: f64 = groups.iter().map(|g| g.0).sum();
+    let grand = groups.iter().map(|(n, m, _)| n * m).sum::<f64>() / total;
+    let ssb: f64 = groups.iter().map(|(n, m, _)| n * (m - grand).powi(2)).sum();
+    let ssw: f64 = groups.iter().map(|(n, _, v)| (n - 1.0) * v).sum();
+    let df_between = k - 1;
+    let df_within = total as usize - k;
+    let f = (ssb / df_between as f64) / (ssw / df_within as f64);
+    Ok(Anova {
+        f,
+        df_between,
+        df_within,
+        p: f_upper_tail(f, df_between as f64, df_within as f64)?,
+    })
+}
+
+/// Welch's ANOVA (algorithms.md §9).
+fn welch(groups: &[Scaled]) -> Result<Welch, StatsError> {
+    let k = groups.len() as f64;
+    let weights: Vec<f64> = groups.iter().map(|g| g.n / g.var).collect();
+    let sum_w: f64 = weights.iter().sum();
+    let weighted_mean = groups
+        .iter()
+        .zip(&weights)
+        .map(|(g, w)| w * g.mean)
+        .sum::<f64>()
+        / sum_w;
+    let a = groups
+        .iter()
+        .zip(&weights)
+        .map(|(g, w)| w * (g.mean - weighted_mean).powi(2))
+        .sum::<f64>()
+        / (k - 1.0);
+    let l: f64 = groups
+        .iter()
+        .zip(&weights)
+        .map(|(g, w)| (1.0 - w / sum_w).powi(2) / (g.n - 1.0))
+        .sum();
+    let f = a / (1.0 + 2.0 * (k - 2.0) * l / (k * k - 1.0));
+    let df1 = k - 1.0;
+    let df2 = (k * k - 1.0) / (3.0 * l);
+    Ok(Welch {
+        f,
+        df1,
+        df2,
+        p: f_upper_tail(f, df1, df2)?,
+    })
+}
+
+/// Levene's test on absolute deviations from each group's median (Brown–Forsythe).
+fn levene(groups: &[Scaled]) -> Result<Levene, StatsError> {
+    let deviations: Vec<(f64, f64, f64)> = groups
+        .iter()
+        .map(|g| {
+            let centre = median(&g.values);
+            let z: Vec<f64> = g.values.iter().map(|v| (v - centre).abs()).collect();
+            let mean = z.iter().sum::<f64>() / g.n;
+            let var = z.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (g.n - 1.0);
+            (g.n, mean, var)
+        })
+        .collect();
+    if deviations.iter().all(|d| d.2 <= 0.0) {
+        return Err(StatsError::ZeroVariance {
+            test: "Levene's test (every group's deviations from its median are equal)",
+            groups: groups.iter().map(|g| g.name.to_owned()).collect(),
+        });
+    }
+    let anova = one_way(&deviations)?;
+    Ok(Levene {
+        w: anova.f,
+        df1: anova.df_between,
+        df2: anova.df_within,
+        p: anova.p,
+    })
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let mid = sorted.len() / 2;
+    if sorted.len() % 2 == 1 {
+        sorted[mid]
+    } else {
+        0.5 * (sorted[mid - 1] + sorted[mid])
+    }
+}
+
+/// Upper tail of F(d1, d2) at `f`, as the regularised incomplete beta at `d2/(d2 + d1·f)`:
+/// passing that argument directly keeps small p-values accurate for large `f`.
+fn f_upper_tail(f: f64, d1: f64, d2: f64) -> Result<f64, StatsError> {
+    if f.is_nan() {
+        return Err(StatsError::NotRepresentable {
+            quantity: "the F statistic".to_owned(),
+        });
+    }
+    if f <= 0.0 {
+        return Ok(1.0);
+    }
+    if f.is_infinite() {
+        return Ok(0.0);
+    }
+    let x = d2 / (d2 + d1 * f);
+    statrs::function::beta::checked_beta_reg(0.5 * d2, 0.5 * d1, x).map_err(|_| {
+        StatsError::InvalidParameter {
+            name: "F distribution degrees of freedom",
+            value: d2,
+        }
+    })
+}
+
+/// The promise that nothing non-finite reaches a report.
+fn ensure_finite(analysis: &Analysis) -> Result<(), StatsError> {
+    let mut fields: Vec<(String, f64)> = Vec::new();
+    for g in &analysis.groups {
+        fields.push((format!("the mean of \"{}\"", g.name), g.mean));
+        fields.push((format!("the SD of \"{}\"", g.name), g.sd));
+    }
+    let a = &analysis.anova;
+    fields.extend([
+        ("the ANOVA F".to_owned(), a.f),
+        ("the ANOVA p".to_owned(), a.p),
+    ]);
+    let w = &analysis.welch;
+    fields.extend([
+        ("Welch's F".to_owned(), w.f),
+        ("Welch's df".to_owned(), w.df2),
+        ("Welch's p".to_owned(), w.p),
+    ]);
+    let l = &analysis.levene;
+    fields.extend([
+        ("Levene's W".to_owned(), l.w),
+        ("Levene's p".to_owned(), l.p),
+    ]);
+    for (label, list) in [
+        ("Tukey", &analysis.tukey),
+        ("Games–Howell", &analysis.games_howell),
+    ] {
+        for c in list {
+            let pair = format!("the {label} {} − {}", c.b, c.a);
+            fields.push((format!("{pair} difference"), c.diff));
+            fields.push((format!("{pair} interval"), c.lower));
+            fields.push((format!("{pair} interval"), c.upper));
+            fields.push((format!("{pair} p"), c.p));
+        }
+    }
+    match fields.into_iter().find(|(_, v)| !v.is_finite()) {
+        Some((quantity, _)) => Err(StatsError::NotRepresentable { quantity }),
+        None => Ok(()),
+    }
+}
