@@ -72,7 +72,7 @@ pub fn read_groups_from(
     }
     let malformed = |error: csv::Error| ColumnsError::Malformed {
         path: path.to_owned(),
-        line: error.position().map_or(0, csv::Position::line),
+        line: error.position().map_or(0, |p| line_at(body, p.byte())),
         message: match error.kind() {
             csv::ErrorKind::Utf8 { err, .. } => format!("not valid UTF-8 ({err})"),
             _ => error.to_string(),
@@ -104,7 +104,6 @@ pub fn read_groups_from(
     let mut groups: Vec<Group> = Vec::new();
     let mut record = csv::StringRecord::new();
     while reader.read_record(&mut record).map_err(malformed)? {
-        let line = record.position().map_or(0, csv::Position::line);
         let name = record.get(group_index).unwrap_or("").trim();
         let raw = record.get(value_index).unwrap_or("").trim();
         let value = raw
@@ -113,7 +112,7 @@ pub fn read_groups_from(
             .filter(|v| v.is_finite())
             .ok_or_else(|| ColumnsError::NotNumber {
                 path: path.to_owned(),
-                line,
+                line: record.position().map_or(0, |p| line_at(body, p.byte())),
                 column: value_column.to_owned(),
                 value: raw.to_owned(),
             })?;
@@ -129,4 +128,22 @@ pub fn read_groups_from(
         });
     }
     Ok(groups)
+}
+
+/// The 1-based line on which the record at byte `offset` starts. csv reports the offset of the
+/// previous line's terminator for CRLF files and its own line count is off by one there, so
+/// skip line ends and count `\n`s. Only computed for an error message.
+fn line_at(body: &[u8], offset: u64) -> u64 {
+    let offset = usize::try_from(offset)
+        .unwrap_or(usize::MAX)
+        .min(body.len());
+    let blank = body[offset..]
+        .iter()
+        .take_while(|b| matches!(b, b'\r' | b'\n'))
+        .count();
+    let newlines = body[..offset + blank]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count();
+    newlines as u64 + 1
 }

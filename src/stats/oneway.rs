@@ -315,3 +315,151 @@ fn ensure_finite(analysis: &Analysis) -> Result<(), StatsError> {
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+
+    fn groups(data: &[(&str, &[f64])]) -> Vec<Group> {
+        data.iter()
+            .map(|(name, values)| Group::new(*name, values.to_vec()))
+            .collect()
+    }
+
+    fn assert_rel(got: f64, want: f64, tol: f64) {
+        let rel = (got / want - 1.0).abs();
+        assert!(
+            rel < tol,
+            "got {got:e}, want {want:e}, relative error {rel:e}"
+        );
+    }
+
+    const A: &[f64] = &[4.1, 5.3, 6.0, 4.8, 5.5, 6.2];
+    const B: &[f64] = &[6.9, 8.4, 7.7, 9.8, 6.1];
+
+    /// With two groups, ANOVA and Tukey are the pooled t-test, Welch and Games–Howell the
+    /// Welch t-test: Student's t from statrs checks them independently.
+    #[test]
+    fn two_groups_reduce_to_t_tests() {
+        let analysis = analyze(&groups(&[("a", A), ("b", B)])).unwrap();
+        let (na, nb) = (A.len() as f64, B.len() as f64);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let var = |v: &[f64]| {
+            let m = mean(v);
+            v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() as f64 - 1.0)
+        };
+        let diff = mean(B) - mean(A);
+        let pooled = ((na - 1.0) * var(A) + (nb - 1.0) * var(B)) / (na + nb - 2.0);
+        let t_pooled = diff / (pooled * (1.0 / na + 1.0 / nb)).sqrt();
+        let student = StudentsT::new(0.0, 1.0, na + nb - 2.0).unwrap();
+        let p_pooled = 2.0 * student.sf(t_pooled.abs());
+        assert_rel(analysis.anova.f, t_pooled * t_pooled, 1e-12);
+        assert_rel(analysis.anova.p, p_pooled, 1e-9);
+        assert_rel(analysis.tukey[0].p, p_pooled, 1e-8);
+        let half = student.inverse_cdf(0.975) * (pooled * (1.0 / na + 1.0 / nb)).sqrt();
+        assert_rel(analysis.tukey[0].upper, diff + half, 1e-8);
+
+        let (va, vb) = (var(A) / na, var(B) / nb);
+        let t_welch = diff / (va + vb).sqrt();
+        let df = (va + vb).powi(2) / (va * va / (na - 1.0) + vb * vb / (nb - 1.0));
+        let welch_t = StudentsT::new(0.0, 1.0, df).unwrap();
+        let p_welch = 2.0 * welch_t.sf(t_welch.abs());
+        assert_rel(analysis.welch.f, t_welch * t_welch, 1e-12);
+        assert_rel(analysis.welch.df2, df, 1e-12);
+        assert_rel(analysis.welch.p, p_welch, 1e-9);
+        assert_rel(analysis.games_howell[0].p, p_welch, 1e-8);
+        let half = welch_t.inverse_cdf(0.975) * (va + vb).sqrt();
+        assert_rel(analysis.games_howell[0].lower, diff - half, 1e-8);
+    }
+
+    #[test]
+    fn pairs_follow_input_order_and_diff_is_b_minus_a() {
+        let c: &[f64] = &[1.0, 2.0, 1.5];
+        let analysis = analyze(&groups(&[("b", B), ("a", A), ("c", c)])).unwrap();
+        let names: Vec<&str> = analysis.groups.iter().map(|g| g.name.as_str()).collect();
+        assert_eq!(names, ["b", "a", "c"]);
+        let pairs: Vec<(&str, &str)> = analysis
+            .tukey
+            .iter()
+            .map(|c| (c.a.as_str(), c.b.as_str()))
+            .collect();
+        assert_eq!(pairs, [("b", "a"), ("b", "c"), ("a", "c")]);
+        let first = &analysis.games_howell[0];
+        assert!(first.diff < 0.0 && first.lower < first.diff && first.diff < first.upper);
+    }
+
+    /// Scaling by a power of two inside must not change any statistic; values near the top of
+    /// the f64 range must not overflow.
+    #[test]
+    fn huge_and_tiny_values_give_the_same_tests() {
+        let base = analyze(&groups(&[("a", A), ("b", B)])).unwrap();
+        for factor in [1e300, 1e-300] {
+            let scaled = |v: &[f64]| v.iter().map(|x| x * factor).collect::<Vec<_>>();
+            let (sa, sb) = (scaled(A), scaled(B));
+            let analysis = analyze(&groups(&[("a", &sa), ("b", &sb)])).unwrap();
+            assert_rel(analysis.anova.f, base.anova.f, 1e-12);
+            assert_rel(analysis.welch.p, base.welch.p, 1e-10);
+            assert_rel(analysis.levene.w, base.levene.w, 1e-10);
+            assert_rel(analysis.tukey[0].upper, base.tukey[0].upper * factor, 1e-10);
+            assert_rel(analysis.groups[1].sd, base.groups[1].sd * factor, 1e-12);
+        }
+    }
+
+    #[test]
+    fn an_unrepresentable_difference_is_an_error_not_infinity() {
+        let low: &[f64] = &[-1.7e308, -1.6e308];
+        let high: &[f64] = &[1.7e308, 1.6e308];
+        let err = analyze(&groups(&[("low", low), ("high", high)])).unwrap_err();
+        assert!(matches!(err, StatsError::NotRepresentable { .. }), "{err}");
+    }
+
+    #[test]
+    fn invalid_input_is_reported_by_name() {
+        assert_eq!(
+            analyze(&groups(&[("only", A)])),
+            Err(StatsError::TooFewGroups { found: 1 })
+        );
+        assert_eq!(
+            analyze(&groups(&[("a", A), ("lonely", &[3.0])])),
+            Err(StatsError::TooFewValues {
+                group: "lonely".into(),
+                n: 1
+            })
+        );
+        let err = analyze(&groups(&[("a", A), ("b", &[1.0, f64::NAN])])).unwrap_err();
+        assert!(
+            matches!(err, StatsError::NonFiniteValue { ref group, index: 2, .. } if group == "b")
+        );
+    }
+
+    #[test]
+    fn a_constant_group_is_named() {
+        let err = analyze(&groups(&[("a", A), ("flat", &[0.1, 0.1, 0.1])])).unwrap_err();
+        assert_eq!(
+            err,
+            StatsError::ZeroVariance {
+                test: "Welch's ANOVA and Games–Howell",
+                groups: vec!["flat".into()]
+            }
+        );
+        assert!(err.to_string().contains("group \"flat\""), "{err}");
+    }
+
+    /// With two values per group the deviations from each median are equal: Levene's test
+    /// has no within-group variation to compare against.
+    #[test]
+    fn levene_without_spread_in_deviations_is_an_error() {
+        let err = analyze(&groups(&[("a", &[1.0, 3.0]), ("b", &[2.0, 7.0])])).unwrap_err();
+        assert!(
+            matches!(err, StatsError::ZeroVariance { test, .. } if test.starts_with("Levene")),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn median_of_odd_and_even_lengths() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+    }
+}
