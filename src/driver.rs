@@ -217,14 +217,10 @@ impl Driver {
                 }
                 continue;
             }
-            match &self.phase {
-                Phase::Faulted { .. } if self.auto_recover => {
-                    if self.recover().is_err() {
-                        return report;
-                    }
-                }
-                Phase::Faulted { .. } => return report,
-                _ => {}
+            if matches!(self.phase, Phase::Faulted { .. })
+                && (!self.auto_recover || self.recover().is_err())
+            {
+                return report;
             }
             self.apply_queued(&mut report);
             if let Some(step) = self.routine.pop_front() {

@@ -16,5 +16,6 @@ pub mod profile;
 pub mod record;
 pub mod rng;
 pub mod session;
+pub mod stats;
 pub mod task;
 pub mod teacher;

@@ -1,1 +1,63 @@
-fn main() {}
+//! The `amps-lab` command: the teaching console and its headless companions.
+
+use amps_lab::cli::UsageError;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Teach a robot arm by reinforcement learning with human feedback when the human is not
+/// always watching: AMPS, Best Action and Similarity on a Kinova Gen3 cup-pushing task.
+#[derive(Debug, Parser)]
+#[command(name = "amps-lab", version, about, propagate_version = true)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run batch experiments headless: the paper's table and figure, and beyond.
+    Experiment(amps_lab::experiment::cli::ExperimentArgs),
+    /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
+    Stats(amps_lab::stats::StatsArgs),
+    /// Play a recorded session back, or verify it with --verify.
+    Replay(amps_lab::record::cli::ReplayArgs),
+    /// List the recorded sessions in a folder.
+    Sessions(amps_lab::record::cli::SessionsArgs),
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
+        Some(Command::Stats(a)) => amps_lab::stats::run(a),
+        Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
+        Some(Command::Replay(_)) => {
+            Err(UsageError::new("the replay console is not built yet; use --verify").into())
+        }
+        Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
+        None => Err(UsageError::new("the teaching console is not built yet; see --help").into()),
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        // A closed pipe (`amps-lab … | head`) is the reader's choice, not a failure.
+        Err(e)
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) =>
+        {
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("amps-lab: {e:#}");
+            if e.downcast_ref::<UsageError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+    }
+}

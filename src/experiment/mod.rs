@@ -2,8 +2,8 @@
 //! terms. Runs are independent and seeded by (seed, run index), so results do not depend on
 //! the number of threads or their scheduling; rayon's ordered collect keeps the output order.
 
-//TMP pub mod cli;
-//TMP pub mod output;
+pub mod cli;
+pub mod output;
 pub mod plot;
 
 use crate::attention::AttentionSchedule;
