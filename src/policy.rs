@@ -58,43 +58,58 @@ fn clamp_logit(x: f64) -> f64 {
     x.clamp(-LOGIT_LIMIT, LOGIT_LIMIT)
 }
 
-/// `exp(x_a − max)` over `mask`, 0 elsewhere. `mask` must not be empty.
-fn shifted_exp(logits: &Probs, mask: ActionSet) -> Probs {
-    let mut m = f64::NEG_INFINITY;
-    for a in mask.iter() {
-        m = m.max(logits[a.index()]);
-    }
-    let mut out = [0.0; 4];
-    if m == f64::NEG_INFINITY {
-        // Every logit is −∞: no information, so uniform over the mask.
-        for a in mask.iter() {
-            out[a.index()] = 1.0;
-        }
-        return out;
-    }
-    for a in mask.iter() {
-        out[a.index()] = libm::exp(logits[a.index()] - m);
-    }
-    out
+#[inline]
+fn has(mask: ActionSet, i: usize) -> bool {
+    mask.0 >> i & 1 == 1
 }
 
-/// Divide by the sum over `mask`; `None` if the sum is too small to trust.
-fn normalised(w: &Probs, mask: ActionSet) -> Option<Probs> {
-    let sum: f64 = mask.iter().map(|a| w[a.index()]).sum();
+/// `exp(x_a − max)` over `mask`, 0 elsewhere, and their sum. `mask` must not be empty.
+#[inline]
+fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
+    let mut m = f64::NEG_INFINITY;
+    for (i, &x) in logits.iter().enumerate() {
+        if has(mask, i) {
+            m = m.max(x);
+        }
+    }
+    let mut out = [0.0; 4];
+    let mut sum = 0.0;
+    if m == f64::NEG_INFINITY {
+        // Every logit is −∞: no information, so uniform over the mask.
+        for (i, o) in out.iter_mut().enumerate() {
+            if has(mask, i) {
+                *o = 1.0;
+                sum += 1.0;
+            }
+        }
+        return (out, sum);
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        if has(mask, i) {
+            *o = libm::exp(logits[i] - m);
+            sum += *o;
+        }
+    }
+    (out, sum)
+}
+
+/// Divide by `sum` (the total over the mask; entries outside it are 0); `None` if the sum is
+/// too small to trust.
+#[inline]
+fn normalised(mut w: Probs, sum: f64) -> Option<Probs> {
     if sum.is_nan() || sum < UNDERFLOW_GUARD || sum.is_infinite() {
         return None;
     }
-    let mut out = [0.0; 4];
-    for a in mask.iter() {
-        out[a.index()] = w[a.index()] / sum;
+    for v in &mut w {
+        *v /= sum;
     }
-    Some(out)
+    Some(w)
 }
 
 /// `softmax(logits)` over `mask`.
 pub fn softmax(logits: &Probs, mask: ActionSet) -> Probs {
-    let e = shifted_exp(logits, mask);
-    normalised(&e, mask).expect("a shifted exponential has an entry equal to 1")
+    let (e, sum) = shifted_exp(logits, mask);
+    normalised(e, sum).expect("a shifted exponential has an entry equal to 1")
 }
 
 /// Boltzmann logits `Q/τ`, clamped so they stay finite.
@@ -106,8 +121,10 @@ pub fn boltzmann_logits(q: &Probs, tau: f64) -> Probs {
 pub fn uniform(mask: ActionSet) -> Probs {
     let mut out = [0.0; 4];
     let p = 1.0 / f64::from(mask.len().max(1));
-    for a in mask.iter() {
-        out[a.index()] = p;
+    for (i, o) in out.iter_mut().enumerate() {
+        if has(mask, i) {
+            *o = p;
+        }
     }
     out
 }
@@ -115,23 +132,37 @@ pub fn uniform(mask: ActionSet) -> Probs {
 /// `base_a · w_a` renormalised over `mask`, where `w` are non-negative weights given with
 /// their logs. Computed directly when the products are well scaled, in log space otherwise;
 /// if every product is 0 the result is `base` renormalised over `mask` (design: "if every term
-/// is 0, fall back to Pr_q"). `base` must have positive mass on `mask` unless it is all zero,
-/// in which case the result is uniform over `mask`.
+/// is 0, fall back to Pr_q"), or uniform over `mask` if `base` has no mass there either.
 pub fn reweight(base: &Probs, w: &Probs, log_w: &Probs, mask: ActionSet) -> Probs {
     let mut prod = [0.0; 4];
-    for a in mask.iter() {
-        prod[a.index()] = base[a.index()] * w[a.index()];
+    let mut sum = 0.0;
+    for (i, p) in prod.iter_mut().enumerate() {
+        if has(mask, i) {
+            *p = base[i] * w[i];
+            sum += *p;
+        }
     }
-    if let Some(p) = normalised(&prod, mask) {
-        return p;
-    }
+    normalised(prod, sum).unwrap_or_else(|| reweight_in_log_space(base, log_w, mask))
+}
+
+#[cold]
+fn reweight_in_log_space(base: &Probs, log_w: &Probs, mask: ActionSet) -> Probs {
     let mut logits = [f64::NEG_INFINITY; 4];
-    for a in mask.iter() {
-        let i = a.index();
-        logits[i] = libm::log(base[i]) + log_w[i];
+    for (i, l) in logits.iter_mut().enumerate() {
+        if has(mask, i) {
+            *l = libm::log(base[i]) + log_w[i];
+        }
     }
-    if mask.iter().all(|a| logits[a.index()] == f64::NEG_INFINITY) {
-        return normalised(base, mask).unwrap_or_else(|| uniform(mask));
+    if (0..4).all(|i| !has(mask, i) || logits[i] == f64::NEG_INFINITY) {
+        let mut b = [0.0; 4];
+        let mut sum = 0.0;
+        for (i, v) in b.iter_mut().enumerate() {
+            if has(mask, i) {
+                *v = base[i];
+                sum += *v;
+            }
+        }
+        return normalised(b, sum).unwrap_or_else(|| uniform(mask));
     }
     softmax(&logits, mask)
 }

@@ -270,7 +270,7 @@ impl Session {
             acc_return: 0.0,
             acc_attended: 0,
             acc_labels: 0,
-            summaries: Vec::with_capacity(config.episodes as usize),
+            summaries: Vec::with_capacity(config.episodes.min(1024) as usize),
             config,
         };
         s.attending_now = s.scheduled_attention();
