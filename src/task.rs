@@ -160,7 +160,10 @@ impl Grid {
         c.row as usize * self.size as usize + c.col as usize
     }
     pub const fn cell(self, index: usize) -> Cell {
-        Cell::new((index / self.size as usize) as u16, (index % self.size as usize) as u16)
+        Cell::new(
+            (index / self.size as usize) as u16,
+            (index % self.size as usize) as u16,
+        )
     }
     pub fn contains(self, c: Cell) -> bool {
         c.row < self.size && c.col < self.size
@@ -198,7 +201,11 @@ impl Grid {
 
     /// Reward for entering `c`.
     pub fn reward(self, c: Cell) -> f64 {
-        if c == self.goal() { GOAL_REWARD } else { STEP_REWARD }
+        if c == self.goal() {
+            GOAL_REWARD
+        } else {
+            STEP_REWARD
+        }
     }
 
     /// Moves on a shortest path from start to goal.
@@ -226,7 +233,10 @@ mod tests {
         assert_eq!(g.available(Cell::new(3, 3)), ActionSet::ALL);
         assert_eq!(g.available(Cell::new(0, 3)).len(), 3);
         assert_eq!(g.next(Cell::new(0, 0), Action::Up), None);
-        assert_eq!(g.next(Cell::new(0, 0), Action::Right), Some(Cell::new(0, 1)));
+        assert_eq!(
+            g.next(Cell::new(0, 0), Action::Right),
+            Some(Cell::new(0, 1))
+        );
         assert_eq!(g.shortest_path(), 12);
     }
 

@@ -117,3 +117,7 @@ pub trait Arm: Send {
     /// Clear a fault: an explicit operator action, never automatic.
     fn clear_faults(&mut self) -> Result<(), ArmError>;
 }
+
+pub mod calibration;
+pub mod kinematics;
+pub mod sim;

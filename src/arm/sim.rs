@@ -1,0 +1,884 @@
+//! A kinematic Gen3: joint angles from the inverse kinematics, moves that take as long as the
+//! real arm's speed limits make them, the cup routine, a cup that rides in the gripper, and
+//! seeded fault injection for exercising the recovery paths.
+//!
+//! The simulator never reads a clock: [`Arm::poll`] advances a virtual clock by the time it is
+//! given (scaled by the speed multiplier), so every run is reproducible.
+//!
+//! Free moves interpolate in joint space with a quintic time law (zero velocity and
+//! acceleration at both ends), timed so the fastest joint just reaches its velocity cap.
+//! Straight lines (pushes, lifts, descents, Kortex pose moves) are sampled every 2 mm / 1°
+//! through the IK, each sample seeded from the previous one, and timed by the same law so
+//! that neither the Cartesian speed nor any joint's cap is exceeded.
+
+use crate::arm::calibration::{Calibration, CalibrationError};
+use crate::arm::kinematics::{
+    self, Joints, MAX_VELOCITIES, TABLE_SEED, angle_from_down, forward, joints_to_deg,
+    pose_from_isometry, tool_down, unwrap_near,
+};
+use crate::arm::{Arm, ArmError, ArmFault, ArmState, ArmStatus, Pose, Progress, RoutineStep};
+use crate::task::Cell;
+use nalgebra::{Isometry3, Translation3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+use std::time::Duration;
+
+/// The Gen3's Cartesian twist limits (gen3.md §1).
+pub const MAX_LINEAR_SPEED: f64 = 0.5;
+pub const MAX_ANGULAR_SPEED_DEG: f64 = 99.7;
+/// Where the 2F-85's fingers stop on the cup; closing further means nothing is between them.
+pub const CUP_CLOSURE: f64 = 0.6;
+/// Peak of the quintic time law's velocity, relative to the average: ds/dτ at τ = ½.
+const QUINTIC_PEAK: f64 = 1.875;
+/// Straight lines are sampled at least this finely.
+const LINE_STEP_M: f64 = 0.002;
+const LINE_STEP_RAD: f64 = 0.0175;
+/// A joint jumping this far between two close samples means the line crosses a singularity.
+const LINE_MAX_JOINT_JUMP: f64 = 0.15;
+/// The tool is "at" a pose within this distance and angle.
+const AT_POSITION: f64 = 1e-3;
+const AT_ANGLE: f64 = 0.01;
+
+/// Probabilities of the injected faults, each in 0…1.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct FaultRates {
+    /// A `Grip` closes on nothing.
+    pub missed_grip: f64,
+    /// Any move stops part-way with an abort.
+    pub abort: f64,
+}
+
+/// Everything that shapes the simulated arm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimConfig {
+    pub calibration: Calibration,
+    /// Joint velocity cap for free moves (deg/s), below the URDF limits: a common safe cap.
+    pub joint_speed_cap_deg_s: f64,
+    /// Cartesian speed of pushes, lifts and descents (m/s).
+    pub push_speed: f64,
+    /// How far above the gripping height the tool travels between cells (m).
+    pub lift: f64,
+    /// Time for a full gripper stroke, open to closed (s).
+    pub gripper_stroke_s: f64,
+    /// Virtual seconds per polled second.
+    pub speed: f64,
+    /// Every step completes on the first poll (batch runs).
+    pub instant: bool,
+    pub faults: FaultRates,
+    pub seed: u64,
+}
+
+impl SimConfig {
+    /// The defaults for a calibration: 50°/s joints, 0.1 m/s pushes, 10 cm lift, no faults.
+    pub fn new(calibration: Calibration) -> SimConfig {
+        SimConfig {
+            calibration,
+            joint_speed_cap_deg_s: 50.0,
+            push_speed: 0.1,
+            lift: 0.10,
+            gripper_stroke_s: 0.8,
+            speed: 1.0,
+            instant: false,
+            faults: FaultRates::default(),
+            seed: 0,
+        }
+    }
+}
+
+/// A simulator configuration that cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    #[error("{what} must be a finite positive number, got {value}")]
+    NotPositive { what: &'static str, value: f64 },
+    #[error("{what} must be a probability in 0…1, got {value}")]
+    Probability { what: &'static str, value: f64 },
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+    #[error(transparent)]
+    Arm(#[from] ArmError),
+}
+
+fn positive(what: &'static str, value: f64) -> Result<f64, SimError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(SimError::NotPositive { what, value })
+    }
+}
+
+fn probability(what: &'static str, value: f64) -> Result<f64, SimError> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(value)
+    } else {
+        Err(SimError::Probability { what, value })
+    }
+}
+
+/// Speed limits of a Cartesian move (Kortex `CartesianSpeed`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CartesianSpeed {
+    /// m/s
+    pub translation: f64,
+    /// deg/s
+    pub orientation: f64,
+}
+
+/// The cup in the table frame (metres; z is the cup's bottom above the table).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Cup {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub gripped: bool,
+}
+
+/// What a gripper segment does to the cup.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum GripEffect {
+    None,
+    /// Let go as the fingers start to open.
+    Release,
+    /// Hold the cup once closed (if it is under the tool; otherwise the grip misses).
+    Grab,
+    /// The injected fault: the fingers close on nothing.
+    Miss,
+}
+
+#[derive(Debug, Clone)]
+enum Segment {
+    Joint {
+        from: Joints,
+        to: Joints,
+        duration: f64,
+    },
+    /// Joint samples evenly spaced along a straight tool line.
+    Line { samples: Vec<Joints>, duration: f64 },
+    Gripper {
+        from: f64,
+        to: f64,
+        duration: f64,
+        effect: GripEffect,
+    },
+}
+
+/// Quintic time law: position and velocity (per unit τ) of s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
+fn quintic(tau: f64) -> (f64, f64) {
+    let t = tau.clamp(0.0, 1.0);
+    let t2 = t * t;
+    (
+        t2 * t * (10.0 - 15.0 * t + 6.0 * t2),
+        30.0 * t2 * (1.0 - 2.0 * t + t2),
+    )
+}
+
+impl Segment {
+    fn duration(&self) -> f64 {
+        match self {
+            Segment::Joint { duration, .. }
+            | Segment::Line { duration, .. }
+            | Segment::Gripper { duration, .. } => *duration,
+        }
+    }
+
+    /// Joints, joint velocities (rad/s) and gripper at `t` seconds into the segment.
+    fn sample(&self, t: f64, gripper: f64) -> (Option<(Joints, Joints)>, f64) {
+        let d = self.duration();
+        let (s, ds) = quintic(t / d);
+        let rate = ds / d;
+        match self {
+            Segment::Joint { from, to, .. } => {
+                let mut q = *from;
+                let mut v = [0.0; 6];
+                for i in 0..6 {
+                    q[i] = from[i] + (to[i] - from[i]) * s;
+                    v[i] = (to[i] - from[i]) * rate;
+                }
+                (Some((q, v)), gripper)
+            }
+            Segment::Line { samples, .. } => {
+                let n = samples.len() - 1;
+                let x = s * n as f64;
+                let k = (x.floor() as usize).min(n - 1);
+                let f = x - k as f64;
+                let (a, b) = (&samples[k], &samples[k + 1]);
+                let mut q = *a;
+                let mut v = [0.0; 6];
+                for i in 0..6 {
+                    q[i] = a[i] + (b[i] - a[i]) * f;
+                    v[i] = (b[i] - a[i]) * n as f64 * rate;
+                }
+                (Some((q, v)), gripper)
+            }
+            Segment::Gripper { from, to, .. } => (None, from + (to - from) * s),
+        }
+    }
+}
+
+/// Builds the segments of one move, tracking where the arm will be after each.
+#[derive(Debug)]
+struct Planner<'a> {
+    cfg: &'a SimConfig,
+    q: Joints,
+    gripper: f64,
+    segments: Vec<Segment>,
+}
+
+impl Planner<'_> {
+    fn tool(&self) -> Isometry3<f64> {
+        forward(&self.q).tool
+    }
+
+    fn joint_caps(&self, cap_deg_s: f64) -> Joints {
+        MAX_VELOCITIES.map(|m| m.min(cap_deg_s.to_radians()))
+    }
+
+    /// A free move in joint space, the continuous joints taking the short way round.
+    fn joints(&mut self, to: &Joints, cap_deg_s: f64) {
+        let to = unwrap_near(to, &self.q);
+        let caps = self.joint_caps(cap_deg_s);
+        let duration = (0..6)
+            .map(|i| QUINTIC_PEAK * (to[i] - self.q[i]).abs() / caps[i])
+            .fold(0.0, f64::max);
+        if duration > 0.0 {
+            self.segments.push(Segment::Joint {
+                from: self.q,
+                to,
+                duration,
+            });
+        }
+        self.q = to;
+    }
+
+    /// A straight tool line (position lerp, orientation slerp) to `target`.
+    fn line(&mut self, target: &Isometry3<f64>, speed: CartesianSpeed) -> Result<(), ArmError> {
+        let start = self.tool();
+        let length = (target.translation.vector - start.translation.vector).norm();
+        let angle = start.rotation.angle_to(&target.rotation);
+        let n = ((length / LINE_STEP_M).max(angle / LINE_STEP_RAD).ceil() as usize).max(1);
+        if length < 1e-9 && angle < 1e-9 {
+            return Ok(());
+        }
+        let caps = self.joint_caps(self.cfg.joint_speed_cap_deg_s);
+        let mut samples = Vec::with_capacity(n + 1);
+        samples.push(self.q);
+        let mut joint_time: f64 = 0.0;
+        for k in 1..=n {
+            let s = k as f64 / n as f64;
+            let pose = Isometry3::from_parts(
+                Translation3::from(start.translation.vector.lerp(&target.translation.vector, s)),
+                start.rotation.slerp(&target.rotation, s),
+            );
+            let prev = samples[k - 1];
+            let q = unwrap_near(&kinematics::inverse(&pose, &prev)?, &prev);
+            for i in 0..6 {
+                let jump = (q[i] - prev[i]).abs();
+                if jump > LINE_MAX_JOINT_JUMP {
+                    let p = target.translation.vector;
+                    return Err(kinematics::KinematicsError::Singular {
+                        x: p.x,
+                        y: p.y,
+                        z: p.z,
+                    }
+                    .into());
+                }
+                // Peak joint speed on this piece: Δq · n · QUINTIC_PEAK / T ≤ cap.
+                joint_time = joint_time.max(jump * n as f64 / caps[i]);
+            }
+            samples.push(q);
+        }
+        let duration = QUINTIC_PEAK
+            * (length / speed.translation)
+                .max(angle / speed.orientation.to_radians())
+                .max(joint_time);
+        self.q = samples[n];
+        self.segments.push(Segment::Line { samples, duration });
+        Ok(())
+    }
+
+    fn gripper(&mut self, to: f64, effect: GripEffect) {
+        let duration = (to - self.gripper).abs() * self.cfg.gripper_stroke_s;
+        if duration > 0.0 || effect != GripEffect::None {
+            self.segments.push(Segment::Gripper {
+                from: self.gripper,
+                to,
+                duration,
+                effect,
+            });
+        }
+        self.gripper = to;
+    }
+
+    fn push_speed(&self) -> CartesianSpeed {
+        CartesianSpeed {
+            translation: self.cfg.push_speed,
+            orientation: 30.0,
+        }
+    }
+
+    /// Tool down and low over the table: lift straight up before a free move, so the
+    /// gripper (and a cup in it) does not sweep across the table.
+    fn lift_if_low(&mut self) -> Result<(), ArmError> {
+        let tool = self.tool();
+        let p = tool.translation.vector;
+        let travel = self.cfg.calibration.tool_height + self.cfg.lift;
+        if angle_from_down(&tool) < 0.05 && p.z < travel - AT_POSITION {
+            self.line(
+                &tool_down(Vector3::new(p.x, p.y, travel)),
+                self.push_speed(),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn at(&self, target: &Isometry3<f64>) -> bool {
+        let tool = self.tool();
+        (tool.translation.vector - target.translation.vector).norm() < AT_POSITION
+            && tool.rotation.angle_to(&target.rotation) < AT_ANGLE
+    }
+
+    /// Tool down at the gripping height over `cell`: lift, travel above it, descend.
+    fn go_to_cell(&mut self, cell: Cell) -> Result<(), ArmError> {
+        let cal = &self.cfg.calibration;
+        let grip = tool_down(cal.tool_position(cell, 0.0)?);
+        if self.at(&grip) {
+            return Ok(());
+        }
+        let above = cal.tool_position(cell, self.cfg.lift)?;
+        self.lift_if_low()?;
+        let q_above = kinematics::inverse_down(above, &TABLE_SEED)
+            .map_err(|e| ArmError::Unreachable(format!("above cell {cell}: {e}")))?;
+        self.joints(&q_above, self.cfg.joint_speed_cap_deg_s);
+        self.line(&grip, self.push_speed())
+    }
+}
+
+/// A move in progress.
+#[derive(Debug, Clone)]
+struct Motion {
+    segments: Vec<Segment>,
+    index: usize,
+    /// Seconds into `segments[index]`.
+    local: f64,
+    /// Whether `segments[index]`'s start effect has been applied.
+    started: bool,
+    elapsed: f64,
+    total: f64,
+    /// The injected abort: virtual seconds into the move.
+    abort_at: Option<f64>,
+}
+
+/// The simulated Gen3.
+#[derive(Debug, Clone)]
+pub struct SimArm {
+    cfg: SimConfig,
+    q: Joints,
+    velocity: Joints,
+    gripper: f64,
+    cup: Cup,
+    motion: Option<Motion>,
+    outcome: Progress,
+    fault: Option<ArmFault>,
+    rng: Pcg64Mcg,
+    clock: f64,
+}
+
+/// A uniform draw in [0, 1) from the top 53 bits.
+fn unit(rng: &mut Pcg64Mcg) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+impl SimArm {
+    /// A simulator at Home with the gripper open and the cup on the start cell. Fails if the
+    /// configuration is invalid or any cell (at the gripping or travel height) is out of reach.
+    pub fn new(cfg: SimConfig) -> Result<SimArm, SimError> {
+        positive("the joint speed cap", cfg.joint_speed_cap_deg_s)?;
+        positive("the push speed", cfg.push_speed)?;
+        positive("the lift height", cfg.lift)?;
+        positive("the gripper stroke time", cfg.gripper_stroke_s)?;
+        positive("the speed multiplier", cfg.speed)?;
+        probability("the missed-grip probability", cfg.faults.missed_grip)?;
+        probability("the abort probability", cfg.faults.abort)?;
+        let cal = &cfg.calibration;
+        cal.solve_grid()?;
+        let lifted = Calibration {
+            tool_height: cal.tool_height + cfg.lift,
+            ..cal.clone()
+        };
+        lifted.solve_grid()?;
+        let [x, y] = cal.table_xy(0.0, 0.0);
+        Ok(SimArm {
+            rng: Pcg64Mcg::seed_from_u64(cfg.seed),
+            cfg,
+            q: kinematics::HOME,
+            velocity: [0.0; 6],
+            gripper: 0.0,
+            cup: Cup {
+                x,
+                y,
+                z: 0.0,
+                gripped: false,
+            },
+            motion: None,
+            outcome: Progress::Idle,
+            fault: None,
+            clock: 0.0,
+        })
+    }
+
+    pub fn config(&self) -> &SimConfig {
+        &self.cfg
+    }
+
+    /// Change the speed multiplier (the UI's slower/faster keys).
+    pub fn set_speed(&mut self, speed: f64) -> Result<(), SimError> {
+        self.cfg.speed = positive("the speed multiplier", speed)?;
+        Ok(())
+    }
+
+    pub fn set_instant(&mut self, instant: bool) {
+        self.cfg.instant = instant;
+    }
+
+    /// Joint angles in radians as the simulator holds them (continuous joints unwrapped).
+    pub fn joints(&self) -> Joints {
+        self.q
+    }
+
+    /// Joint velocities in rad/s.
+    pub fn joint_velocities(&self) -> Joints {
+        self.velocity
+    }
+
+    /// The tool pose as an isometry in the base frame.
+    pub fn tool(&self) -> Isometry3<f64> {
+        forward(&self.q).tool
+    }
+
+    pub fn cup(&self) -> Cup {
+        self.cup
+    }
+
+    /// The cup's fractional grid position (row, col), for animating it between cells.
+    pub fn cup_grid_position(&self) -> (f64, f64) {
+        self.cfg.calibration.grid_position([self.cup.x, self.cup.y])
+    }
+
+    /// The grid cell the cup stands in (nearest centre), if it is on the grid.
+    pub fn cup_cell(&self) -> Option<Cell> {
+        let (r, c) = self.cup_grid_position();
+        let (r, c) = (r.round(), c.round());
+        let n = f64::from(self.cfg.calibration.grid.size);
+        (r >= 0.0 && c >= 0.0 && r < n && c < n).then(|| Cell::new(r as u16, c as u16))
+    }
+
+    /// Virtual time since construction.
+    pub fn clock(&self) -> Duration {
+        Duration::from_secs_f64(self.clock)
+    }
+
+    pub fn is_busy(&self) -> bool {
+        self.motion.is_some()
+    }
+
+    /// The fault the arm is in, until [`Arm::clear_faults`].
+    pub fn fault(&self) -> Option<&ArmFault> {
+        self.fault.as_ref()
+    }
+
+    /// Move to joint angles given in degrees (any range; Kortex's 0…360 is wrapped), at most
+    /// `speed_deg_s` (default: the configured cap). Kortex `reach_joint_angles`.
+    pub fn begin_reach_joints_deg(
+        &mut self,
+        target_deg: [f64; 6],
+        speed_deg_s: Option<f64>,
+    ) -> Result<(), ArmError> {
+        self.ready()?;
+        let target = kinematics::joints_from_kortex_deg(&target_deg);
+        kinematics::check_limits(&target)?;
+        let cap = match speed_deg_s {
+            Some(s) => positive("the joint speed", s)
+                .map_err(|e| ArmError::Unreachable(e.to_string()))?
+                .min(self.cfg.joint_speed_cap_deg_s),
+            None => self.cfg.joint_speed_cap_deg_s,
+        };
+        let mut plan = self.planner();
+        plan.joints(&target, cap);
+        let segments = plan.segments;
+        self.start(segments, false);
+        Ok(())
+    }
+
+    /// Move the tool along a straight line to `target` (Kortex `reach_pose`), within `speed`
+    /// (default: the push speed and 30°/s; capped at the Gen3's twist limits).
+    pub fn begin_reach_pose(
+        &mut self,
+        target: Pose,
+        speed: Option<CartesianSpeed>,
+    ) -> Result<(), ArmError> {
+        self.ready()?;
+        let iso = kinematics::isometry_from_pose(&target)?;
+        let speed = match speed {
+            Some(s) => {
+                let bad = |what, value| {
+                    ArmError::Unreachable(format!("{what} {value} is not a positive speed"))
+                };
+                if !(s.translation.is_finite() && s.translation > 0.0) {
+                    return Err(bad("translation", s.translation));
+                }
+                if !(s.orientation.is_finite() && s.orientation > 0.0) {
+                    return Err(bad("orientation", s.orientation));
+                }
+                CartesianSpeed {
+                    translation: s.translation.min(MAX_LINEAR_SPEED),
+                    orientation: s.orientation.min(MAX_ANGULAR_SPEED_DEG),
+                }
+            }
+            None => CartesianSpeed {
+                translation: self.cfg.push_speed,
+                orientation: 30.0,
+            },
+        };
+        let mut plan = self.planner();
+        plan.line(&iso, speed)?;
+        let segments = plan.segments;
+        self.start(segments, false);
+        Ok(())
+    }
+
+    /// Move the gripper to `closure` (0 open … 1 closed; Kortex GRIPPER_POSITION). Closing on
+    /// the cup stops at [`CUP_CLOSURE`] and holds it; opening lets it go.
+    pub fn begin_gripper(&mut self, closure: f64) -> Result<(), ArmError> {
+        self.ready()?;
+        if !(0.0..=1.0).contains(&closure) {
+            return Err(ArmError::Unreachable(format!(
+                "gripper position {closure} is outside 0…1"
+            )));
+        }
+        let mut plan = self.planner();
+        if closure < plan.gripper {
+            let effect = if self.cup.gripped {
+                GripEffect::Release
+            } else {
+                GripEffect::None
+            };
+            plan.gripper(closure, effect);
+        } else if closure >= CUP_CLOSURE
+            && plan.gripper < CUP_CLOSURE
+            && !self.cup.gripped
+            && self.cup_under_tool()
+        {
+            plan.gripper(CUP_CLOSURE, GripEffect::Grab);
+        } else {
+            plan.gripper(closure, GripEffect::None);
+        }
+        let segments = plan.segments;
+        self.start(segments, false);
+        Ok(())
+    }
+
+    fn ready(&self) -> Result<(), ArmError> {
+        if self.motion.is_some() {
+            return Err(ArmError::Busy);
+        }
+        match &self.fault {
+            Some(f) => Err(ArmFault::Faulted {
+                reason: f.to_string(),
+            }
+            .into()),
+            None => Ok(()),
+        }
+    }
+
+    fn planner(&self) -> Planner<'_> {
+        Planner {
+            cfg: &self.cfg,
+            q: self.q,
+            gripper: self.gripper,
+            segments: Vec::new(),
+        }
+    }
+
+    /// The cup between the fingers: under the tool within a third of a cell, tool low enough.
+    fn cup_under_tool(&self) -> bool {
+        let p = self.tool().translation.vector;
+        let cal = &self.cfg.calibration;
+        (p.x - self.cup.x).hypot(p.y - self.cup.y) < cal.cell_length / 3.0
+            && p.z < cal.tool_height + 0.02
+    }
+
+    /// Draw this move's faults (always three draws, so the stream does not depend on the
+    /// rates) and start it. A planned grab becomes a miss with the missed-grip rate.
+    fn start(&mut self, mut segments: Vec<Segment>, may_miss: bool) {
+        let (u_miss, u_abort, u_when) = (
+            unit(&mut self.rng),
+            unit(&mut self.rng),
+            unit(&mut self.rng),
+        );
+        if may_miss && u_miss < self.cfg.faults.missed_grip {
+            for seg in &mut segments {
+                if let Segment::Gripper {
+                    to,
+                    duration,
+                    effect: effect @ GripEffect::Grab,
+                    from,
+                } = seg
+                {
+                    *effect = GripEffect::Miss;
+                    *to = 1.0;
+                    *duration = (1.0 - *from) * self.cfg.gripper_stroke_s;
+                }
+            }
+        }
+        let total: f64 = segments.iter().map(Segment::duration).sum();
+        let abort_at = (total > 0.0 && u_abort < self.cfg.faults.abort).then_some(u_when * total);
+        self.outcome = Progress::Moving { fraction: 0.0 };
+        self.motion = Some(Motion {
+            segments,
+            index: 0,
+            local: 0.0,
+            started: false,
+            elapsed: 0.0,
+            total,
+            abort_at,
+        });
+    }
+
+    fn plan_step(&mut self, step: RoutineStep) -> Result<(Vec<Segment>, bool), ArmError> {
+        let cal = self.cfg.calibration.clone();
+        let check = |cell: Cell| cal.tool_position(cell, 0.0).map(|_| ());
+        let mut plan = self.planner();
+        let mut may_miss = false;
+        match step {
+            RoutineStep::Home => {
+                plan.lift_if_low()?;
+                plan.joints(&kinematics::HOME, self.cfg.joint_speed_cap_deg_s);
+            }
+            RoutineStep::Grip { cell } => {
+                check(cell)?;
+                let grip = tool_down(cal.tool_position(cell, 0.0)?);
+                if !(self.cup.gripped && plan.at(&grip)) {
+                    if plan.gripper > 0.0 {
+                        let effect = if self.cup.gripped {
+                            GripEffect::Release
+                        } else {
+                            GripEffect::None
+                        };
+                        plan.gripper(0.0, effect);
+                    }
+                    plan.go_to_cell(cell)?;
+                    plan.gripper(CUP_CLOSURE, GripEffect::Grab);
+                    may_miss = true;
+                }
+            }
+            RoutineStep::Push { from, action } => {
+                check(from)?;
+                let to = cal.grid.next(from, action).ok_or_else(|| {
+                    ArmError::Unreachable(format!(
+                        "pushing {action} from {from} leaves the {n}×{n} grid",
+                        n = cal.grid.size
+                    ))
+                })?;
+                plan.go_to_cell(from)?;
+                let target = tool_down(cal.tool_position(to, 0.0)?);
+                let speed = plan.push_speed();
+                plan.line(&target, speed)?;
+            }
+            RoutineStep::CarryBack { from, to } => {
+                check(from)?;
+                check(to)?;
+                plan.go_to_cell(from)?;
+                plan.go_to_cell(to)?;
+            }
+            RoutineStep::Release { cell } => {
+                check(cell)?;
+                plan.go_to_cell(cell)?;
+                let effect = if self.cup.gripped {
+                    GripEffect::Release
+                } else {
+                    GripEffect::None
+                };
+                plan.gripper(0.0, effect);
+                plan.lift_if_low()?;
+                plan.joints(&kinematics::HOME, self.cfg.joint_speed_cap_deg_s);
+            }
+        }
+        Ok((plan.segments, may_miss))
+    }
+
+    fn follow_cup(&mut self) {
+        if self.cup.gripped {
+            let p = self.tool().translation.vector;
+            self.cup = Cup {
+                x: p.x,
+                y: p.y,
+                z: (p.z - self.cfg.calibration.tool_height).max(0.0),
+                gripped: true,
+            };
+        }
+    }
+
+    fn fail(&mut self, fault: ArmFault) {
+        self.motion = None;
+        self.velocity = [0.0; 6];
+        if fault != ArmFault::Stopped {
+            self.fault = Some(fault.clone());
+        }
+        self.outcome = Progress::Failed(fault);
+    }
+
+    /// Apply a gripper segment's effect when it starts (`at_end` false) or ends.
+    fn grip_effect(&mut self, effect: GripEffect, at_end: bool) -> Result<(), ArmFault> {
+        match (effect, at_end) {
+            (GripEffect::Release, false) => {
+                self.cup.gripped = false;
+                self.cup.z = 0.0;
+            }
+            (GripEffect::Grab, true) if self.cup_under_tool() => {
+                self.cup.gripped = true;
+                self.follow_cup();
+            }
+            (GripEffect::Grab | GripEffect::Miss, true) => return Err(ArmFault::MissedGrip),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Advance the running move by `dt` virtual seconds (∞ = to its end).
+    fn advance(&mut self, dt: f64) {
+        let Some(mut m) = self.motion.take() else {
+            return;
+        };
+        let stop_at = m.abort_at.unwrap_or(f64::INFINITY).min(m.total);
+        let until = (m.elapsed + dt).min(stop_at);
+        let mut remaining = until - m.elapsed;
+        // Reaching the total finishes every segment, whatever rounding the durations' sum has.
+        let finishing = until >= m.total;
+        self.clock += remaining;
+        self.velocity = [0.0; 6];
+        while m.index < m.segments.len() {
+            let seg = m.segments[m.index].clone();
+            if !m.started {
+                m.started = true;
+                if let Segment::Gripper { effect, .. } = seg
+                    && let Err(f) = self.grip_effect(effect, false)
+                {
+                    return self.fail(f);
+                }
+            }
+            let left = seg.duration() - m.local;
+            if finishing || remaining >= left {
+                remaining = (remaining - left).max(0.0);
+                let (q, g) = seg.sample(seg.duration(), self.gripper);
+                if let Some((q, _)) = q {
+                    self.q = q;
+                }
+                self.gripper = g;
+                self.follow_cup();
+                m.index += 1;
+                m.local = 0.0;
+                m.started = false;
+                if let Segment::Gripper { effect, .. } = seg
+                    && let Err(f) = self.grip_effect(effect, true)
+                {
+                    return self.fail(f);
+                }
+            } else {
+                m.local += remaining;
+                let (q, g) = seg.sample(m.local, self.gripper);
+                if let Some((q, v)) = q {
+                    self.q = q;
+                    self.velocity = v;
+                }
+                self.gripper = g;
+                self.follow_cup();
+                break;
+            }
+        }
+        m.elapsed = until;
+        if m.index == m.segments.len() {
+            self.outcome = Progress::Done;
+        } else if m.abort_at.is_some_and(|a| until >= a) {
+            self.fail(ArmFault::Aborted {
+                reason: "simulated fault injection".into(),
+            });
+        } else {
+            self.outcome = Progress::Moving {
+                fraction: (m.elapsed / m.total).clamp(0.0, 1.0),
+            };
+            self.motion = Some(m);
+        }
+    }
+}
+
+impl Arm for SimArm {
+    fn kind(&self) -> &'static str {
+        "sim"
+    }
+
+    fn begin(&mut self, step: RoutineStep) -> Result<(), ArmError> {
+        self.ready()?;
+        let (segments, may_miss) = self.plan_step(step)?;
+        if let RoutineStep::Grip { cell } = step
+            && !self.cup.gripped
+            && self.cup_cell() != Some(cell)
+        {
+            // The operator puts the cup on the cell the episode starts from.
+            let [x, y] = self
+                .cfg
+                .calibration
+                .table_xy(f64::from(cell.row), f64::from(cell.col));
+            self.cup = Cup {
+                x,
+                y,
+                z: 0.0,
+                gripped: false,
+            };
+        }
+        self.start(segments, may_miss);
+        Ok(())
+    }
+
+    fn poll(&mut self, elapsed: Duration) -> Progress {
+        let dt = if self.cfg.instant {
+            f64::INFINITY
+        } else {
+            elapsed.as_secs_f64() * self.cfg.speed
+        };
+        self.advance(dt);
+        self.outcome.clone()
+    }
+
+    fn state(&self) -> ArmState {
+        let status = match (&self.motion, &self.fault) {
+            (Some(_), _) => ArmStatus::Moving,
+            (None, Some(f)) => ArmStatus::Faulted {
+                reason: f.to_string(),
+            },
+            (None, None) => ArmStatus::Idle,
+        };
+        ArmState {
+            joints_deg: joints_to_deg(&self.q),
+            tool: pose_from_isometry(&self.tool()),
+            gripper: self.gripper,
+            status,
+        }
+    }
+
+    fn stop(&mut self) {
+        if self.motion.is_some() {
+            self.fail(ArmFault::Stopped);
+        }
+    }
+
+    fn clear_faults(&mut self) -> Result<(), ArmError> {
+        if self.motion.is_some() {
+            return Err(ArmError::Busy);
+        }
+        self.fault = None;
+        if matches!(self.outcome, Progress::Failed(_)) {
+            self.outcome = Progress::Idle;
+        }
+        Ok(())
+    }
+}
