@@ -154,8 +154,9 @@ impl Calibration {
         )
     }
 
-    /// Checked every time a cell is looked up, because `Calibration` fields are public.
-    fn check(&self) -> Result<(), CalibrationError> {
+    /// Whether the fields still describe a grid. Checked every time a cell is looked up,
+    /// because the fields are public (and deserialized).
+    pub fn validate(&self) -> Result<(), CalibrationError> {
         Self::new(
             self.grid,
             self.origin,
@@ -191,7 +192,7 @@ impl Calibration {
 
     /// Tool position over `cell` at the gripping height plus `lift`.
     pub fn tool_position(&self, cell: Cell, lift: f64) -> Result<Vector3<f64>, CalibrationError> {
-        self.check()?;
+        self.validate()?;
         finite("the lift height", lift)?;
         if !self.grid.contains(cell) {
             return Err(CalibrationError::OffGrid {

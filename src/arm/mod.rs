@@ -119,5 +119,6 @@ pub trait Arm: Send {
 }
 
 pub mod calibration;
+pub mod cli;
 pub mod kinematics;
 pub mod sim;

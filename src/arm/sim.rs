@@ -400,6 +400,7 @@ impl SimArm {
         probability("the missed-grip probability", cfg.faults.missed_grip)?;
         probability("the abort probability", cfg.faults.abort)?;
         let cal = &cfg.calibration;
+        cal.validate()?;
         cal.solve_grid()?;
         let lifted = Calibration {
             tool_height: cal.tool_height + cfg.lift,
@@ -510,7 +511,8 @@ impl SimArm {
     }
 
     /// Move the tool along a straight line to `target` (Kortex `reach_pose`), within `speed`
-    /// (default: the push speed and 30°/s; capped at the Gen3's twist limits).
+    /// (default: the push speed and 30°/s; capped at the Gen3's twist limits). A line through
+    /// a singularity becomes a free joint move to the target.
     pub fn begin_reach_pose(
         &mut self,
         target: Pose,
@@ -540,7 +542,16 @@ impl SimArm {
             },
         };
         let mut plan = self.planner();
-        plan.line(&iso, speed)?;
+        if let Err(line_error) = plan.line(&iso, speed) {
+            // The line crosses a singularity (it may start in one, e.g. Vertical): take a
+            // free move to a solution instead, as the arm's planner would.
+            let q = [self.q, TABLE_SEED, kinematics::HOME]
+                .iter()
+                .find_map(|seed| kinematics::inverse(&iso, seed).ok())
+                .ok_or(line_error)?;
+            plan = self.planner();
+            plan.joints(&q, self.cfg.joint_speed_cap_deg_s);
+        }
         let segments = plan.segments;
         self.start(segments, false);
         Ok(())
