@@ -214,18 +214,35 @@ pub fn grid_report(cal: &Calibration) -> Result<Vec<PoseReport>, ArmError> {
         .collect())
 }
 
+/// `v` to `decimals` places, without the "-0.000" a rounded tiny negative would print.
+fn num(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_owned(),
+        _ => s,
+    }
+}
+
 /// The text form of a report.
 pub fn render_text(r: &PoseReport) -> String {
-    let j = r.joints_deg.map(|v| format!("{v:8.3}")).join(" ");
+    let j = r.joints_deg.map(|v| format!("{:>8}", num(v, 3))).join(" ");
     let t = &r.tool;
     let cell = r
         .cell
         .map_or(String::new(), |[row, col]| format!("cell ({row},{col})\n"));
     format!(
         "{cell}joints (deg): {j}\n\
-         tool (m, deg): x {:.4}  y {:.4}  z {:.4}  θx {:.2}  θy {:.2}  θz {:.2}\n\
-         flange (m):    x {:.4}  y {:.4}  z {:.4}\n",
-        t.x, t.y, t.z, t.theta_x, t.theta_y, t.theta_z, r.flange.x, r.flange.y, r.flange.z
+         tool (m, deg): x {}  y {}  z {}  θx {}  θy {}  θz {}\n\
+         flange (m):    x {}  y {}  z {}\n",
+        num(t.x, 4),
+        num(t.y, 4),
+        num(t.z, 4),
+        num(t.theta_x, 2),
+        num(t.theta_y, 2),
+        num(t.theta_z, 2),
+        num(r.flange.x, 4),
+        num(r.flange.y, 4),
+        num(r.flange.z, 4),
     )
 }
 
