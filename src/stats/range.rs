@@ -25,6 +25,8 @@ const NORMAL_REACH: f64 = 8.7;
 const TAIL_REACH: f64 = 6.5;
 /// The outer integral stops a side once a panel adds less than this fraction of the total.
 const OUTER_TOLERANCE: f64 = 1e-16;
+/// Below this, `exp` underflows to zero.
+const MIN_LOG: f64 = -746.0;
 /// Safety bound on the panels of each side of the outer integral.
 const MAX_OUTER_PANELS: usize = 2_000;
 
@@ -183,8 +185,8 @@ impl StudentizedRange {
         // The constant uses the Stirling remainder so that no large terms cancel for big ν.
         let a = 0.5 * nu;
         let log_norm = LN_2 + 0.5 * a.ln() - 0.5 * (2.0 * PI).ln() - stirling_remainder(a);
-        let integrand =
-            |t: f64| (log_norm - nu * (0.5 * (2.0 * t).exp_m1() - t)).exp() * inner(q * t.exp());
+        let log_density = |t: f64| log_norm - nu * (0.5 * (2.0 * t).exp_m1() - t);
+        let integrand = |t: f64| log_density(t).exp() * inner(q * t.exp());
         // Start where the integrand peaks, from the tail's behaviour in the two limits:
         // P(R > w) ~ exp(−w²/4) for large w, P(R ≤ w) ~ w^{k−1} for small w.
         let start = match tail {
@@ -196,11 +198,25 @@ impl StudentizedRange {
         let width = (if nu >= 10.0 { 3.5 } else { 2.0 }) / (2.0 * nu).sqrt();
         let rule = GaussLegendre::sixteen();
         let mut total = 0.0;
+        // Direction in which the inner probability falls.
+        let inner_falls = match tail {
+            Tail::Upper => 1.0,
+            Tail::Lower => -1.0,
+        };
         for direction in [1.0, -1.0] {
             let mut previous = f64::INFINITY;
             for j in 0..MAX_OUTER_PANELS {
                 let near = start + direction * width * j as f64;
                 let far = near + direction * width;
+                // Nothing found yet: stop once the rest of this side is certainly zero, because
+                // the density (the integrand's bound) is past its mode at t = 0 and underflows,
+                // or the inner probability has underflowed and only falls further.
+                if total == 0.0
+                    && ((direction * near >= 0.0 && log_density(near) < MIN_LOG)
+                        || (direction == inner_falls && inner(q * near.exp()) == 0.0))
+                {
+                    break;
+                }
                 let piece = rule.panel(near.min(far), near.max(far), integrand);
                 total += piece;
                 if total > 0.0 && piece <= OUTER_TOLERANCE * total && piece <= previous {
@@ -455,6 +471,16 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A p-value below the smallest double is 0, found without exhausting the panel budget.
+    #[test]
+    fn underflowing_tails_are_zero() {
+        for (q, df) in [(300.0, 30_000.0), (80.0, 1e6)] {
+            assert_eq!(dist(3, df).sf(q), 0.0, "q={q} df={df}");
+            assert!((dist(3, df).cdf(q) - 1.0).abs() < 1e-13, "q={q} df={df}");
+        }
+        assert_eq!(dist(3, 30_000.0).cdf(1e-200), 0.0);
     }
 
     #[test]
