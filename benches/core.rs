@@ -23,24 +23,28 @@ fn steps(c: &mut Criterion) {
         g.throughput(Throughput::Elements(STEPS));
         for algorithm in Algorithm::ALL {
             for grid in [7u16, 200] {
-                g.bench_with_input(BenchmarkId::new(algorithm.as_str(), format!("{grid}x{grid}")), &grid, |b, &grid| {
-                    b.iter_batched_ref(
-                        || {
-                            // Warm the run up past its first episodes so the tables hold labels.
-                            let mut s = session(profile, algorithm, grid);
-                            for _ in 0..2_000 {
-                                s.step();
-                            }
-                            s
-                        },
-                        |s| {
-                            for _ in 0..STEPS {
-                                black_box(s.step());
-                            }
-                        },
-                        criterion::BatchSize::LargeInput,
-                    );
-                });
+                g.bench_with_input(
+                    BenchmarkId::new(algorithm.as_str(), format!("{grid}x{grid}")),
+                    &grid,
+                    |b, &grid| {
+                        b.iter_batched_ref(
+                            || {
+                                // Warm the run up past its first episodes so the tables hold labels.
+                                let mut s = session(profile, algorithm, grid);
+                                for _ in 0..2_000 {
+                                    s.step();
+                                }
+                                s
+                            },
+                            |s| {
+                                for _ in 0..STEPS {
+                                    black_box(s.step());
+                                }
+                            },
+                            criterion::BatchSize::LargeInput,
+                        );
+                    },
+                );
             }
         }
         g.finish();
@@ -49,8 +53,13 @@ fn steps(c: &mut Criterion) {
 
 fn paper_experiment(c: &mut Criterion) {
     let spec = ExperimentSpec::paper(ProfileName::Paper.profile());
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    c.bench_function("paper-experiment/3x15x50 one thread", |b| b.iter(|| pool.install(|| run_all(&spec, &|| {}).unwrap())));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    c.bench_function("paper-experiment/3x15x50 one thread", |b| {
+        b.iter(|| pool.install(|| run_all(&spec, &|| {}).unwrap()))
+    });
 }
 
 criterion_group!(benches, steps, paper_experiment);

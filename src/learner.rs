@@ -257,7 +257,11 @@ impl Learner {
         let (pr_c, shaped) = if p.shaping && self.algorithm.uses_labels() {
             let (w, lw) = self.memory.pr_c(cell);
             // With no labels in the cell every Pr_c is ½ and shaping changes nothing.
-            let shaped = if seen.is_empty() { pr_q } else { reweight(&pr_q, &w, &lw, available) };
+            let shaped = if seen.is_empty() {
+                pr_q
+            } else {
+                reweight(&pr_q, &w, &lw, available)
+            };
             (Some(w), shaped)
         } else {
             (None, pr_q)
@@ -308,8 +312,11 @@ impl Learner {
             log_weights[b.action.index()] = libm::log(b.factor);
             b
         });
-        let final_probs =
-            if support == available && boost.is_none() { shaped } else { reweight(&shaped, &weights, &log_weights, support) };
+        let final_probs = if support == available && boost.is_none() {
+            shaped
+        } else {
+            reweight(&shaped, &weights, &log_weights, support)
+        };
 
         let chosen = match p.selection {
             Selection::Sample => sample(&final_probs, support, rng.policy.uniform()),

@@ -23,6 +23,8 @@ enum Command {
     Replay(amps_lab::record::cli::ReplayArgs),
     /// List the recorded sessions in a folder.
     Sessions(amps_lab::record::cli::SessionsArgs),
+    /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
+    Arm(amps_lab::arm::cli::ArmArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -34,6 +36,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Err(UsageError::new("the replay console is not built yet; use --verify").into())
         }
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
+        Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
         None => Err(UsageError::new("the teaching console is not built yet; see --help").into()),
     }
 }

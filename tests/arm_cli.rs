@@ -104,7 +104,6 @@ mod binary {
     }
 
     #[test]
-    #[ignore = "needs `arm` wired into src/main.rs"]
     fn pose_and_fk_print_json() {
         let out = amps()
             .args(["arm", "pose", "--cell", "3,3", "--json"])
@@ -125,7 +124,6 @@ mod binary {
     }
 
     #[test]
-    #[ignore = "needs `arm` wired into src/main.rs"]
     fn bad_values_exit_2_and_unreachable_cells_exit_1() {
         amps().args(["arm", "pose", "--cell", "x"]).assert().code(2);
         amps()
