@@ -59,7 +59,13 @@ fn an_unanswered_call_times_out() {
     client.set_call_timeout(Duration::from_millis(100));
     let err = client.get_measured_joint_angles().unwrap_err();
     assert!(
-        matches!(err, KortexError::Timeout { function: 0x2007e, .. }),
+        matches!(
+            err,
+            KortexError::Timeout {
+                function: 0x2007e,
+                ..
+            }
+        ),
         "{err}"
     );
 }

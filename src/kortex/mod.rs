@@ -3,9 +3,11 @@
 //! the [`crate::arm::Arm`] driver on top of it ([`arm`]), and the simulated Gen3 served over
 //! the same protocol ([`server`]) so the client is tested end to end.
 
+pub mod arm;
 pub mod client;
 pub mod frame;
 pub mod messages;
+pub mod server;
 
 /// Function UIDs: `(service id << 16) | rpc id`.
 pub mod uid {
