@@ -1,0 +1,111 @@
+//! Kortex over loopback: one RPC round trip against the served simulator, and how regularly
+//! the client's keep-alives go out while the caller is idle.
+
+use amps_lab::kortex::client::{Credentials, KortexClient};
+use amps_lab::kortex::frame::{FrameDecoder, FrameType, HeaderFields, Packet};
+use amps_lab::kortex::server::{Gen3Server, ServerConfig};
+use amps_lab::kortex::uid;
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::io::{Read, Write};
+use std::net::TcpListener;
+use std::sync::mpsc;
+use std::thread;
+use std::time::{Duration, Instant};
+
+fn round_trip(c: &mut Criterion) {
+    let server = Gen3Server::bind("127.0.0.1:0", ServerConfig::default()).unwrap();
+    let client = KortexClient::connect(server.local_addr(), Duration::from_secs(2)).unwrap();
+    client
+        .create_session(
+            &Credentials::new("admin", "admin"),
+            Duration::from_secs(60),
+            Duration::from_secs(2),
+        )
+        .unwrap();
+    c.bench_function("kortex/get_measured_joint_angles_round_trip", |b| {
+        b.iter(|| client.get_measured_joint_angles().unwrap());
+    });
+    drop(client);
+    server.shutdown();
+}
+
+/// A fake robot that answers CreateSession and reports when each keep-alive arrives.
+fn keep_alive_source() -> (KortexClient, mpsc::Receiver<Instant>) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (tx, rx) = mpsc::channel();
+    thread::spawn(move || {
+        let (mut s, _) = listener.accept().unwrap();
+        s.set_nodelay(true).unwrap();
+        let mut d = FrameDecoder::new();
+        let mut buf = [0u8; 4096];
+        while let Ok(n) = s.read(&mut buf) {
+            if n == 0 {
+                return;
+            }
+            let mut replies = Vec::new();
+            let _ = d.feed(&buf[..n], |f| {
+                let Ok(p) = f else { return };
+                if p.header.function_uid == uid::KEEP_ALIVE {
+                    let _ = tx.send(Instant::now());
+                } else if p.header.function_uid == uid::CREATE_SESSION {
+                    let mut h = HeaderFields::new(FrameType::Response, uid::CREATE_SESSION);
+                    h.message_id = p.header.message_id;
+                    h.session_id = 1;
+                    replies.push(Packet::new(h, Vec::new()).encode());
+                }
+            });
+            for r in replies {
+                let _ = s.write_all(&r);
+            }
+        }
+    });
+    let client = KortexClient::connect(addr, Duration::from_secs(2)).unwrap();
+    client
+        .create_session(
+            &Credentials::new("admin", "admin"),
+            Duration::from_secs(60),
+            Duration::from_secs(2),
+        )
+        .unwrap();
+    (client, rx)
+}
+
+fn keep_alive_jitter(c: &mut Criterion) {
+    let (client, rx) = keep_alive_source();
+    // A plain summary first: the deviation of 60 intervals from the 150 ms period.
+    let mut last = rx.recv().unwrap();
+    let mut dev_us: Vec<f64> = (0..60)
+        .map(|_| {
+            let t = rx.recv().unwrap();
+            let d = (t - last).as_secs_f64() * 1e6 - 150_000.0;
+            last = t;
+            d
+        })
+        .collect();
+    dev_us.sort_by(f64::total_cmp);
+    eprintln!(
+        "keep-alive interval − 150 ms over 60 intervals: min {:.0} µs, median {:.0} µs, max {:.0} µs",
+        dev_us[0], dev_us[30], dev_us[59]
+    );
+    let mut g = c.benchmark_group("kortex");
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(8));
+    g.bench_function("keep_alive_interval", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            let mut last = rx.recv().unwrap();
+            for _ in 0..iters {
+                let t = rx.recv().unwrap();
+                total += t - last;
+                last = t;
+            }
+            total
+        });
+    });
+    g.finish();
+    drop(client);
+}
+
+criterion_group!(benches, round_trip, keep_alive_jitter);
+criterion_main!(benches);
