@@ -10,6 +10,7 @@ pub mod cli;
 pub mod driver;
 pub mod experiment;
 pub mod feedback;
+pub mod kortex;
 pub mod learner;
 pub mod policy;
 pub mod profile;

@@ -25,6 +25,9 @@ enum Command {
     Sessions(amps_lab::record::cli::SessionsArgs),
     /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
     Arm(amps_lab::arm::cli::ArmArgs),
+    /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
+    #[command(name = "gen3-serve")]
+    Gen3Serve(amps_lab::kortex::server::ServeArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -37,6 +40,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
         Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
+        Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),
         None => Err(UsageError::new("the teaching console is not built yet; see --help").into()),
     }
 }
