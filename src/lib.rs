@@ -12,6 +12,7 @@ pub mod experiment;
 pub mod feedback;
 pub mod kortex;
 pub mod learner;
+pub mod live;
 pub mod policy;
 pub mod profile;
 pub mod record;

@@ -1,6 +1,7 @@
 //! The `amps-lab` command: the teaching console and its headless companions.
 
 use amps_lab::cli::UsageError;
+use amps_lab::live::Mode;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -13,8 +14,20 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// `autoplay`: the teacher labels on an attention schedule.
+#[derive(Debug, clap::Args)]
+struct AutoplayArgs {
+    #[command(flatten)]
+    live: amps_lab::live::LiveArgs,
+    /// No screen: run to the end and print one line per episode.
+    #[arg(long)]
+    headless: bool,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The teacher labels on an attention schedule, in the console (or --headless).
+    Autoplay(AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(amps_lab::experiment::cli::ExperimentArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
@@ -32,6 +45,16 @@ enum Command {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Some(Command::Autoplay(a)) if a.headless => {
+            let arm = a.live.arm.clone();
+            let driver = a
+                .live
+                .driver(Mode::Autoplay, || amps_lab::live::prompt_password(&arm))?;
+            amps_lab::live::run_headless(driver)
+        }
+        Some(Command::Autoplay(_)) => {
+            Err(UsageError::new("the console is not built yet; use --headless").into())
+        }
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),

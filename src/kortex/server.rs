@@ -69,13 +69,35 @@ pub struct ServeArgs {
     /// Most simultaneous connections.
     #[arg(long, default_value_t = 8)]
     pub max_connections: usize,
+    /// Simulated seconds per real second (rehearsals and tests run faster than a real arm).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// The grid the simulated table is laid out for.
+    #[arg(long, default_value_t = 7)]
+    pub grid: u16,
+    /// Cell length on the table, metres.
+    #[arg(long, default_value_t = 0.03)]
+    pub cell_length: f64,
 }
 
 /// Serves until SIGINT or SIGTERM.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
+    let calibration =
+        crate::arm::calibration::Calibration::centred_with(args.grid, args.cell_length, 0.05)
+            .map_err(|e| crate::cli::UsageError::new(format!("--grid/--cell-length: {e}")))?;
+    let mut sim = SimConfig::new(calibration);
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(crate::cli::UsageError::new(format!(
+            "--speed {} must be a positive number",
+            args.speed
+        ))
+        .into());
+    }
+    sim.speed = args.speed;
     let config = ServerConfig {
         credentials: Credentials::new(args.user, args.password),
         max_connections: args.max_connections,
+        sim: Some(sim),
         ..ServerConfig::default()
     };
     let server = Gen3Server::bind(args.listen, config)?;
