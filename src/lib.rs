@@ -16,3 +16,5 @@ pub mod rng;
 pub mod session;
 pub mod task;
 pub mod teacher;
+#[cfg(feature = "tui")]
+pub mod tui;

@@ -1,0 +1,723 @@
+//! The screen, drawn from [`App`] alone: no mutation, no clock, so every frame is a snapshot
+//! of state.
+
+use super::app::{App, speed_label};
+use super::engine::Phase;
+use super::keys::{self, Intent, KEYS, Scope};
+use super::theme::Theme;
+use crate::arm::{ArmState, ArmStatus};
+use crate::learner::{BoostSource, Decision, Rule};
+use crate::task::{Action, Cell};
+use ratatui::Frame;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::canvas::{Canvas, Line as CanvasLine, Points};
+use ratatui::widgets::{Block, Clear, Paragraph, Widget};
+
+/// The smallest terminal the console lays out in.
+pub const MIN_WIDTH: u16 = 80;
+pub const MIN_HEIGHT: u16 = 24;
+
+/// Draw the whole screen.
+pub fn draw(frame: &mut Frame, app: &App) {
+    frame.render_widget(app, frame.area());
+}
+
+impl Widget for &App {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let t = &self.theme;
+        Block::new().style(t.text).render(area, buf);
+        if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+            too_small(area, buf, t);
+            return;
+        }
+        let [main, curve, status] = Layout::vertical([
+            Constraint::Min(12),
+            Constraint::Length((area.height / 4).clamp(6, 12)),
+            Constraint::Length(2),
+        ])
+        .areas(area);
+        let n = self.engine().session().grid().size;
+        let grid_w = (n * 4 + 2).min(main.width / 3).max(12);
+        let arm_w = (main.width * 3 / 10).clamp(30, 44);
+        let [grid, probs, arm] = Layout::horizontal([
+            Constraint::Length(grid_w),
+            Constraint::Min(40),
+            Constraint::Length(arm_w),
+        ])
+        .areas(main);
+        grid_panel(self, grid, buf);
+        probs_panel(self, probs, buf);
+        arm_panel(self, arm, buf);
+        curve_panel(self, curve, buf);
+        status_bar(self, status, buf);
+        if self.help {
+            help_overlay(self, area, buf);
+        }
+    }
+}
+
+fn panel<'a>(t: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
+    Block::bordered()
+        .border_style(t.border)
+        .title(title.into().style(t.title))
+}
+
+fn too_small(area: Rect, buf: &mut Buffer, t: &Theme) {
+    let lines = vec![
+        Line::styled("The terminal is too small.", t.accent),
+        Line::styled(
+            format!(
+                "amps-lab needs at least {MIN_WIDTH}×{MIN_HEIGHT}; this one is {}×{}.",
+                area.width, area.height
+            ),
+            t.text,
+        ),
+        Line::styled("Enlarge the window, or press q to quit.", t.dim),
+    ];
+    let h = (lines.len() as u16).min(area.height);
+    let y = area.y + area.height.saturating_sub(h) / 2;
+    Paragraph::new(lines)
+        .centered()
+        .render(Rect::new(area.x, y, area.width, h), buf);
+}
+
+/// The decision the probability panel shows: the step in progress, else the last one taken.
+fn shown_decision(app: &App) -> Option<(&Decision, bool)> {
+    let e = app.engine();
+    e.session()
+        .pending()
+        .map(|d| (d, true))
+        .or_else(|| e.last_outcome().map(|o| (&o.decision, false)))
+}
+
+fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let s = app.engine().session();
+    let g = s.grid();
+    let title = if app.overlay {
+        " Grid · overlay "
+    } else {
+        " Grid "
+    };
+    let block = panel(t, title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let n = g.size;
+    let cw = (inner.width / n).clamp(1, 4);
+    let ch = (inner.height / n).clamp(1, 2);
+    let cols = (inner.width / cw).min(n);
+    let rows = (inner.height / ch).min(n);
+    let trail = app.engine().trail();
+    let cup = s.cell();
+    let learner = s.learner();
+    let memory = learner.memory();
+    for r in 0..rows {
+        for c in 0..cols {
+            let cell = Cell::new(r, c);
+            let x = inner.x + c * cw;
+            let y = inner.y + r * ch;
+            let (sym, style) = if cell == cup {
+                ("●", t.cup)
+            } else if cell == g.goal() {
+                ("◎", t.goal)
+            } else if cell == g.start() {
+                ("S", t.start)
+            } else if trail.contains(&cell) {
+                ("•", t.trail)
+            } else {
+                ("·", t.dim)
+            };
+            let sx = x + (cw.saturating_sub(1)) / 2;
+            buf.set_string(sx, y, sym, style);
+            if !app.overlay {
+                continue;
+            }
+            let q = learner.q_row(cell);
+            let trained = g.available(cell).iter().any(|a| q[a.index()] != 0.0);
+            let good = memory.good(cell);
+            let arrow = learner.greedy(cell).filter(|_| trained);
+            let delta: i64 = Action::ALL.iter().map(|&a| memory.delta(cell, a)).sum();
+            let delta_style = match delta.signum() {
+                1 => t.good,
+                -1 => t.bad,
+                _ => t.dim,
+            };
+            if ch >= 2 {
+                if let Some(a) = arrow {
+                    let st = if good.contains(a) { t.good } else { t.accent };
+                    buf.set_string(x, y + 1, a.arrow().to_string(), st);
+                }
+                if delta != 0 && cw >= 3 {
+                    // Two characters at most, so neighbouring cells stay apart.
+                    let txt = match delta {
+                        -9..=9 => format!("{delta:+}"),
+                        10.. => "++".into(),
+                        _ => "--".into(),
+                    };
+                    buf.set_string(x + 1, y + 1, txt, delta_style);
+                }
+            } else if let Some(a) = arrow
+                && sx + 1 < x + cw
+            {
+                let st = if good.contains(a) { t.good } else { t.accent };
+                buf.set_string(sx + 1, y, a.arrow().to_string(), st);
+            }
+            if !good.is_empty() && cw >= 4 {
+                buf.set_string(x + cw - 1, y, "✓", t.good);
+            }
+        }
+    }
+    let legend_y = inner.y + rows * ch;
+    if legend_y < inner.y + inner.height {
+        let mut spans = vec![
+            Span::styled("● ", t.cup),
+            Span::styled("cup ", t.dim),
+            Span::styled("◎ ", t.goal),
+            Span::styled("goal ", t.dim),
+            Span::styled("• ", t.trail),
+            Span::styled("trail", t.dim),
+        ];
+        if n > rows.min(cols) {
+            spans = vec![Span::styled(
+                format!("showing {cols}×{rows} of {n}×{n}"),
+                t.dim,
+            )];
+        }
+        Paragraph::new(Line::from(spans)).render(Rect::new(inner.x, legend_y, inner.width, 1), buf);
+    }
+}
+
+fn bar(frac: f64, width: usize) -> String {
+    const EIGHTHS: [char; 8] = [' ', '▏', '▎', '▍', '▌', '▋', '▊', '▉'];
+    let units = (frac.clamp(0.0, 1.0) * width as f64 * 8.0).round() as usize;
+    let mut s = "█".repeat(units / 8);
+    if !units.is_multiple_of(8) {
+        s.push(EIGHTHS[units % 8]);
+    }
+    s
+}
+
+fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let Some((d, moving)) = shown_decision(app) else {
+        let block = panel(t, " Decision ");
+        Paragraph::new(vec![
+            Line::styled("No step yet.", t.dim),
+            Line::styled("Press space to run, or . to take one step.", t.dim),
+        ])
+        .block(block)
+        .render(area, buf);
+        return;
+    };
+    let when = if moving { "executing" } else { "taken" };
+    let title = Line::from(vec![Span::raw(format!(
+        " Decision · ep {} step {} at {} · {when} ",
+        d.episode + 1,
+        d.step + 1,
+        d.cell
+    ))]);
+    let block = panel(t, title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let bar_w = usize::from(inner.width.saturating_sub(43));
+    let mut lines = vec![Line::styled(
+        format!(
+            "  {:<7}{:>6}{:>6} {:<6}{:>7}{:>6}",
+            "action", "Pr_q", "Pr_c", "AMPS", "boost", "final"
+        ),
+        t.dim,
+    )];
+    for a in Action::ALL {
+        let i = a.index();
+        let chosen = a == d.chosen;
+        let mark = if chosen {
+            Span::styled("▶ ", t.accent)
+        } else {
+            Span::raw("  ")
+        };
+        let name = Span::styled(
+            format!("{} {:<5}", a.arrow(), a.name()),
+            if chosen { t.accent } else { t.text },
+        );
+        if !d.available.contains(a) {
+            lines.push(Line::from(vec![
+                mark,
+                name,
+                Span::styled("  off the grid", t.dim),
+            ]));
+            continue;
+        }
+        let pr_c = d
+            .pr_c
+            .map_or_else(|| "—".to_string(), |p| format!("{:.3}", p[i]));
+        let (amps, amps_style) = if d.masked.contains(a) {
+            ("masked", t.bad)
+        } else if d.rule == Rule::Plain {
+            ("—", t.dim)
+        } else {
+            ("kept", t.good)
+        };
+        let (boost, boost_style) = match d.boost {
+            Some(b) if b.action == a => (
+                format!("×{:.2}{}", b.factor, if b.effective { "" } else { "*" }),
+                t.boost,
+            ),
+            _ => ("—".to_string(), t.dim),
+        };
+        let p = d.final_probs[i];
+        lines.push(Line::from(vec![
+            mark,
+            name,
+            Span::styled(format!("{:>6.3}", d.pr_q[i]), t.text),
+            Span::styled(format!("{pr_c:>6}"), t.text),
+            Span::styled(format!(" {amps:<6}"), amps_style),
+            Span::styled(format!("{boost:>7}"), boost_style),
+            Span::styled(format!("{p:>6.3} "), if chosen { t.accent } else { t.text }),
+            Span::styled(bar(p, bar_w), if chosen { t.bar_chosen } else { t.bar }),
+        ]));
+    }
+    let rule = match d.rule {
+        Rule::Plain => "plain: no attention rule",
+        Rule::Explore => "explore: avoid actions judged here",
+        Rule::Exploit => "exploit: keep to actions judged good",
+        Rule::GoodOnly => "unattended: keep to actions judged good",
+    };
+    lines.push(Line::raw(""));
+    lines.push(Line::from(vec![
+        Span::styled("rule  ", t.dim),
+        Span::styled(rule, t.text),
+    ]));
+    lines.push(Line::from(vec![
+        Span::styled("τ     ", t.dim),
+        Span::styled(format!("{:.4}", d.tau), t.text),
+        Span::styled("   attending ", t.dim),
+        if d.attending {
+            Span::styled(" yes ", t.attention_on)
+        } else {
+            Span::styled(" no ", t.attention_off)
+        },
+    ]));
+    if let Some(b) = d.boost {
+        let src = match b.source {
+            BoostSource::BestAction => "Best Action",
+            BoostSource::Similarity => "Similarity",
+        };
+        let mut txt = format!(
+            "{src} boosts {} ×{} (support {})",
+            b.action, b.factor, b.support
+        );
+        if let Some(c) = b.from_cell {
+            txt.push_str(&format!(" from {c}"));
+        }
+        if !b.effective {
+            txt.push_str(" — * masked, no effect");
+        }
+        lines.push(Line::from(vec![
+            Span::styled("boost ", t.dim),
+            Span::styled(txt, t.boost),
+        ]));
+    }
+    let learner = app.engine().session().learner();
+    let q = learner.q_row(d.cell);
+    let memory = learner.memory();
+    let mut qline = vec![Span::styled("Q     ", t.dim)];
+    let mut dline = vec![Span::styled("δ     ", t.dim)];
+    for a in d.available.iter() {
+        qline.push(Span::styled(
+            format!("{} {:>7.3}  ", a.arrow(), q[a.index()]),
+            t.text,
+        ));
+        let delta = memory.delta(d.cell, a);
+        dline.push(Span::styled(
+            format!("{} {:>+7}  ", a.arrow(), delta),
+            match delta.signum() {
+                1 => t.good,
+                -1 => t.bad,
+                _ => t.dim,
+            },
+        ));
+    }
+    lines.push(Line::from(qline));
+    lines.push(Line::from(dline));
+    Paragraph::new(lines).render(inner, buf);
+}
+
+/// The connection state as the arm panel names it.
+fn connection(kind: &str, status: &ArmStatus, phase: &Phase) -> String {
+    match status {
+        ArmStatus::Faulted { reason } => format!("faulted: {reason}"),
+        ArmStatus::Disconnected { reason } => format!("disconnected: {reason}"),
+        ArmStatus::Moving => match phase {
+            Phase::Moving { fraction } => format!("moving {:.0}%", fraction * 100.0),
+            _ => "moving".into(),
+        },
+        ArmStatus::Idle if kind == "sim" => "simulated".into(),
+        ArmStatus::Idle => "connected".into(),
+    }
+}
+
+/// Side-view joint positions `(reach, height)` in metres of the Gen3's pitch chain: base,
+/// shoulder, elbow, wrist, flange, tool tip. Joint 1 (yaw) turns the plane; joints 2, 3 and
+/// 5 pitch in it; joint 4's roll folds the wrist pitch into or out of the plane.
+pub fn side_view(joints_deg: &[f64; 6]) -> [(f64, f64); 6] {
+    const SHOULDER: f64 = 0.156_43 + 0.128_38;
+    const UPPER: f64 = 0.41;
+    const FORE: f64 = 0.208_43 + 0.105_93;
+    const WRIST: f64 = 0.105_93;
+    const HAND: f64 = 0.061_525 + 0.12;
+    let q = joints_deg.map(f64::to_radians);
+    let a1 = q[1];
+    let a2 = a1 - q[2];
+    let a3 = a2 - q[4] * q[3].cos();
+    let step = |p: (f64, f64), a: f64, l: f64| (p.0 + l * a.sin(), p.1 + l * a.cos());
+    let base = (0.0, 0.0);
+    let shoulder = (0.0, SHOULDER);
+    let elbow = step(shoulder, a1, UPPER);
+    let wrist = step(elbow, a2, FORE);
+    let flange = step(wrist, a3, WRIST);
+    let tip = step(flange, a3, HAND);
+    [base, shoulder, elbow, wrist, flange, tip]
+}
+
+fn colour(s: Style) -> Color {
+    s.fg.unwrap_or(Color::Reset)
+}
+
+fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let e = app.engine();
+    let (Some(state), Some(kind)) = (e.arm_state(), e.arm_kind()) else {
+        Paragraph::new(vec![
+            Line::styled("No arm: the learner", t.dim),
+            Line::styled("steps on its own.", t.dim),
+        ])
+        .block(panel(t, " Arm "))
+        .render(area, buf);
+        return;
+    };
+    let conn = connection(kind, &state.status, e.phase());
+    let conn_style = match state.status {
+        ArmStatus::Faulted { .. } | ArmStatus::Disconnected { .. } => t.fault,
+        ArmStatus::Moving => t.accent,
+        ArmStatus::Idle => t.good,
+    };
+    let block = panel(
+        t,
+        Line::from(vec![
+            Span::raw(format!(" Arm · {kind} · ")),
+            Span::styled(conn, conn_style),
+            Span::raw(" "),
+        ]),
+    );
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let [text, view] = Layout::vertical([Constraint::Length(6), Constraint::Min(0)]).areas(inner);
+    let j = state.joints_deg;
+    let mut lines = Vec::new();
+    for row in 0..3 {
+        let mut spans = Vec::new();
+        for col in 0..2 {
+            let i = row + col * 3;
+            spans.push(Span::styled(format!("J{} ", i + 1), t.dim));
+            spans.push(Span::styled(format!("{:>7.1}°   ", j[i]), t.text));
+        }
+        lines.push(Line::from(spans));
+    }
+    let closed = state.gripper.clamp(0.0, 1.0);
+    lines.push(Line::from(vec![
+        Span::styled("grip ", t.dim),
+        Span::styled(bar(closed, 8), t.arm_joint),
+        Span::styled(
+            format!(
+                " {:.0}% {}",
+                closed * 100.0,
+                if closed > 0.05 { "closed" } else { "open" }
+            ),
+            t.text,
+        ),
+    ]));
+    lines.push(Line::from(vec![
+        Span::styled("tool ", t.dim),
+        Span::styled(
+            format!(
+                "x {:.3} y {:.3} z {:.3} m",
+                state.tool.x, state.tool.y, state.tool.z
+            ),
+            t.text,
+        ),
+    ]));
+    Paragraph::new(lines).render(text, buf);
+    if view.height >= 3 {
+        arm_drawing(&state, t, view, buf);
+    }
+}
+
+fn arm_drawing(state: &ArmState, t: &Theme, area: Rect, buf: &mut Buffer) {
+    let pts = side_view(&state.joints_deg);
+    let link = colour(t.arm_link);
+    let joint = colour(t.arm_joint);
+    let table = colour(t.arm_table);
+    let tool_reach = state.tool.x.hypot(state.tool.y);
+    Canvas::default()
+        .marker(Marker::Braille)
+        .x_bounds([-0.25, 0.95])
+        .y_bounds([-0.05, 1.05])
+        .paint(|ctx| {
+            ctx.draw(&CanvasLine::new(-0.2, 0.0, 0.9, 0.0, table));
+            for w in pts.windows(2) {
+                ctx.draw(&CanvasLine::new(w[0].0, w[0].1, w[1].0, w[1].1, link));
+            }
+            ctx.layer();
+            ctx.draw(&Points::new(&pts[1..5], joint));
+            ctx.print(
+                tool_reach,
+                state.tool.z.max(0.0),
+                Span::styled("◆", t.arm_joint),
+            );
+        })
+        .render(area, buf);
+}
+
+fn curve_panel(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let s = app.engine().session();
+    let cfg = s.config();
+    let best = cfg
+        .max_steps
+        .saturating_sub(s.grid().shortest_path())
+        .max(1);
+    let sums = s.summaries();
+    let reached = sums.iter().filter(|e| e.reached).count();
+    let title = Line::from(vec![
+        Span::raw(format!(
+            " Learning curve · score per episode (best {best}) · "
+        )),
+        Span::styled(" attended ", t.curve_attended),
+        Span::raw(" "),
+    ]);
+    let block = panel(t, title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    if inner.height < 2 || inner.width < 8 {
+        return;
+    }
+    let [plot, info] = Layout::vertical([Constraint::Min(1), Constraint::Length(1)]).areas(inner);
+    let axis_w = 4;
+    let cols = plot.width.saturating_sub(axis_w);
+    let colw = (cols / u16::try_from(cfg.episodes).unwrap_or(u16::MAX).max(1)).clamp(1, 3);
+    let visible = usize::from(cols / colw);
+    let skip = (sums.len() + 1).saturating_sub(visible);
+    buf.set_string(plot.x, plot.y, format!("{best:>3}"), t.dim);
+    buf.set_string(plot.x, plot.y + plot.height - 1, format!("{:>3}", 0), t.dim);
+    let h = f64::from(plot.height);
+    for (k, e) in sums.iter().enumerate().skip(skip) {
+        let x = plot.x + axis_w + (k - skip) as u16 * colw;
+        let units = (f64::from(e.score) / f64::from(best) * h * 8.0).round() as u16;
+        for row in 0..plot.height {
+            let y = plot.y + plot.height - 1 - row;
+            let filled = units.saturating_sub(row * 8).min(8);
+            let ch = match filled {
+                0 => " ",
+                1 => "▁",
+                2 => "▂",
+                3 => "▃",
+                4 => "▄",
+                5 => "▅",
+                6 => "▆",
+                7 => "▇",
+                _ => "█",
+            };
+            let ch = if row == 0 && !e.reached { "×" } else { ch };
+            let style = if !e.reached && row == 0 {
+                t.bad
+            } else {
+                t.curve
+            };
+            let style = if e.attended {
+                style.patch(t.curve_attended)
+            } else {
+                style
+            };
+            for dx in 0..colw {
+                buf.set_string(x + dx, y, ch, style);
+            }
+        }
+    }
+    if !s.is_finished() {
+        let k = sums.len() - skip;
+        let x = plot.x + axis_w + k as u16 * colw;
+        if x < plot.x + plot.width {
+            let style = if s.attending() {
+                t.accent.patch(t.curve_attended)
+            } else {
+                t.accent
+            };
+            buf.set_string(x, plot.y + plot.height - 1, "▏", style);
+        }
+    }
+    let last = sums.last().map_or_else(
+        || "no episode finished yet".to_string(),
+        |e| {
+            format!(
+                "last: ep {} score {} in {} steps{}",
+                e.episode + 1,
+                e.score,
+                e.steps,
+                if e.reached { "" } else { " (timed out)" }
+            )
+        },
+    );
+    let tail = &sums[sums.len().saturating_sub(10)..];
+    let mean = if tail.is_empty() {
+        String::new()
+    } else {
+        let m = tail.iter().map(|e| f64::from(e.score)).sum::<f64>() / tail.len() as f64;
+        format!(" · mean of last {}: {m:.1}", tail.len())
+    };
+    Paragraph::new(Line::styled(
+        format!("{last}{mean} · goal reached {reached}/{}", sums.len()),
+        t.dim,
+    ))
+    .render(info, buf);
+}
+
+/// The intents worth a hint in the current state.
+fn hints(app: &App) -> Vec<Intent> {
+    let mut v = vec![Intent::ToggleAttention];
+    if app.teaching() {
+        v.extend([Intent::LabelGood, Intent::LabelBad]);
+    }
+    match app.engine().phase() {
+        Phase::Faulted { .. } => v.push(Intent::Recover),
+        Phase::Moving { .. } => v.push(Intent::StopArm),
+        _ => {}
+    }
+    v.extend([
+        Intent::TogglePause,
+        Intent::StepOnce,
+        Intent::Slower,
+        Intent::Faster,
+    ]);
+    if app.teaching() {
+        v.push(Intent::ToggleOracleAssist);
+    }
+    v.extend([Intent::ToggleOverlay, Intent::ToggleHelp, Intent::Quit]);
+    v
+}
+
+fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let e = app.engine();
+    let s = e.session();
+    let cfg = s.config();
+    let sep = || Span::styled(" │ ", t.status);
+    let episode = if s.is_finished() {
+        format!("ep {0}/{0} done", cfg.episodes)
+    } else {
+        format!(
+            "ep {}/{} step {}/{}",
+            s.episode() + 1,
+            cfg.episodes,
+            s.step_in_episode(),
+            cfg.max_steps
+        )
+    };
+    let run = match e.phase() {
+        Phase::Finished => Span::styled(" FINISHED ", t.accent),
+        Phase::Faulted { .. } => Span::styled(" FAULT ", t.fault),
+        _ if app.paused => Span::styled("❚❚ paused", t.status),
+        _ => Span::styled("▶ running", t.status),
+    };
+    let mut spans = vec![
+        Span::styled(format!(" {} ", app.mode.name()), t.accent.patch(t.status)),
+        sep(),
+        Span::styled(cfg.profile.name.clone(), t.status),
+        sep(),
+        Span::styled(cfg.algorithm.title(), t.status),
+        sep(),
+        Span::styled(episode, t.status),
+        sep(),
+        Span::styled(format!("τ {:.3}", s.tau()), t.status),
+        Span::styled(" ", t.status),
+        if s.attending() {
+            Span::styled(" ATTENTION ON ", t.attention_on)
+        } else {
+            Span::styled(" ATTENTION OFF ", t.attention_off)
+        },
+        Span::styled(" ", t.status),
+        Span::styled(format!("labels {}", s.labels_given()), t.status),
+        sep(),
+        Span::styled(format!("speed {}", speed_label(app.speed())), t.status),
+        sep(),
+        run,
+    ];
+    if app.oracle_assist {
+        spans.push(sep());
+        spans.push(Span::styled("oracle labels", t.status));
+    }
+    spans.push(sep());
+    spans.push(match &app.recording {
+        Some(f) => Span::styled(format!("● rec {f}"), t.status),
+        None => Span::styled("not recording", t.status),
+    });
+    let [l1, l2] = Layout::vertical([Constraint::Length(1), Constraint::Length(1)]).areas(area);
+    Paragraph::new(Line::from(spans))
+        .style(t.status)
+        .render(l1, buf);
+    let mut spans = Vec::new();
+    if let Some(n) = app.notice() {
+        spans.push(Span::styled(format!(" {n} "), t.notice));
+        spans.push(Span::styled("│", t.dim));
+    }
+    for intent in hints(app) {
+        let b = keys::binding(intent);
+        spans.push(Span::styled(format!(" {}", keys::short_key(b)), t.key));
+        spans.push(Span::styled(format!(" {}", b.hint), t.dim));
+    }
+    Paragraph::new(Line::from(spans)).render(l2, buf);
+}
+
+fn help_overlay(app: &App, area: Rect, buf: &mut Buffer) {
+    let t = &app.theme;
+    let rows: Vec<_> = KEYS
+        .iter()
+        .filter(|b| app.teaching() || b.scope == Scope::Always)
+        .collect();
+    let label_w = rows
+        .iter()
+        .map(|b| b.label.chars().count())
+        .max()
+        .unwrap_or(4)
+        + 2;
+    let mut lines: Vec<Line> = rows
+        .iter()
+        .map(|b| {
+            Line::from(vec![
+                Span::styled(format!(" {:<label_w$}", b.label), t.key),
+                Span::styled(b.help, t.text),
+            ])
+        })
+        .collect();
+    lines.push(Line::raw(""));
+    lines.push(Line::styled(
+        " A label given while attention is off turns attention on.",
+        t.dim,
+    ));
+    let w = (lines.iter().map(Line::width).max().unwrap_or(40) as u16 + 4).min(area.width);
+    let h = (lines.len() as u16 + 2).min(area.height);
+    let popup = Rect::new(
+        area.x + (area.width - w) / 2,
+        area.y + (area.height - h) / 2,
+        w,
+        h,
+    );
+    Clear.render(popup, buf);
+    Paragraph::new(lines)
+        .style(t.text)
+        .block(panel(t, format!(" Keys · {} · ? closes ", app.mode.name())).style(t.text))
+        .render(popup, buf);
+}

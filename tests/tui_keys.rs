@@ -1,0 +1,298 @@
+//! Key sequences driving the console's state, no terminal: attention, labels reaching the
+//! learner, pause/step/speed, the oracle assist, quitting, and the key table's consistency.
+
+mod tui_support;
+
+use amps_lab::tui::app::{Mode, SPEEDS};
+use amps_lab::tui::engine::Phase;
+use amps_lab::tui::keys::{self, Intent, KEYS, Scope};
+use std::time::Duration;
+use tui_support::*;
+
+fn attending(app: &amps_lab::tui::app::App) -> bool {
+    app.engine().session().attending()
+}
+
+#[test]
+fn a_toggles_attention_between_steps() {
+    let mut app = teach(&["--paused"]);
+    assert!(attending(&app), "the paper schedule attends episode 1");
+    press(&mut app, "a");
+    assert!(!attending(&app));
+    press(&mut app, ".");
+    let last = app.engine().last_outcome().unwrap();
+    assert!(
+        !last.decision.attending,
+        "the step was taken without attention"
+    );
+    press(&mut app, "a");
+    assert!(attending(&app));
+    press(&mut app, ".");
+    assert!(app.engine().last_outcome().unwrap().decision.attending);
+}
+
+#[test]
+fn good_and_bad_keys_label_the_step_just_taken() {
+    let mut app = teach(&["--paused"]);
+    press(&mut app, "+");
+    assert_eq!(app.engine().session().labels_given(), 0);
+    assert!(app.notice().unwrap().contains("nothing to label"));
+    press(&mut app, ".");
+    let d = app.engine().last_outcome().unwrap().decision;
+    press(&mut app, "+");
+    let memory = app.engine().session().learner().memory();
+    assert_eq!(memory.delta(d.cell, d.chosen), 1);
+    assert_eq!(app.engine().session().labels_given(), 1);
+    press(&mut app, "=-");
+    let memory = app.engine().session().learner().memory();
+    assert_eq!(memory.positive(d.cell, d.chosen), 2);
+    assert_eq!(memory.negative(d.cell, d.chosen), 1);
+    assert_eq!(memory.delta(d.cell, d.chosen), 1);
+    assert_eq!(app.engine().session().labels_given(), 3);
+}
+
+#[test]
+fn a_label_while_attention_is_off_turns_it_on_and_says_so() {
+    let mut app = teach(&["--paused"]);
+    press(&mut app, "a.");
+    assert!(!attending(&app));
+    let d = app.engine().last_outcome().unwrap().decision;
+    press(&mut app, "-");
+    assert!(attending(&app));
+    assert!(
+        app.notice().unwrap().contains("ATTENTION ON"),
+        "{:?}",
+        app.notice()
+    );
+    assert_eq!(
+        app.engine()
+            .session()
+            .learner()
+            .memory()
+            .delta(d.cell, d.chosen),
+        -1
+    );
+}
+
+#[test]
+fn space_pauses_dot_steps_and_the_speed_keys_halve_and_double() {
+    let mut app = teach(&["--speed", "4"]);
+    assert!(!app.paused);
+    assert_eq!(app.speed(), 4.0);
+    assert_eq!(
+        app.tick(Duration::from_secs(1)),
+        1,
+        "credit is capped at a frame"
+    );
+    app.tick(Duration::from_millis(250));
+    let before = app.engine().session().steps_taken();
+    press(&mut app, " ");
+    assert!(app.paused);
+    for _ in 0..30 {
+        app.tick(Duration::from_millis(100));
+    }
+    assert_eq!(
+        app.engine().session().steps_taken(),
+        before,
+        "paused: no steps"
+    );
+    press(&mut app, ".");
+    assert_eq!(app.engine().session().steps_taken(), before + 1);
+    press(&mut app, "..");
+    assert_eq!(app.engine().session().steps_taken(), before + 3);
+    assert!(app.paused, "stepping keeps the console paused");
+    press(&mut app, ">>");
+    assert_eq!(app.speed(), 16.0);
+    press(&mut app, "<");
+    assert_eq!(app.speed(), 8.0);
+    for _ in 0..40 {
+        press(&mut app, ">");
+    }
+    assert!(app.speed().is_infinite());
+    for _ in 0..40 {
+        press(&mut app, "<");
+    }
+    assert_eq!(app.speed(), SPEEDS[0]);
+    press(&mut app, " ");
+    assert!(!app.paused);
+}
+
+#[test]
+fn running_at_eight_steps_a_second_takes_eight_steps_a_second() {
+    let mut app = autoplay(&["--speed", "8"]);
+    for _ in 0..60 {
+        app.tick(Duration::from_secs_f64(1.0 / 30.0));
+    }
+    let n = app.engine().session().steps_taken();
+    assert!((15..=17).contains(&n), "two seconds at 8/s took {n} steps");
+}
+
+#[test]
+fn the_oracle_assist_labels_each_attended_step_with_the_oracle_verdict() {
+    let mut app = teach(&["--paused"]);
+    press(&mut app, "o");
+    assert!(app.oracle_assist);
+    let mut good_moves = 0;
+    for _ in 0..20 {
+        press(&mut app, ".");
+        let o = app.engine().last_outcome().unwrap();
+        let goal = app.engine().session().grid().goal();
+        good_moves += u32::from(o.next.manhattan(goal) < o.decision.cell.manhattan(goal));
+    }
+    app.tick(Duration::ZERO);
+    let s = app.engine().session();
+    assert_eq!(s.labels_given(), 20);
+    let memory = s.learner().memory();
+    let positives: u32 = (0..s.grid().cells())
+        .flat_map(|i| amps_lab::task::Action::ALL.map(|a| memory.positive(s.grid().cell(i), a)))
+        .sum();
+    assert_eq!(positives, good_moves);
+    // Attention off: the oracle stays quiet.
+    press(&mut app, "a..");
+    assert_eq!(app.engine().session().labels_given(), 20);
+}
+
+#[test]
+fn autoplay_ignores_label_keys_and_lets_the_teacher_label() {
+    let mut app = autoplay(&["--paused"]);
+    press(&mut app, ".");
+    assert_eq!(
+        app.engine().session().labels_given(),
+        1,
+        "the oracle labelled"
+    );
+    press(&mut app, "+-");
+    assert_eq!(app.engine().session().labels_given(), 1);
+    // Overriding attention lasts for the episode.
+    press(&mut app, "a");
+    assert!(!attending(&app));
+    press(&mut app, "..");
+    assert_eq!(app.engine().session().labels_given(), 1);
+}
+
+#[test]
+fn autoplay_at_top_speed_runs_every_episode_and_learns_the_task() {
+    let mut app = autoplay(&["--speed", "max"]);
+    while !matches!(app.engine().phase(), Phase::Finished) {
+        app.tick(Duration::from_millis(33));
+    }
+    let sums = app.engine().session().summaries();
+    assert_eq!(sums.len(), 50);
+    assert!(
+        sums[40..].iter().all(|e| e.reached),
+        "late episodes reach the goal"
+    );
+}
+
+#[test]
+fn q_escape_and_ctrl_c_quit_in_every_mode() {
+    for mode in [Mode::Teach, Mode::Autoplay] {
+        for k in [key('q'), ctrl('c'), ctrl('C')] {
+            let mut app = if mode == Mode::Teach {
+                teach(&[])
+            } else {
+                autoplay(&[])
+            };
+            assert!(!app.should_quit());
+            app.handle_key(k);
+            assert!(app.should_quit(), "{mode:?} {k:?}");
+        }
+    }
+    let mut app = teach(&[]);
+    app.handle_key(crossterm::event::KeyEvent::new(
+        crossterm::event::KeyCode::Esc,
+        crossterm::event::KeyModifiers::NONE,
+    ));
+    assert!(app.should_quit());
+}
+
+#[test]
+fn help_and_overlay_toggle() {
+    let mut app = teach(&[]);
+    press(&mut app, "?v");
+    assert!(app.help && app.overlay);
+    press(&mut app, "?v");
+    assert!(!app.help && !app.overlay);
+}
+
+#[test]
+fn every_key_in_the_table_dispatches_to_its_own_intent_and_no_key_is_bound_twice() {
+    let mut seen = Vec::new();
+    for b in KEYS {
+        for &(code, mods) in b.keys {
+            let ev = crossterm::event::KeyEvent::new(code, mods);
+            assert_eq!(keys::intent_for(ev, true), Some(b.intent), "{}", b.label);
+            assert_eq!(
+                keys::intent_for(ev, false),
+                (b.scope == Scope::Always).then_some(b.intent)
+            );
+            assert!(!seen.contains(&(code, mods)), "{code:?} bound twice");
+            seen.push((code, mods));
+        }
+    }
+    for intent in [
+        Intent::ToggleAttention,
+        Intent::LabelGood,
+        Intent::LabelBad,
+        Intent::TogglePause,
+        Intent::StepOnce,
+        Intent::Slower,
+        Intent::Faster,
+        Intent::ToggleOracleAssist,
+        Intent::StopArm,
+        Intent::Recover,
+        Intent::ToggleOverlay,
+        Intent::ToggleHelp,
+        Intent::Quit,
+    ] {
+        assert_eq!(keys::binding(intent).intent, intent);
+    }
+}
+
+#[test]
+fn the_help_overlay_lists_every_binding_of_the_mode() {
+    for (mut app, teaching) in [(teach(&[]), true), (autoplay(&[]), false)] {
+        press(&mut app, "?");
+        let text = screen(&app, 120, 40);
+        for b in KEYS {
+            assert_eq!(
+                text.contains(b.help),
+                teaching || b.scope == Scope::Always,
+                "{}",
+                b.help
+            );
+        }
+    }
+}
+
+#[test]
+fn an_arm_move_holds_the_next_step_and_a_stop_waits_for_recover() {
+    let mut app = teach_with_arm(&[]);
+    press(&mut app, ".");
+    assert!(matches!(app.engine().phase(), Phase::Moving { .. }));
+    assert_eq!(
+        app.engine().session().steps_taken(),
+        0,
+        "not committed mid-move"
+    );
+    press(&mut app, "+");
+    app.tick(Duration::from_millis(1000));
+    assert_eq!(app.engine().session().steps_taken(), 1);
+    assert_eq!(
+        app.engine().session().labels_given(),
+        1,
+        "the queued label applied after the move"
+    );
+    press(&mut app, ".x");
+    assert!(matches!(app.engine().phase(), Phase::Faulted { .. }));
+    let n = app.engine().session().steps_taken();
+    press(&mut app, "...");
+    assert_eq!(
+        app.engine().session().steps_taken(),
+        n,
+        "faulted: nothing runs"
+    );
+    press(&mut app, "r.");
+    app.tick(Duration::from_millis(1000));
+    assert_eq!(app.engine().session().steps_taken(), n + 1);
+}
