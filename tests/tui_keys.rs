@@ -3,14 +3,14 @@
 
 mod tui_support;
 
+use amps_lab::driver::Phase;
 use amps_lab::tui::app::{Mode, SPEEDS};
-use amps_lab::tui::engine::Phase;
 use amps_lab::tui::keys::{self, Intent, KEYS, Scope};
 use std::time::Duration;
 use tui_support::*;
 
 fn attending(app: &amps_lab::tui::app::App) -> bool {
-    app.engine().session().attending()
+    app.driver().session().attending()
 }
 
 #[test]
@@ -20,7 +20,7 @@ fn a_toggles_attention_between_steps() {
     press(&mut app, "a");
     assert!(!attending(&app));
     press(&mut app, ".");
-    let last = app.engine().last_outcome().unwrap();
+    let last = app.driver().last_outcome().unwrap();
     assert!(
         !last.decision.attending,
         "the step was taken without attention"
@@ -28,27 +28,27 @@ fn a_toggles_attention_between_steps() {
     press(&mut app, "a");
     assert!(attending(&app));
     press(&mut app, ".");
-    assert!(app.engine().last_outcome().unwrap().decision.attending);
+    assert!(app.driver().last_outcome().unwrap().decision.attending);
 }
 
 #[test]
 fn good_and_bad_keys_label_the_step_just_taken() {
     let mut app = teach(&["--paused"]);
     press(&mut app, "+");
-    assert_eq!(app.engine().session().labels_given(), 0);
+    assert_eq!(app.driver().session().labels_given(), 0);
     assert!(app.notice().unwrap().contains("nothing to label"));
     press(&mut app, ".");
-    let d = app.engine().last_outcome().unwrap().decision;
+    let d = app.driver().last_outcome().unwrap().decision;
     press(&mut app, "+");
-    let memory = app.engine().session().learner().memory();
+    let memory = app.driver().session().learner().memory();
     assert_eq!(memory.delta(d.cell, d.chosen), 1);
-    assert_eq!(app.engine().session().labels_given(), 1);
+    assert_eq!(app.driver().session().labels_given(), 1);
     press(&mut app, "=-");
-    let memory = app.engine().session().learner().memory();
+    let memory = app.driver().session().learner().memory();
     assert_eq!(memory.positive(d.cell, d.chosen), 2);
     assert_eq!(memory.negative(d.cell, d.chosen), 1);
     assert_eq!(memory.delta(d.cell, d.chosen), 1);
-    assert_eq!(app.engine().session().labels_given(), 3);
+    assert_eq!(app.driver().session().labels_given(), 3);
 }
 
 #[test]
@@ -56,7 +56,7 @@ fn a_label_while_attention_is_off_turns_it_on_and_says_so() {
     let mut app = teach(&["--paused"]);
     press(&mut app, "a.");
     assert!(!attending(&app));
-    let d = app.engine().last_outcome().unwrap().decision;
+    let d = app.driver().last_outcome().unwrap().decision;
     press(&mut app, "-");
     assert!(attending(&app));
     assert!(
@@ -65,7 +65,7 @@ fn a_label_while_attention_is_off_turns_it_on_and_says_so() {
         app.notice()
     );
     assert_eq!(
-        app.engine()
+        app.driver()
             .session()
             .learner()
             .memory()
@@ -85,21 +85,21 @@ fn space_pauses_dot_steps_and_the_speed_keys_halve_and_double() {
         "credit is capped at a frame"
     );
     app.tick(Duration::from_millis(250));
-    let before = app.engine().session().steps_taken();
+    let before = app.driver().session().steps_taken();
     press(&mut app, " ");
     assert!(app.paused);
     for _ in 0..30 {
         app.tick(Duration::from_millis(100));
     }
     assert_eq!(
-        app.engine().session().steps_taken(),
+        app.driver().session().steps_taken(),
         before,
         "paused: no steps"
     );
     press(&mut app, ".");
-    assert_eq!(app.engine().session().steps_taken(), before + 1);
+    assert_eq!(app.driver().session().steps_taken(), before + 1);
     press(&mut app, "..");
-    assert_eq!(app.engine().session().steps_taken(), before + 3);
+    assert_eq!(app.driver().session().steps_taken(), before + 3);
     assert!(app.paused, "stepping keeps the console paused");
     press(&mut app, ">>");
     assert_eq!(app.speed(), 16.0);
@@ -123,7 +123,7 @@ fn running_at_eight_steps_a_second_takes_eight_steps_a_second() {
     for _ in 0..60 {
         app.tick(Duration::from_secs_f64(1.0 / 30.0));
     }
-    let n = app.engine().session().steps_taken();
+    let n = app.driver().session().steps_taken();
     assert!((15..=17).contains(&n), "two seconds at 8/s took {n} steps");
 }
 
@@ -131,16 +131,16 @@ fn running_at_eight_steps_a_second_takes_eight_steps_a_second() {
 fn the_oracle_assist_labels_each_attended_step_with_the_oracle_verdict() {
     let mut app = teach(&["--paused"]);
     press(&mut app, "o");
-    assert!(app.oracle_assist);
+    assert!(app.oracle_assist());
     let mut good_moves = 0;
     for _ in 0..20 {
         press(&mut app, ".");
-        let o = app.engine().last_outcome().unwrap();
-        let goal = app.engine().session().grid().goal();
+        let o = app.driver().last_outcome().unwrap();
+        let goal = app.driver().session().grid().goal();
         good_moves += u32::from(o.next.manhattan(goal) < o.decision.cell.manhattan(goal));
     }
     app.tick(Duration::ZERO);
-    let s = app.engine().session();
+    let s = app.driver().session();
     assert_eq!(s.labels_given(), 20);
     let memory = s.learner().memory();
     let positives: u32 = (0..s.grid().cells())
@@ -149,7 +149,7 @@ fn the_oracle_assist_labels_each_attended_step_with_the_oracle_verdict() {
     assert_eq!(positives, good_moves);
     // Attention off: the oracle stays quiet.
     press(&mut app, "a..");
-    assert_eq!(app.engine().session().labels_given(), 20);
+    assert_eq!(app.driver().session().labels_given(), 20);
 }
 
 #[test]
@@ -157,26 +157,26 @@ fn autoplay_ignores_label_keys_and_lets_the_teacher_label() {
     let mut app = autoplay(&["--paused"]);
     press(&mut app, ".");
     assert_eq!(
-        app.engine().session().labels_given(),
+        app.driver().session().labels_given(),
         1,
         "the oracle labelled"
     );
     press(&mut app, "+-");
-    assert_eq!(app.engine().session().labels_given(), 1);
+    assert_eq!(app.driver().session().labels_given(), 1);
     // Overriding attention lasts for the episode.
     press(&mut app, "a");
     assert!(!attending(&app));
     press(&mut app, "..");
-    assert_eq!(app.engine().session().labels_given(), 1);
+    assert_eq!(app.driver().session().labels_given(), 1);
 }
 
 #[test]
 fn autoplay_at_top_speed_runs_every_episode_and_learns_the_task() {
     let mut app = autoplay(&["--speed", "max"]);
-    while !matches!(app.engine().phase(), Phase::Finished) {
+    while !matches!(app.driver().phase(), Phase::Finished) {
         app.tick(Duration::from_millis(33));
     }
-    let sums = app.engine().session().summaries();
+    let sums = app.driver().session().summaries();
     assert_eq!(sums.len(), 50);
     assert!(
         sums[40..].iter().all(|e| e.reached),
@@ -268,31 +268,44 @@ fn the_help_overlay_lists_every_binding_of_the_mode() {
 #[test]
 fn an_arm_move_holds_the_next_step_and_a_stop_waits_for_recover() {
     let mut app = teach_with_arm(&[]);
+    // Home and the first grip run before any step.
+    app.tick(Duration::from_millis(300));
+    app.tick(Duration::from_millis(300));
+    assert_eq!(app.driver().phase(), &Phase::Ready);
     press(&mut app, ".");
-    assert!(matches!(app.engine().phase(), Phase::Moving { .. }));
+    assert!(matches!(app.driver().phase(), Phase::Moving { .. }));
     assert_eq!(
-        app.engine().session().steps_taken(),
+        app.driver().session().steps_taken(),
         0,
         "not committed mid-move"
     );
     press(&mut app, "+");
     app.tick(Duration::from_millis(1000));
-    assert_eq!(app.engine().session().steps_taken(), 1);
+    assert_eq!(app.driver().session().steps_taken(), 1);
     assert_eq!(
-        app.engine().session().labels_given(),
+        app.driver().session().labels_given(),
         1,
-        "the queued label applied after the move"
+        "the label queued mid-move applied after it"
     );
     press(&mut app, ".x");
-    assert!(matches!(app.engine().phase(), Phase::Faulted { .. }));
-    let n = app.engine().session().steps_taken();
+    assert!(matches!(app.driver().phase(), Phase::Faulted { .. }));
+    assert!(app.notice().unwrap().contains("r recovers"));
     press(&mut app, "...");
     assert_eq!(
-        app.engine().session().steps_taken(),
-        n,
+        app.driver().session().steps_taken(),
+        1,
         "faulted: nothing runs"
     );
-    press(&mut app, "r.");
+    press(&mut app, "r");
+    app.tick(Duration::from_millis(300));
+    app.tick(Duration::from_millis(300));
+    let s = app.driver().session();
+    assert_eq!(
+        (s.cell(), s.step_in_episode()),
+        (s.grid().start(), 0),
+        "episode restarted"
+    );
+    press(&mut app, ".");
     app.tick(Duration::from_millis(1000));
-    assert_eq!(app.engine().session().steps_taken(), n + 1);
+    assert_eq!(app.driver().session().steps_taken(), 2);
 }

@@ -53,6 +53,8 @@ fn overlay_after_training() {
 #[test]
 fn arm_mid_move() {
     let mut app = teach_with_arm(&[]);
+    app.tick(Duration::from_millis(300));
+    app.tick(Duration::from_millis(300));
     press(&mut app, ".");
     app.tick(Duration::from_millis(400));
     insta::assert_snapshot!(render(&app, 120, 40).backend());

@@ -1,13 +1,16 @@
-//! The console's state and how intents and time change it. Pure data plus the step engine: no
-//! terminal, no clock (elapsed time is passed in), so key sequences are tested directly.
+//! The console's state and how intents and time change it: view settings plus the
+//! [`Driver`] that runs the step loop. No terminal, no clock (elapsed time is passed in), so
+//! key sequences are tested directly.
 
-use super::engine::{Engine, Phase, TickReport};
 use super::keys::{self, Intent};
 use super::theme::Theme;
+use crate::arm::RoutineStep;
+use crate::driver::{ArmTime, Driver, Phase, TickReport};
 use crate::feedback::LabelValue;
-use crate::rng::{Stream, StreamRng};
+use crate::record::EndReason;
+use crate::record::writer::RecorderStatus;
 use crate::session::{Input, InputError};
-use crate::teacher::{LabelSource, StepView, Teacher};
+use crate::teacher::{LabelSource, Teacher};
 use crossterm::event::KeyEvent;
 use std::time::Duration;
 
@@ -89,17 +92,15 @@ pub fn speed_label(rate: f64) -> String {
 #[derive(Debug)]
 pub struct App {
     pub mode: Mode,
-    engine: Engine,
+    driver: Driver,
     pub speed_index: usize,
     pub paused: bool,
     pub help: bool,
     pub overlay: bool,
-    /// Teaching: the oracle labels each attended step.
-    pub oracle_assist: bool,
     pub theme: Theme,
-    /// The session file being written, for the status bar.
-    pub recording: Option<String>,
     quit: bool,
+    /// The recording's final state, once [`App::finish`] closed it.
+    closed: Option<RecorderStatus>,
     step_credit: f64,
     single_step: bool,
     notice: Option<(String, u32)>,
@@ -112,30 +113,38 @@ pub struct AppOptions {
     pub speed: f64,
     pub paused: bool,
     pub theme: Theme,
-    pub recording: Option<String>,
 }
 
 impl App {
-    pub fn new(mode: Mode, engine: Engine, opts: AppOptions) -> App {
+    pub fn new(mode: Mode, driver: Driver, opts: AppOptions) -> App {
         App {
             mode,
-            engine,
+            driver,
             speed_index: speed_index(opts.speed),
             paused: opts.paused,
             help: false,
             overlay: false,
-            oracle_assist: false,
             theme: opts.theme,
-            recording: opts.recording,
             quit: false,
+            closed: None,
             step_credit: 0.0,
             single_step: false,
             notice: None,
         }
     }
 
-    pub fn engine(&self) -> &Engine {
-        &self.engine
+    pub fn driver(&self) -> &Driver {
+        &self.driver
+    }
+    /// The recording, live or (after [`App::finish`]) closed.
+    pub fn recording(&self) -> Option<RecorderStatus> {
+        self.closed
+            .clone()
+            .or_else(|| self.driver.recorder_status())
+    }
+    /// Teaching: the oracle labels attended steps instead of the keys.
+    pub fn oracle_assist(&self) -> bool {
+        self.mode == Mode::Teach && self.driver.session().teacher() == Teacher::Oracle
     }
     pub fn speed(&self) -> f64 {
         SPEEDS[self.speed_index]
@@ -151,7 +160,7 @@ impl App {
     }
     /// Whether the next tick wants to take more steps than one call allows (top speed).
     pub fn wants_more(&self) -> bool {
-        self.speed().is_infinite() && !self.paused && matches!(self.engine.phase(), Phase::Idle)
+        self.speed().is_infinite() && !self.paused && matches!(self.driver.phase(), Phase::Ready)
     }
 
     fn say(&mut self, msg: impl Into<String>) {
@@ -169,8 +178,8 @@ impl App {
     pub fn apply(&mut self, intent: Intent) {
         match intent {
             Intent::ToggleAttention => {
-                let on = !self.engine.session().attending();
-                self.engine.queue(Input::Attention { on });
+                let on = !self.driver.session().attending();
+                self.driver.queue(Input::Attention { on });
             }
             Intent::LabelGood => self.label(LabelValue::Good),
             Intent::LabelBad => self.label(LabelValue::Bad),
@@ -185,21 +194,23 @@ impl App {
             Intent::Slower => self.speed_index = self.speed_index.saturating_sub(1),
             Intent::Faster => self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1),
             Intent::ToggleOracleAssist => {
-                self.oracle_assist = !self.oracle_assist;
-                self.say(if self.oracle_assist {
-                    "the oracle labels attended steps"
-                } else {
-                    "labels come from the keys"
-                });
+                if self.mode == Mode::Teach {
+                    let teacher = if self.oracle_assist() {
+                        Teacher::Human
+                    } else {
+                        Teacher::Oracle
+                    };
+                    self.driver.queue(Input::Teacher { teacher });
+                }
             }
             Intent::StopArm => {
-                self.engine.stop_arm();
+                self.driver.stop_arm();
                 self.paused = true;
                 self.say("arm stopped; r recovers");
             }
-            Intent::Recover => match self.engine.recover() {
-                Ok(()) => self.say("recovered"),
-                Err(e) => self.say(e),
+            Intent::Recover => match self.driver.recover() {
+                Ok(()) => self.say("recovering: the episode restarts from the start cell"),
+                Err(e) => self.say(format!("cannot recover: {e}")),
             },
             Intent::ToggleOverlay => self.overlay = !self.overlay,
             Intent::ToggleHelp => self.help = !self.help,
@@ -209,7 +220,7 @@ impl App {
 
     fn label(&mut self, value: LabelValue) {
         if self.mode == Mode::Teach {
-            self.engine.queue(Input::Label {
+            self.driver.queue(Input::Label {
                 value,
                 source: LabelSource::Key,
             });
@@ -226,7 +237,7 @@ impl App {
             }
         }
         let rate = self.speed();
-        let mut budget = if self.paused {
+        let allowance = if self.paused {
             u32::from(self.single_step)
         } else if rate.is_infinite() {
             MAX_CHUNK
@@ -238,90 +249,82 @@ impl App {
             self.step_credit -= n;
             n as u32
         };
-        // The arm's clock runs faster with the step rate, so moves keep up.
-        let mut arm_elapsed = elapsed.mul_f64(if rate.is_infinite() {
-            1e4
+        // The simulated arm's clock runs faster with the step rate, so moves keep up.
+        self.driver.set_arm_time(if rate.is_infinite() {
+            ArmTime::Instant
         } else {
-            rate.max(1.0)
+            ArmTime::Scaled(rate.max(1.0))
         });
-        let mut committed = 0;
-        loop {
-            let run = budget > 0;
-            // One step per engine call, so an oracle label lands on the step it judges.
-            let report = self
-                .engine
-                .tick(std::mem::take(&mut arm_elapsed), run, u32::from(run));
-            committed += report.outcomes.len() as u32;
-            if report.started > 0 {
-                self.single_step = false;
+        let was_faulted = matches!(self.driver.phase(), Phase::Faulted { .. });
+        let report = self.driver.tick(elapsed, allowance);
+        let pushing = matches!(
+            self.driver.phase(),
+            Phase::Moving {
+                step: RoutineStep::Push { .. },
+                ..
             }
-            budget = budget.saturating_sub(report.started);
-            self.absorb(&report);
-            if budget == 0 || report.started == 0 || !matches!(self.engine.phase(), Phase::Idle) {
-                break;
-            }
+        );
+        if report.steps > 0 || pushing {
+            self.single_step = false;
         }
-        committed
+        self.absorb(&report);
+        if let Phase::Faulted { fault } = self.driver.phase()
+            && !was_faulted
+        {
+            let msg = format!("arm fault: {fault}; r recovers");
+            self.paused = true;
+            self.say(msg);
+        }
+        report.steps
     }
 
-    /// Turn a tick's report into notices and oracle labels.
+    /// Turn a tick's report into notices.
     fn absorb(&mut self, report: &TickReport) {
-        for applied in &report.applied {
-            match applied {
-                Ok(a) => {
-                    if let (Input::Label { value, .. }, Some(t)) = (a.input, a.target) {
-                        let verdict = if value == LabelValue::Good {
-                            "good"
-                        } else {
-                            "bad"
-                        };
-                        let mut msg =
-                            format!("step {} {} {}: {verdict}", t.index + 1, t.cell, t.action);
-                        if a.attention_turned_on {
-                            msg.push_str(" (the label turned ATTENTION ON)");
-                        }
-                        if !self.oracle_assist {
-                            self.say(msg);
-                        }
-                    }
-                }
-                Err(InputError::NothingToLabel) => self.say("no step yet: nothing to label"),
-                Err(e) => self.say(e.to_string()),
-            }
-        }
-        if let Some(f) = &report.fault {
-            self.paused = true;
-            self.say(format!("arm fault: {f}; r recovers"));
-        }
-        if self.oracle_assist && self.mode == Mode::Teach {
-            let session = self.engine.session();
-            let grid = session.grid();
-            let verdicts: Vec<LabelValue> = report
-                .outcomes
-                .iter()
-                .filter(|o| o.decision.attending)
-                .flat_map(|o| {
-                    let view = StepView {
-                        cell: o.decision.cell,
-                        action: o.decision.chosen,
-                        next: o.next,
-                        q_before: o.q_before,
-                        q_after: o.q_after,
+        for a in &report.applied {
+            match (a.input, a.target) {
+                (Input::Label { value, .. }, Some(t)) => {
+                    let verdict = if value == LabelValue::Good {
+                        "good"
+                    } else {
+                        "bad"
                     };
-                    // The oracle draws nothing; the stream only satisfies the signature.
-                    let mut rng = StreamRng::new(0, 0, Stream::Teacher);
-                    Teacher::Oracle
-                        .judge(grid, &view, session.learner().memory(), &mut rng)
-                        .iter()
-                        .collect::<Vec<_>>()
-                })
-                .collect();
-            for value in verdicts {
-                self.engine.queue(Input::Label {
-                    value,
-                    source: LabelSource::Key,
-                });
+                    let mut msg =
+                        format!("step {} {} {}: {verdict}", t.index + 1, t.cell, t.action);
+                    if a.attention_turned_on {
+                        msg.push_str(" (the label turned ATTENTION ON)");
+                    }
+                    self.say(msg);
+                }
+                (Input::Teacher { teacher }, _) => self.say(if teacher == Teacher::Oracle {
+                    "the oracle labels attended steps (o hands back to the keys)"
+                } else {
+                    "labels come from the keys"
+                }),
+                _ => {}
             }
         }
+        for (_, e) in &report.refused {
+            match e {
+                InputError::NothingToLabel => self.say("no step yet: nothing to label"),
+                e => self.say(e.to_string()),
+            }
+        }
+    }
+
+    /// End the session (quit, interrupt, or the last episode): the arm stops and the session
+    /// file gets its end line. Safe to call more than once.
+    pub fn finish(&mut self, interrupted: bool) -> Option<RecorderStatus> {
+        let reason = if interrupted {
+            EndReason::Interrupted
+        } else if self.driver.session().is_finished() {
+            EndReason::Finished
+        } else {
+            EndReason::Quit
+        };
+        let status = self.driver.finish(reason);
+        if status.is_some() {
+            self.closed.clone_from(&status);
+        }
+        status
     }
 }

@@ -3,7 +3,6 @@
 //! maps keys to inputs, draws state, and owns the terminal.
 
 pub mod app;
-pub mod engine;
 pub mod keys;
 pub mod theme;
 pub mod view;
@@ -11,16 +10,18 @@ pub mod view;
 use crate::arm::Arm;
 use crate::attention::AttentionSchedule;
 use crate::cli::UsageError;
+use crate::driver::Driver;
 use crate::learner::Algorithm;
 use crate::profile::Profile;
+use crate::record::writer::{Recorder, create_in};
+use crate::record::{ArmInfo, Header};
 use crate::session::{AttentionControl, Session, SessionConfig};
 use crate::teacher::Teacher;
 use anyhow::Context;
 use app::{App, AppOptions, Mode};
 use clap::Parser;
 use crossterm::event::{self, Event, KeyEventKind};
-use engine::Engine;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -58,7 +59,7 @@ pub struct ConsoleArgs {
     /// The arm: `sim` (the simulated Gen3), `none` (the learner alone) or `kortex://HOST`.
     #[arg(long, default_value = "sim")]
     pub arm: String,
-    /// Record the session to this file.
+    /// Record the session to this file (default: a new file in `sessions/`).
     #[arg(long, conflicts_with = "no_record")]
     pub record: Option<PathBuf>,
     /// Do not record the session.
@@ -162,29 +163,46 @@ pub fn autoplay_config(args: &AutoplayArgs) -> Result<SessionConfig, UsageError>
     Ok(cfg)
 }
 
-/// Build the console for a mode without touching the terminal.
+/// Where recordings go unless `--record` names a file.
+pub const SESSIONS_DIR: &str = "sessions";
+
+/// Build the console for a mode without touching the terminal: the session, the arm, the
+/// recorder (unless `--no-record`) and the theme.
 pub fn build_app(
     mode: Mode,
     cfg: SessionConfig,
     console: &ConsoleArgs,
     no_color: bool,
 ) -> Result<App, anyhow::Error> {
-    let session = Session::new(cfg).map_err(|e| UsageError::new(e.to_string()))?;
     let theme = Theme::select(console.theme.as_deref(), no_color)
         .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
     let arm = open_arm(&console.arm)?;
+    let recorder = if console.no_record {
+        None
+    } else {
+        let arm_info = ArmInfo {
+            kind: arm.as_ref().map_or("none", |a| a.kind()).into(),
+            address: None,
+            calibration: None,
+        };
+        let header = Header::new(&mode.name().to_lowercase(), cfg.clone(), arm_info);
+        Some(match &console.record {
+            Some(path) => Recorder::create(path, &header)?,
+            None => create_in(Path::new(SESSIONS_DIR), &header)?,
+        })
+    };
+    let session = Session::new(cfg).map_err(|e| UsageError::new(e.to_string()))?;
     let default_speed = match mode {
         Mode::Teach => 1.0,
         Mode::Autoplay => 8.0,
     };
     Ok(App::new(
         mode,
-        Engine::new(session, arm),
+        Driver::new(session, arm, recorder),
         AppOptions {
             speed: console.speed.unwrap_or(default_speed),
             paused: console.paused,
             theme,
-            recording: None,
         },
     ))
 }
@@ -243,9 +261,6 @@ const FRAME: Duration = Duration::from_nanos(33_333_333);
 fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
     let log = init_logging(console);
     tracing::info!(mode = app.mode.name(), log = ?log, "console starting");
-    if console.record.is_some() && !console.no_record {
-        tracing::warn!(path = ?console.record, "session recording is not built in yet; nothing is recorded");
-    }
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [
         signal_hook::consts::SIGTERM,
@@ -259,13 +274,20 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
     let mut terminal = ratatui::init();
     let result = event_loop(&mut terminal, &mut app, &stop);
     ratatui::restore();
-    let s = app.engine().session();
+    let recording = app.finish(stop.load(Ordering::Relaxed));
+    let s = app.driver().session();
     tracing::info!(
         episodes = s.summaries().len(),
         steps = s.steps_taken(),
         labels = s.labels_given(),
         "console closed"
     );
+    if let Some(r) = recording {
+        match r.error {
+            None => eprintln!("session recorded to {}", r.path.display()),
+            Some(e) => eprintln!("session file {}: {e}", r.path.display()),
+        }
+    }
     result
 }
 
@@ -304,7 +326,7 @@ fn event_loop(
         }
         last_tick = now;
         next_tick = (next_tick + FRAME).max(Instant::now());
-        let sums = app.engine().session().summaries();
+        let sums = app.driver().session().summaries();
         for e in &sums[episodes_logged..] {
             tracing::info!(
                 episode = e.episode,

@@ -2,10 +2,10 @@
 //! of state.
 
 use super::app::{App, speed_label};
-use super::engine::Phase;
 use super::keys::{self, Intent, KEYS, Scope};
 use super::theme::Theme;
-use crate::arm::{ArmState, ArmStatus};
+use crate::arm::{ArmState, ArmStatus, RoutineStep};
+use crate::driver::Phase;
 use crate::learner::{BoostSource, Decision, Rule};
 use crate::task::{Action, Cell};
 use ratatui::Frame;
@@ -40,7 +40,7 @@ impl Widget for &App {
             Constraint::Length(2),
         ])
         .areas(area);
-        let n = self.engine().session().grid().size;
+        let n = self.driver().session().grid().size;
         let grid_w = (n * 4 + 2).min(main.width / 3).max(12);
         let arm_w = (main.width * 3 / 10).clamp(30, 44);
         let [grid, probs, arm] = Layout::horizontal([
@@ -87,7 +87,7 @@ fn too_small(area: Rect, buf: &mut Buffer, t: &Theme) {
 
 /// The decision the probability panel shows: the step in progress, else the last one taken.
 fn shown_decision(app: &App) -> Option<(&Decision, bool)> {
-    let e = app.engine();
+    let e = app.driver();
     e.session()
         .pending()
         .map(|d| (d, true))
@@ -96,7 +96,7 @@ fn shown_decision(app: &App) -> Option<(&Decision, bool)> {
 
 fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
     let t = &app.theme;
-    let s = app.engine().session();
+    let s = app.driver().session();
     let g = s.grid();
     let title = if app.overlay {
         " Grid · overlay "
@@ -111,7 +111,7 @@ fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
     let ch = (inner.height / n).clamp(1, 2);
     let cols = (inner.width / cw).min(n);
     let rows = (inner.height / ch).min(n);
-    let trail = app.engine().trail();
+    let trail = app.driver().trail();
     let cup = s.cell();
     let learner = s.learner();
     let memory = learner.memory();
@@ -321,7 +321,7 @@ fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
             Span::styled(txt, t.boost),
         ]));
     }
-    let learner = app.engine().session().learner();
+    let learner = app.driver().session().learner();
     let q = learner.q_row(d.cell);
     let memory = learner.memory();
     let mut qline = vec![Span::styled("Q     ", t.dim)];
@@ -346,13 +346,24 @@ fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
     Paragraph::new(lines).render(inner, buf);
 }
 
+/// What a routine step is, in a word or two.
+fn routine_name(step: &RoutineStep) -> String {
+    match step {
+        RoutineStep::Home => "going home".into(),
+        RoutineStep::Grip { cell } => format!("gripping at {cell}"),
+        RoutineStep::Push { from, action } => format!("pushing {action} from {from}"),
+        RoutineStep::CarryBack { to, .. } => format!("carrying back to {to}"),
+        RoutineStep::Release { cell } => format!("releasing at {cell}"),
+    }
+}
+
 /// The connection state as the arm panel names it.
 fn connection(kind: &str, status: &ArmStatus, phase: &Phase) -> String {
     match status {
         ArmStatus::Faulted { reason } => format!("faulted: {reason}"),
         ArmStatus::Disconnected { reason } => format!("disconnected: {reason}"),
         ArmStatus::Moving => match phase {
-            Phase::Moving { fraction } => format!("moving {:.0}%", fraction * 100.0),
+            Phase::Moving { fraction, .. } => format!("moving {:.0}%", fraction * 100.0),
             _ => "moving".into(),
         },
         ArmStatus::Idle if kind == "sim" => "simulated".into(),
@@ -389,8 +400,9 @@ fn colour(s: Style) -> Color {
 
 fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
     let t = &app.theme;
-    let e = app.engine();
-    let (Some(state), Some(kind)) = (e.arm_state(), e.arm_kind()) else {
+    let e = app.driver();
+    let kind = e.arm_kind();
+    let Some(state) = e.arm_state() else {
         Paragraph::new(vec![
             Line::styled("No arm: the learner", t.dim),
             Line::styled("steps on its own.", t.dim),
@@ -450,6 +462,12 @@ fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
             t.text,
         ),
     ]));
+    lines.push(match e.phase() {
+        Phase::Moving { step, .. } => Line::styled(routine_name(step), t.accent),
+        Phase::Faulted { fault } => Line::styled(format!("{fault} · r recovers"), t.fault),
+        Phase::Waiting { reason } => Line::styled(reason.clone(), t.fault),
+        Phase::Ready | Phase::Finished => Line::styled("holding", t.dim),
+    });
     Paragraph::new(lines).render(text, buf);
     if view.height >= 3 {
         arm_drawing(&state, t, view, buf);
@@ -484,7 +502,7 @@ fn arm_drawing(state: &ArmState, t: &Theme, area: Rect, buf: &mut Buffer) {
 
 fn curve_panel(app: &App, area: Rect, buf: &mut Buffer) {
     let t = &app.theme;
-    let s = app.engine().session();
+    let s = app.driver().session();
     let cfg = s.config();
     let best = cfg
         .max_steps
@@ -591,8 +609,8 @@ fn hints(app: &App) -> Vec<Intent> {
     if app.teaching() {
         v.extend([Intent::LabelGood, Intent::LabelBad]);
     }
-    match app.engine().phase() {
-        Phase::Faulted { .. } => v.push(Intent::Recover),
+    match app.driver().phase() {
+        Phase::Faulted { .. } | Phase::Waiting { .. } => v.push(Intent::Recover),
         Phase::Moving { .. } => v.push(Intent::StopArm),
         _ => {}
     }
@@ -611,7 +629,7 @@ fn hints(app: &App) -> Vec<Intent> {
 
 fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
     let t = &app.theme;
-    let e = app.engine();
+    let e = app.driver();
     let s = e.session();
     let cfg = s.config();
     let sep = || Span::styled(" │ ", t.status);
@@ -629,6 +647,7 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
     let run = match e.phase() {
         Phase::Finished => Span::styled(" FINISHED ", t.accent),
         Phase::Faulted { .. } => Span::styled(" FAULT ", t.fault),
+        Phase::Waiting { .. } => Span::styled(" WAITING FOR THE ARM ", t.fault),
         _ if app.paused => Span::styled("❚❚ paused", t.status),
         _ => Span::styled("▶ running", t.status),
     };
@@ -655,13 +674,22 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
         sep(),
         run,
     ];
-    if app.oracle_assist {
+    if app.oracle_assist() {
         spans.push(sep());
         spans.push(Span::styled("oracle labels", t.status));
     }
     spans.push(sep());
-    spans.push(match &app.recording {
-        Some(f) => Span::styled(format!("● rec {f}"), t.status),
+    spans.push(match app.recording() {
+        Some(r) => match r.error {
+            Some(e) => Span::styled(format!("recording stopped: {e}"), t.fault),
+            None => {
+                let name = r.path.file_name().map_or_else(
+                    || r.path.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                Span::styled(format!("● rec {name}"), t.status)
+            }
+        },
         None => Span::styled("not recording", t.status),
     });
     let [l1, l2] = Layout::vertical([Constraint::Length(1), Constraint::Length(1)]).areas(area);

@@ -3,8 +3,8 @@
 #![allow(dead_code)]
 
 use amps_lab::arm::{Arm, ArmError, ArmFault, ArmState, ArmStatus, Pose, Progress, RoutineStep};
+use amps_lab::driver::Driver;
 use amps_lab::tui::app::{App, AppOptions, Mode};
-use amps_lab::tui::engine::Engine;
 use amps_lab::tui::theme::Theme;
 use amps_lab::tui::{self, AutoplayArgs, ConsoleArgs, TeachArgs};
 use clap::Parser;
@@ -54,7 +54,7 @@ pub fn autoplay(args: &[&str]) -> App {
 }
 
 fn parse(cmd: &str, args: &[&str]) -> Cmd {
-    let mut argv = vec!["amps-lab", cmd, "--arm", "none"];
+    let mut argv = vec!["amps-lab", cmd, "--arm", "none", "--no-record"];
     argv.extend_from_slice(args);
     Cli::parse_from(argv).cmd
 }
@@ -67,12 +67,11 @@ pub fn teach_with_arm(args: &[&str]) -> App {
     let session = amps_lab::session::Session::new(tui::teach_config(&a).unwrap()).unwrap();
     App::new(
         Mode::Teach,
-        Engine::new(session, Some(Box::new(ScriptedArm::default()))),
+        Driver::new(session, Some(Box::new(ScriptedArm::default())), None),
         AppOptions {
             speed: 1.0,
             paused: true,
             theme: Theme::default_theme(),
-            recording: None,
         },
     )
 }
@@ -108,11 +107,13 @@ pub fn screen(app: &App, w: u16, h: u16) -> String {
     render(app, w, h).backend().to_string()
 }
 
-/// An arm whose pushes take one virtual second and sweep the joints between two poses; it
-/// can be told to fail the next push.
+/// An arm whose pushes take one virtual second (other routine steps a tenth) and sweep the
+/// joints between two poses; it can be told to fail the next push.
 #[derive(Debug, Default)]
 pub struct ScriptedArm {
+    /// Elapsed and total virtual seconds of the move in progress.
     moving: Option<f64>,
+    duration: f64,
     pub fail_next: bool,
     fault: Option<ArmFault>,
     pushes: u32,
@@ -132,7 +133,11 @@ impl Arm for ScriptedArm {
         if let Some(f) = &self.fault {
             return Err(ArmError::Fault(f.clone()));
         }
-        assert!(matches!(step, RoutineStep::Push { .. }));
+        self.duration = if matches!(step, RoutineStep::Push { .. }) {
+            1.0
+        } else {
+            0.1
+        };
         self.moving = Some(0.0);
         Ok(())
     }
@@ -153,12 +158,14 @@ impl Arm for ScriptedArm {
             self.fault = Some(f.clone());
             return Progress::Failed(f);
         }
-        if *t >= 1.0 {
+        if *t >= self.duration {
             self.moving = None;
             self.pushes += 1;
             Progress::Done
         } else {
-            Progress::Moving { fraction: *t }
+            Progress::Moving {
+                fraction: *t / self.duration,
+            }
         }
     }
     fn state(&self) -> ArmState {
