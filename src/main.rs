@@ -15,6 +15,12 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Teach live from the keyboard (the default with no subcommand).
+    #[cfg(feature = "tui")]
+    Teach(amps_lab::tui::TeachArgs),
+    /// Watch a scripted teacher label on an attention schedule, at a speed you set.
+    #[cfg(feature = "tui")]
+    Autoplay(amps_lab::tui::AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(amps_lab::experiment::cli::ExperimentArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
@@ -34,7 +40,16 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Err(UsageError::new("the replay console is not built yet; use --verify").into())
         }
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
-        None => Err(UsageError::new("the teaching console is not built yet; see --help").into()),
+        #[cfg(feature = "tui")]
+        Some(Command::Teach(a)) => amps_lab::tui::run_teach(a),
+        #[cfg(feature = "tui")]
+        Some(Command::Autoplay(a)) => amps_lab::tui::run_autoplay(a),
+        #[cfg(feature = "tui")]
+        None => amps_lab::tui::run_teach(amps_lab::tui::TeachArgs::default()),
+        #[cfg(not(feature = "tui"))]
+        None => {
+            Err(UsageError::new("built without the console (the tui feature); see --help").into())
+        }
     }
 }
 
