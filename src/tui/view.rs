@@ -687,7 +687,10 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
                     || r.path.display().to_string(),
                     |n| n.to_string_lossy().into_owned(),
                 );
-                Span::styled(format!("● rec {name}"), t.status)
+                // Recordings are named by their timestamp first; that part identifies them.
+                let short: String = name.chars().take(20).collect();
+                let more = if short.len() < name.len() { "…" } else { "" };
+                Span::styled(format!("● rec {short}{more}"), t.status)
             }
         },
         None => Span::styled("not recording", t.status),

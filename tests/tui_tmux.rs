@@ -1,0 +1,244 @@
+//! End to end: the real binary in a 120×40 tmux pane, driven by keys and read back with
+//! `tmux capture-pane`. Skipped (with a notice) where tmux is not installed.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_amps-lab");
+
+/// A private tmux server, killed when the test ends however it ends.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn start(name: &str, dir: &Path, args: &str) -> Option<Tmux> {
+        if Command::new("tmux").arg("-V").output().is_err() {
+            eprintln!("tmux is not installed: skipping the end-to-end console test {name}");
+            return None;
+        }
+        let t = Tmux {
+            socket: format!("amps-tui-{name}-{}", std::process::id()),
+        };
+        // The pane outlives the program, so its exit code and the restored screen can be read.
+        let script = format!(
+            "cd '{}' && env XDG_STATE_HOME='{}/state' NO_COLOR= TERM=xterm-256color '{BIN}' {args}; echo \"EXIT=$?\"; sleep 600",
+            dir.display(),
+            dir.display()
+        );
+        let ok = t
+            .cmd(&["new-session", "-d", "-x", "120", "-y", "40", &script])
+            .status
+            .success();
+        assert!(ok, "tmux new-session failed");
+        Some(t)
+    }
+
+    fn cmd(&self, args: &[&str]) -> std::process::Output {
+        Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("tmux runs")
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", "0"];
+        args.extend_from_slice(keys);
+        assert!(self.cmd(&args).status.success());
+    }
+
+    fn pane(&self) -> String {
+        String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "0"]).stdout).into_owned()
+    }
+
+    fn format(&self, f: &str) -> String {
+        String::from_utf8_lossy(&self.cmd(&["display-message", "-p", "-t", "0", f]).stdout)
+            .trim()
+            .to_string()
+    }
+
+    /// Wait until the pane shows `text`; the pane on failure.
+    fn wait_for(&self, text: &str, secs: u64) -> String {
+        let end = Instant::now() + Duration::from_secs(secs);
+        loop {
+            let p = self.pane();
+            if p.contains(text) {
+                return p;
+            }
+            assert!(
+                Instant::now() < end,
+                "waited {secs}s for {text:?}; the pane:\n{p}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
+    /// The program exited 0 and left the terminal as it found it.
+    fn assert_clean_exit(&self) -> String {
+        let p = self.wait_for("EXIT=", 15);
+        assert!(p.contains("EXIT=0"), "{p}");
+        assert_eq!(
+            self.format("#{alternate_on}"),
+            "0",
+            "left the alternate screen"
+        );
+        assert_eq!(
+            self.format("#{cursor_flag}"),
+            "1",
+            "the cursor is visible again"
+        );
+        assert!(
+            !p.contains("ATTENTION"),
+            "the console is gone from the screen:\n{p}"
+        );
+        p
+    }
+
+    /// The pid of the program (the pane's shell's child).
+    fn program_pid(&self) -> u32 {
+        let shell = self.format("#{pane_pid}");
+        let children = std::fs::read_to_string(format!("/proc/{shell}/task/{shell}/children"))
+            .expect("linux /proc");
+        children
+            .split_whitespace()
+            .next()
+            .and_then(|p| p.parse().ok())
+            .expect("the program runs")
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = self.cmd(&["kill-server"]);
+    }
+}
+
+fn session_file(dir: &Path) -> String {
+    let entries: Vec<_> = std::fs::read_dir(dir.join("sessions"))
+        .expect("a sessions folder")
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(entries.len(), 1, "{entries:?}");
+    std::fs::read_to_string(&entries[0]).unwrap()
+}
+
+/// The arm panel shows the six joints for the simulated Gen3, or says there is no arm.
+fn assert_arm_panel(pane: &str) {
+    if pane.contains("Arm · sim") {
+        for j in ["J1", "J2", "J3", "J4", "J5", "J6"] {
+            assert!(pane.contains(j), "{j} missing:\n{pane}");
+        }
+        assert!(pane.contains('°') && pane.contains("tool x"), "{pane}");
+    } else {
+        assert!(pane.contains("No arm"), "{pane}");
+    }
+}
+
+#[test]
+fn teach_attention_labels_help_and_quit() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("teach", dir.path(), "teach --paused") else {
+        return;
+    };
+    let p = t.wait_for("ATTENTION ON", 20);
+    assert!(
+        p.contains("TEACH") && p.contains("◎") && p.contains("● cup"),
+        "{p}"
+    );
+    assert!(p.contains("labels 0") && p.contains("No step yet"), "{p}");
+    assert_arm_panel(&p);
+
+    t.keys(&["."]);
+    let p = t.wait_for("ep 1 step 1 at (0,0)", 10);
+    for col in ["Pr_q", "Pr_c", "AMPS", "boost", "final", "▶"] {
+        assert!(p.contains(col), "{col} missing:\n{p}");
+    }
+    assert!(
+        p.contains("0.500"),
+        "two moves from the start cell, half each:\n{p}"
+    );
+    assert_arm_panel(&p);
+
+    t.keys(&["+"]);
+    t.wait_for("labels 1", 10);
+    t.keys(&["a"]);
+    t.wait_for("ATTENTION OFF", 10);
+    t.keys(&["."]);
+    t.wait_for("step 2 at", 10);
+    t.keys(&["-"]);
+    let p = t.wait_for("labels 2", 10);
+    assert!(
+        p.contains("ATTENTION ON") && p.contains("turned ATTENTION ON"),
+        "{p}"
+    );
+
+    t.keys(&["?"]);
+    let p = t.wait_for("Keys · TEACH", 10);
+    assert!(p.contains("toggle the teacher's attention"), "{p}");
+    t.keys(&["?"]);
+    t.wait_for("No arm", 10);
+
+    t.keys(&["q"]);
+    let p = t.assert_clean_exit();
+    assert!(p.contains("session recorded to sessions/"), "{p}");
+    let file = session_file(dir.path());
+    assert!(file.lines().next().unwrap().contains("\"mode\":\"teach\""));
+    assert!(
+        file.trim_end()
+            .lines()
+            .last()
+            .unwrap()
+            .contains("\"reason\":\"quit\""),
+        "{file}"
+    );
+    assert_eq!(file.matches("\"source\":\"key\"").count(), 2, "{file}");
+}
+
+#[test]
+fn autoplay_at_top_speed_reaches_the_goal_late_and_ctrl_c_quits() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("autoplay", dir.path(), "autoplay --speed max --no-record") else {
+        return;
+    };
+    let p = t.wait_for("FINISHED", 60);
+    assert!(p.contains("AUTOPLAY") && p.contains("ep 50/50 done"), "{p}");
+    assert!(
+        p.contains("last: ep 50 score") && !p.contains("(timed out)"),
+        "{p}"
+    );
+    assert!(p.contains("speed max"), "{p}");
+    t.keys(&["C-c"]);
+    let p = t.assert_clean_exit();
+    assert!(!p.contains("session recorded"), "--no-record: {p}");
+    assert!(!dir.path().join("sessions").exists());
+}
+
+#[test]
+fn sigterm_restores_the_terminal_and_closes_the_session_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("sigterm", dir.path(), "teach --speed 4") else {
+        return;
+    };
+    t.wait_for("ATTENTION ON", 20);
+    t.wait_for("Decision · ep 1 step", 20);
+    let pid = t.program_pid();
+    let ok = Command::new("kill")
+        .args(["-TERM", &pid.to_string()])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    t.assert_clean_exit();
+    let file = session_file(dir.path());
+    assert!(
+        file.trim_end()
+            .lines()
+            .last()
+            .unwrap()
+            .contains("\"reason\":\"interrupted\""),
+        "{file}"
+    );
+}
