@@ -1,5 +1,6 @@
 //! Key sequences driving the console's state, no terminal: attention, labels reaching the
 //! learner, pause/step/speed, the oracle assist, quitting, and the key table's consistency.
+#![cfg(feature = "tui")]
 
 mod tui_support;
 

@@ -1,4 +1,5 @@
 //! Whole-screen snapshots of the console on a TestBackend.
+#![cfg(feature = "tui")]
 
 mod tui_support;
 

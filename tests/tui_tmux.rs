@@ -1,5 +1,6 @@
 //! End to end: the real binary in a 120×40 tmux pane, driven by keys and read back with
 //! `tmux capture-pane`. Skipped (with a notice) where tmux is not installed.
+#![cfg(feature = "tui")]
 
 use std::path::Path;
 use std::process::Command;
