@@ -29,6 +29,11 @@ enum Command {
     Replay(amps_lab::record::cli::ReplayArgs),
     /// List the recorded sessions in a folder.
     Sessions(amps_lab::record::cli::SessionsArgs),
+    /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
+    Arm(amps_lab::arm::cli::ArmArgs),
+    /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
+    #[command(name = "gen3-serve")]
+    Gen3Serve(amps_lab::kortex::server::ServeArgs),
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -40,6 +45,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Err(UsageError::new("the replay console is not built yet; use --verify").into())
         }
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
+        Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
+        Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),
         #[cfg(feature = "tui")]
         Some(Command::Teach(a)) => amps_lab::tui::run_teach(a),
         #[cfg(feature = "tui")]

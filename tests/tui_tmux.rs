@@ -77,6 +77,22 @@ impl Tmux {
         }
     }
 
+    /// Wait until the pane no longer shows `text`.
+    fn wait_gone(&self, text: &str, secs: u64) -> String {
+        let end = Instant::now() + Duration::from_secs(secs);
+        loop {
+            let p = self.pane();
+            if !p.contains(text) {
+                return p;
+            }
+            assert!(
+                Instant::now() < end,
+                "waited {secs}s for {text:?} to go; the pane:\n{p}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+
     /// The program exited 0 and left the terminal as it found it.
     fn assert_clean_exit(&self) -> String {
         let p = self.wait_for("EXIT=", 15);
@@ -126,16 +142,13 @@ fn session_file(dir: &Path) -> String {
     std::fs::read_to_string(&entries[0]).unwrap()
 }
 
-/// The arm panel shows the six joints for the simulated Gen3, or says there is no arm.
+/// The arm panel shows the simulated Gen3's six joint angles and its tool position.
 fn assert_arm_panel(pane: &str) {
-    if pane.contains("Arm · sim") {
-        for j in ["J1", "J2", "J3", "J4", "J5", "J6"] {
-            assert!(pane.contains(j), "{j} missing:\n{pane}");
-        }
-        assert!(pane.contains('°') && pane.contains("tool x"), "{pane}");
-    } else {
-        assert!(pane.contains("No arm"), "{pane}");
+    assert!(pane.contains("Arm · sim"), "{pane}");
+    for j in ["J1", "J2", "J3", "J4", "J5", "J6"] {
+        assert!(pane.contains(j), "{j} missing:\n{pane}");
     }
+    assert!(pane.contains('°') && pane.contains("tool x"), "{pane}");
 }
 
 #[test]
@@ -152,8 +165,18 @@ fn teach_attention_labels_help_and_quit() {
     assert!(p.contains("labels 0") && p.contains("No step yet"), "{p}");
     assert_arm_panel(&p);
 
+    let joints = |p: &str| -> String {
+        p.lines()
+            .filter(|l| l.contains("J1") || l.contains("J2") || l.contains("J3"))
+            .map(|l| l.rsplit('│').nth(1).unwrap_or_default().to_string())
+            .collect()
+    };
+    let before = joints(&t.wait_for("holding", 20));
     t.keys(&["."]);
-    let p = t.wait_for("ep 1 step 1 at (0,0)", 10);
+    t.wait_for("from (0,0)", 10);
+    t.wait_for("ep 1 step 1 at (0,0)", 10);
+    let p = t.wait_for("holding", 20);
+    assert_ne!(joints(&p), before, "the arm moved:\n{p}");
     for col in ["Pr_q", "Pr_c", "AMPS", "boost", "final", "▶"] {
         assert!(p.contains(col), "{col} missing:\n{p}");
     }
@@ -180,7 +203,8 @@ fn teach_attention_labels_help_and_quit() {
     let p = t.wait_for("Keys · TEACH", 10);
     assert!(p.contains("toggle the teacher's attention"), "{p}");
     t.keys(&["?"]);
-    t.wait_for("No arm", 10);
+    let p = t.wait_gone("Keys · TEACH", 10);
+    assert_arm_panel(&p);
 
     t.keys(&["q"]);
     let p = t.assert_clean_exit();

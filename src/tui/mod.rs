@@ -8,6 +8,8 @@ pub mod theme;
 pub mod view;
 
 use crate::arm::Arm;
+use crate::arm::calibration::Calibration;
+use crate::arm::sim::{SimArm, SimConfig};
 use crate::attention::AttentionSchedule;
 use crate::cli::UsageError;
 use crate::driver::Driver;
@@ -116,14 +118,19 @@ fn parse_speed(s: &str) -> Result<f64, String> {
     }
 }
 
-/// The arm a `--arm` value names.
-pub fn open_arm(spec: &str) -> Result<Option<Box<dyn Arm>>, UsageError> {
+/// The arm a `--arm` value names, placed over a `grid`-sized board.
+pub fn open_arm(spec: &str, grid: u16) -> Result<Option<Box<dyn Arm>>, UsageError> {
     match spec {
-        // The simulated Gen3 arrives with `crate::arm::sim`; until it is built in, the console
-        // runs the learner on its own.
-        "sim" | "none" => Ok(None),
+        "sim" => {
+            let cal = Calibration::centred(grid)
+                .map_err(|e| UsageError::new(format!("--arm sim: {e}")))?;
+            let arm = SimArm::new(SimConfig::new(cal))
+                .map_err(|e| UsageError::new(format!("--arm sim: {e}")))?;
+            Ok(Some(Box::new(arm)))
+        }
+        "none" => Ok(None),
         s if s.starts_with("kortex://") => Err(UsageError::new(format!(
-            "--arm {s}: the Kortex driver is not part of this build yet (use --arm sim)"
+            "--arm {s}: the console does not drive a Kortex arm yet (use --arm sim)"
         ))),
         s => Err(UsageError::new(format!(
             "--arm '{s}': unknown arm (expected sim, none or kortex://HOST)"
@@ -176,7 +183,7 @@ pub fn build_app(
 ) -> Result<App, anyhow::Error> {
     let theme = Theme::select(console.theme.as_deref(), no_color)
         .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
-    let arm = open_arm(&console.arm)?;
+    let arm = open_arm(&console.arm, cfg.grid)?;
     let recorder = if console.no_record {
         None
     } else {
