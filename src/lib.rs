@@ -21,3 +21,5 @@ pub mod session;
 pub mod stats;
 pub mod task;
 pub mod teacher;
+#[cfg(feature = "tui")]
+pub mod tui;

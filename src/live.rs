@@ -32,10 +32,18 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// As recorded in session headers.
     pub const fn as_str(self) -> &'static str {
         match self {
             Mode::Teach => "teach",
             Mode::Autoplay => "autoplay",
+        }
+    }
+    /// As the status bar shows it.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mode::Teach => "TEACH",
+            Mode::Autoplay => "AUTOPLAY",
         }
     }
 }
@@ -47,7 +55,7 @@ pub struct LiveArgs {
     #[arg(long, default_value = "paper")]
     pub profile: String,
     /// q-learning, policy-shaping, amps, best-action or similarity.
-    #[arg(long, default_value = "best-action")]
+    #[arg(long, default_value = "amps")]
     pub algorithm: Algorithm,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -1,12 +1,14 @@
 //! The `amps-lab` command: the teaching console and its headless companions.
 
 use amps_lab::cli::UsageError;
-use amps_lab::live::Mode;
+use amps_lab::live::{LiveArgs, Mode};
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Teach a robot arm by reinforcement learning with human feedback when the human is not
 /// always watching: AMPS, Best Action and Similarity on a Kinova Gen3 cup-pushing task.
+///
+/// With no subcommand: `teach` on the simulated Gen3.
 #[derive(Debug, Parser)]
 #[command(name = "amps-lab", version, about, propagate_version = true)]
 struct Cli {
@@ -18,21 +20,29 @@ struct Cli {
 #[derive(Debug, clap::Args)]
 struct AutoplayArgs {
     #[command(flatten)]
-    live: amps_lab::live::LiveArgs,
-    /// No screen: run to the end and print one line per episode.
+    live: LiveArgs,
+    /// No screen: run to the end and print one line per episode (a simulated arm runs
+    /// instantly, a real one in real time).
     #[arg(long)]
     headless: bool,
+    #[cfg(feature = "tui")]
+    #[command(flatten)]
+    console: amps_lab::tui::ConsoleArgs,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// The teacher labels on an attention schedule, in the console (or --headless).
+    /// Teach live from the keyboard (the default with no subcommand).
+    #[cfg(feature = "tui")]
+    Teach(amps_lab::tui::TeachArgs),
+    /// Watch a scripted teacher label on an attention schedule, at a speed you set
+    /// (or --headless).
     Autoplay(AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(amps_lab::experiment::cli::ExperimentArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
     Stats(amps_lab::stats::StatsArgs),
-    /// Play a recorded session back, or verify it with --verify.
+    /// Play a recorded session back in the console, or verify it with --verify.
     Replay(amps_lab::record::cli::ReplayArgs),
     /// List the recorded sessions in a folder.
     Sessions(amps_lab::record::cli::SessionsArgs),
@@ -43,18 +53,32 @@ enum Command {
     Gen3Serve(amps_lab::kortex::server::ServeArgs),
 }
 
+fn autoplay(a: AutoplayArgs) -> anyhow::Result<()> {
+    #[cfg(feature = "tui")]
+    if !a.headless {
+        return amps_lab::tui::run(Mode::Autoplay, &a.live, &a.console);
+    }
+    let driver = a.live.driver(Mode::Autoplay, || {
+        amps_lab::live::prompt_password(&a.live.arm)
+    })?;
+    amps_lab::live::run_headless(driver)
+}
+
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Some(Command::Autoplay(a)) if a.headless => {
-            let arm = a.live.arm.clone();
-            let driver = a
-                .live
-                .driver(Mode::Autoplay, || amps_lab::live::prompt_password(&arm))?;
-            amps_lab::live::run_headless(driver)
+        #[cfg(feature = "tui")]
+        Some(Command::Teach(a)) => amps_lab::tui::run(Mode::Teach, &a.live, &a.console),
+        #[cfg(feature = "tui")]
+        None => {
+            let a = amps_lab::tui::TeachArgs::default();
+            amps_lab::tui::run(Mode::Teach, &a.live, &a.console)
         }
-        Some(Command::Autoplay(_)) => {
-            Err(UsageError::new("the console is not built yet; use --headless").into())
-        }
+        #[cfg(not(feature = "tui"))]
+        None => Err(UsageError::new(
+            "this build has no console (built without the `tui` feature); see --help",
+        )
+        .into()),
+        Some(Command::Autoplay(a)) => autoplay(a),
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
@@ -64,8 +88,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
         Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
         Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),
-        None => Err(UsageError::new("the teaching console is not built yet; see --help").into()),
     }
+}
+
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn main() -> ExitCode {
@@ -73,14 +103,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         // A closed pipe (`amps-lab … | head`) is the reader's choice, not a failure.
-        Err(e)
-            if e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            }) =>
-        {
-            ExitCode::SUCCESS
-        }
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("amps-lab: {e:#}");
             if e.downcast_ref::<UsageError>().is_some() {

@@ -1,0 +1,225 @@
+//! The teaching console: live keyboard teaching (`teach`) and oracle autoplay (`autoplay`) in
+//! one terminal screen. The step loop, the learner and the arm are the library's; this module
+//! maps keys to inputs, draws state, and owns the terminal.
+
+pub mod app;
+pub mod keys;
+pub mod theme;
+pub mod view;
+
+use crate::cli::UsageError;
+use crate::live::LiveArgs;
+use anyhow::Context;
+use app::{App, AppOptions, Mode};
+use clap::Parser;
+use crossterm::event::{self, Event, KeyEventKind};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+use theme::Theme;
+
+/// How the console looks and runs (the session's own options are [`LiveArgs`]).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConsoleArgs {
+    /// Steps per second, or `max` (default: 1 when teaching, 8 in autoplay).
+    #[arg(long, value_parser = parse_speed)]
+    pub speed: Option<f64>,
+    /// Start paused.
+    #[arg(long)]
+    pub paused: bool,
+    /// Colour theme: default, light, high-contrast, colour-blind, monochrome, or a .toml
+    /// path. `NO_COLOR` forces monochrome.
+    #[arg(long)]
+    pub theme: Option<String>,
+    /// Log file (default `$XDG_STATE_HOME/amps-lab/amps-lab.log`).
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+}
+
+/// `amps-lab teach`: live keyboard teaching.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TeachArgs {
+    #[command(flatten)]
+    pub live: LiveArgs,
+    #[command(flatten)]
+    pub console: ConsoleArgs,
+}
+
+#[derive(Parser)]
+struct DefaultTeach {
+    #[command(flatten)]
+    args: TeachArgs,
+}
+
+impl Default for TeachArgs {
+    /// What `amps-lab` with no subcommand runs: every flag at its default.
+    fn default() -> Self {
+        DefaultTeach::parse_from(["amps-lab"]).args
+    }
+}
+
+fn parse_speed(s: &str) -> Result<f64, String> {
+    if s == "max" {
+        return Ok(f64::INFINITY);
+    }
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a speed (steps per second > 0, or max)"
+        )),
+    }
+}
+
+/// Build the console for a mode without touching the terminal: the driver (session, arm,
+/// recorder) from [`LiveArgs`], and the theme.
+pub fn build_app(
+    mode: Mode,
+    live: &LiveArgs,
+    console: &ConsoleArgs,
+    no_color: bool,
+) -> Result<App, anyhow::Error> {
+    let theme = Theme::select(console.theme.as_deref(), no_color)
+        .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
+    let driver = live.driver(mode, || crate::live::prompt_password(&live.arm))?;
+    let default_speed = match mode {
+        Mode::Teach => 1.0,
+        Mode::Autoplay => 8.0,
+    };
+    Ok(App::new(
+        mode,
+        driver,
+        AppOptions {
+            speed: console.speed.unwrap_or(default_speed),
+            paused: console.paused,
+            theme,
+        },
+    ))
+}
+
+fn no_color() -> bool {
+    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
+}
+
+/// `amps-lab teach` (and `amps-lab` with no subcommand), or `amps-lab autoplay`.
+pub fn run(mode: Mode, live: &LiveArgs, console: &ConsoleArgs) -> anyhow::Result<()> {
+    let app = build_app(mode, live, console, no_color())?;
+    run_console(app, console)
+}
+
+fn log_path(console: &ConsoleArgs) -> Option<PathBuf> {
+    if let Some(p) = &console.log {
+        return Some(p.clone());
+    }
+    let state = std::env::var_os("XDG_STATE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))?;
+    Some(state.join("amps-lab").join("amps-lab.log"))
+}
+
+/// Log to a file, never to the screen being drawn. A log that cannot be opened is skipped.
+fn init_logging(console: &ConsoleArgs) -> Option<PathBuf> {
+    let path = log_path(console)?;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).ok()?;
+    }
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&path)
+        .ok()?;
+    tracing_subscriber::fmt()
+        .with_writer(std::sync::Mutex::new(file))
+        .with_ansi(false)
+        .with_max_level(tracing::Level::INFO)
+        .try_init()
+        .ok()?;
+    Some(path)
+}
+
+/// One frame at 30 fps.
+const FRAME: Duration = Duration::from_nanos(33_333_333);
+
+fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
+    let log = init_logging(console);
+    tracing::info!(mode = app.mode.name(), log = ?log, "console starting");
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [
+        signal_hook::consts::SIGTERM,
+        signal_hook::consts::SIGINT,
+        signal_hook::consts::SIGHUP,
+    ] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .context("installing the signal handlers")?;
+    }
+    // Other hooks first, then ratatui's: it restores the terminal on panic.
+    let mut terminal = ratatui::init();
+    let result = event_loop(&mut terminal, &mut app, &stop);
+    ratatui::restore();
+    let recording = app.finish(stop.load(Ordering::Relaxed));
+    let s = app.driver().session();
+    tracing::info!(
+        episodes = s.summaries().len(),
+        steps = s.steps_taken(),
+        labels = s.labels_given(),
+        "console closed"
+    );
+    if let Some(r) = recording {
+        match r.error {
+            None => eprintln!("session recorded to {}", r.path.display()),
+            Some(e) => eprintln!("session file {}: {e}", r.path.display()),
+        }
+    }
+    result
+}
+
+/// Draw, wait for a key or the next tick, update. Steps never hold up a frame: at top speed
+/// a tick takes steps for most of a frame, then the screen is drawn again.
+fn event_loop(
+    terminal: &mut ratatui::DefaultTerminal,
+    app: &mut App,
+    stop: &AtomicBool,
+) -> anyhow::Result<()> {
+    let mut last_tick = Instant::now();
+    let mut next_tick = last_tick + FRAME;
+    let mut episodes_logged = 0;
+    loop {
+        terminal.draw(|f| view::draw(f, app))?;
+        loop {
+            let timeout = next_tick.saturating_duration_since(Instant::now());
+            if event::poll(timeout)?
+                && let Event::Key(key) = event::read()?
+                && key.kind != KeyEventKind::Release
+            {
+                app.handle_key(key);
+            }
+            if stop.load(Ordering::Relaxed) || app.should_quit() {
+                return Ok(());
+            }
+            if Instant::now() >= next_tick {
+                break;
+            }
+        }
+        let now = Instant::now();
+        app.tick(now - last_tick);
+        let work_until = now + FRAME.mul_f64(0.6);
+        while app.wants_more() && Instant::now() < work_until {
+            app.tick(Duration::ZERO);
+        }
+        last_tick = now;
+        next_tick = (next_tick + FRAME).max(Instant::now());
+        let sums = app.driver().session().summaries();
+        for e in &sums[episodes_logged..] {
+            tracing::info!(
+                episode = e.episode,
+                score = e.score,
+                steps = e.steps,
+                reached = e.reached,
+                attended = e.attended,
+                labels = e.labels,
+                "episode end"
+            );
+        }
+        episodes_logged = sums.len();
+    }
+}
