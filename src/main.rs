@@ -82,9 +82,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
-        Some(Command::Replay(_)) => {
-            Err(UsageError::new("the replay console is not built yet; use --verify").into())
-        }
+        #[cfg(feature = "tui")]
+        Some(Command::Replay(a)) => amps_lab::tui::run_replay(&a),
+        #[cfg(not(feature = "tui"))]
+        Some(Command::Replay(_)) => Err(UsageError::new(
+            "this build has no console (built without the `tui` feature); use --verify",
+        )
+        .into()),
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
         Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
         Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),

@@ -6,7 +6,7 @@ mod tui_support;
 
 use amps_lab::driver::Phase;
 use amps_lab::tui::app::{Mode, SPEEDS};
-use amps_lab::tui::keys::{self, Intent, KEYS, Scope};
+use amps_lab::tui::keys::{self, Console, Intent, KEYS};
 use std::time::Duration;
 use tui_support::*;
 
@@ -222,11 +222,14 @@ fn every_key_in_the_table_dispatches_to_its_own_intent_and_no_key_is_bound_twice
     for b in KEYS {
         for &(code, mods) in b.keys {
             let ev = crossterm::event::KeyEvent::new(code, mods);
-            assert_eq!(keys::intent_for(ev, true), Some(b.intent), "{}", b.label);
-            assert_eq!(
-                keys::intent_for(ev, false),
-                (b.scope == Scope::Always).then_some(b.intent)
-            );
+            for console in [Console::Teach, Console::Autoplay, Console::Replay] {
+                assert_eq!(
+                    keys::intent_for(ev, console),
+                    console.has(b.scope).then_some(b.intent),
+                    "{} in {console:?}",
+                    b.label
+                );
+            }
             assert!(!seen.contains(&(code, mods)), "{code:?} bound twice");
             seen.push((code, mods));
         }
@@ -243,6 +246,12 @@ fn every_key_in_the_table_dispatches_to_its_own_intent_and_no_key_is_bound_twice
         Intent::StopArm,
         Intent::Recover,
         Intent::ToggleOverlay,
+        Intent::StepBack,
+        Intent::PreviousEpisode,
+        Intent::NextEpisode,
+        Intent::GoToEpisode,
+        Intent::FirstStep,
+        Intent::LastStep,
         Intent::ToggleHelp,
         Intent::Quit,
     ] {
@@ -252,16 +261,14 @@ fn every_key_in_the_table_dispatches_to_its_own_intent_and_no_key_is_bound_twice
 
 #[test]
 fn the_help_overlay_lists_every_binding_of_the_mode() {
-    for (mut app, teaching) in [(teach(&[]), true), (autoplay(&[]), false)] {
+    for (mut app, console) in [
+        (teach(&[]), Console::Teach),
+        (autoplay(&[]), Console::Autoplay),
+    ] {
         press(&mut app, "?");
         let text = screen(&app, 120, 40);
         for b in KEYS {
-            assert_eq!(
-                text.contains(b.help),
-                teaching || b.scope == Scope::Always,
-                "{}",
-                b.help
-            );
+            assert_eq!(text.contains(b.help), console.has(b.scope), "{}", b.help);
         }
     }
 }

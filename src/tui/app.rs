@@ -152,7 +152,7 @@ impl App {
 
     /// A key press.
     pub fn handle_key(&mut self, key: KeyEvent) {
-        if let Some(intent) = keys::intent_for(key, self.teaching()) {
+        if let Some(intent) = keys::intent_for(key, self.mode.into()) {
             self.apply(intent);
         }
     }
@@ -196,6 +196,13 @@ impl App {
                 Err(e) => self.say(format!("cannot recover: {e}")),
             },
             Intent::ToggleOverlay => self.overlay = !self.overlay,
+            // Moving through a recording: a live session only goes forward.
+            Intent::StepBack
+            | Intent::PreviousEpisode
+            | Intent::NextEpisode
+            | Intent::GoToEpisode
+            | Intent::FirstStep
+            | Intent::LastStep => {}
             Intent::ToggleHelp => self.help = !self.help,
             Intent::Quit => self.quit = true,
         }

@@ -13,9 +13,9 @@ pub enum Intent {
     LabelGood,
     /// Label the step just taken as bad (−1). Turns attention on if it was off.
     LabelBad,
-    /// Pause or resume stepping.
+    /// Pause or resume stepping (replay: play or pause).
     TogglePause,
-    /// Take exactly one step (pauses first).
+    /// Take exactly one step (replay: show the next recorded step). Pauses first.
     StepOnce,
     /// Halve the step rate.
     Slower,
@@ -29,6 +29,18 @@ pub enum Intent {
     Recover,
     /// Show or hide the per-cell overlay (greedy action, feedback balance δ, A_good marks).
     ToggleOverlay,
+    /// Replay: show the step before this one (pauses first).
+    StepBack,
+    /// Replay: jump to the first step of the previous episode.
+    PreviousEpisode,
+    /// Replay: jump to the first step of the next episode.
+    NextEpisode,
+    /// Replay: open the "go to episode" prompt (digits, Enter jumps, Esc cancels).
+    GoToEpisode,
+    /// Replay: jump to the first recorded step.
+    FirstStep,
+    /// Replay: jump to the last recorded step.
+    LastStep,
     /// Show or hide this help.
     ToggleHelp,
     /// Quit (the session file is finalised).
@@ -38,10 +50,43 @@ pub enum Intent {
 /// Where a binding applies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scope {
-    /// Every mode.
+    /// Every console.
     Always,
+    /// A live session (teaching or autoplay): what changes the session or the arm.
+    Live,
     /// Live teaching only.
     Teach,
+    /// Replay only: moving through a recorded file.
+    Replay,
+}
+
+/// The console a key is pressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Console {
+    Teach,
+    Autoplay,
+    Replay,
+}
+
+impl Console {
+    /// Whether a binding of `scope` applies in this console.
+    pub fn has(self, scope: Scope) -> bool {
+        match scope {
+            Scope::Always => true,
+            Scope::Live => self != Console::Replay,
+            Scope::Teach => self == Console::Teach,
+            Scope::Replay => self == Console::Replay,
+        }
+    }
+}
+
+impl From<crate::live::Mode> for Console {
+    fn from(mode: crate::live::Mode) -> Console {
+        match mode {
+            crate::live::Mode::Teach => Console::Teach,
+            crate::live::Mode::Autoplay => Console::Autoplay,
+        }
+    }
 }
 
 /// One row of the key table.
@@ -68,7 +113,7 @@ pub const KEYS: &[Binding] = &[
         keys: &[(KeyCode::Char('a'), NONE)],
         label: "a",
         intent: Intent::ToggleAttention,
-        scope: Scope::Always,
+        scope: Scope::Live,
         hint: "attention",
         help: "toggle the teacher's attention",
     },
@@ -140,7 +185,7 @@ pub const KEYS: &[Binding] = &[
         keys: &[(KeyCode::Char('x'), NONE)],
         label: "x",
         intent: Intent::StopArm,
-        scope: Scope::Always,
+        scope: Scope::Live,
         hint: "stop arm",
         help: "stop the arm now",
     },
@@ -148,7 +193,7 @@ pub const KEYS: &[Binding] = &[
         keys: &[(KeyCode::Char('r'), NONE)],
         label: "r",
         intent: Intent::Recover,
-        scope: Scope::Always,
+        scope: Scope::Live,
         hint: "recover",
         help: "recover after a fault: clear it and restart the episode",
     },
@@ -156,9 +201,65 @@ pub const KEYS: &[Binding] = &[
         keys: &[(KeyCode::Char('v'), NONE)],
         label: "v",
         intent: Intent::ToggleOverlay,
-        scope: Scope::Always,
+        scope: Scope::Live,
         hint: "overlay",
         help: "per-cell overlay: greedy action, δ, A_good marks",
+    },
+    Binding {
+        keys: &[(KeyCode::Char(','), NONE), (KeyCode::Char('b'), NONE)],
+        label: ", b",
+        intent: Intent::StepBack,
+        scope: Scope::Replay,
+        hint: "back",
+        help: "one step back (pauses first)",
+    },
+    Binding {
+        keys: &[
+            (KeyCode::Char('['), NONE),
+            (KeyCode::Up, NONE),
+            (KeyCode::Char('k'), NONE),
+        ],
+        label: "[ ↑ k",
+        intent: Intent::PreviousEpisode,
+        scope: Scope::Replay,
+        hint: "prev ep",
+        help: "previous episode (its first step)",
+    },
+    Binding {
+        keys: &[
+            (KeyCode::Char(']'), NONE),
+            (KeyCode::Down, NONE),
+            (KeyCode::Char('j'), NONE),
+        ],
+        label: "] ↓ j",
+        intent: Intent::NextEpisode,
+        scope: Scope::Replay,
+        hint: "next ep",
+        help: "next episode (its first step)",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('g'), NONE)],
+        label: "g",
+        intent: Intent::GoToEpisode,
+        scope: Scope::Replay,
+        hint: "go to ep",
+        help: "go to episode N: g, the number, Enter (Esc cancels)",
+    },
+    Binding {
+        keys: &[(KeyCode::Home, NONE)],
+        label: "Home",
+        intent: Intent::FirstStep,
+        scope: Scope::Replay,
+        hint: "first",
+        help: "the first step",
+    },
+    Binding {
+        keys: &[(KeyCode::End, NONE)],
+        label: "End",
+        intent: Intent::LastStep,
+        scope: Scope::Replay,
+        hint: "last",
+        help: "the last step",
     },
     Binding {
         keys: &[(KeyCode::Char('?'), NONE), (KeyCode::F(1), NONE)],
@@ -182,9 +283,9 @@ pub const KEYS: &[Binding] = &[
     },
 ];
 
-/// The binding of a key press in a mode, if any. Shift is ignored so that `+`, `<`, `>`, `?`
-/// work on every layout.
-pub fn lookup(key: KeyEvent, teaching: bool) -> Option<&'static Binding> {
+/// The binding of a key press in a console, if any. Shift is ignored so that `+`, `<`, `>`,
+/// `?` work on every layout.
+pub fn lookup(key: KeyEvent, console: Console) -> Option<&'static Binding> {
     let mods = key.modifiers - KeyModifiers::SHIFT;
     let code = match key.code {
         KeyCode::Char(c) if mods.contains(KeyModifiers::CONTROL) => {
@@ -192,15 +293,13 @@ pub fn lookup(key: KeyEvent, teaching: bool) -> Option<&'static Binding> {
         }
         other => other,
     };
-    KEYS.iter().find(|b| {
-        (teaching || b.scope == Scope::Always)
-            && b.keys.iter().any(|&(k, m)| k == code && m == mods)
-    })
+    KEYS.iter()
+        .find(|b| console.has(b.scope) && b.keys.iter().any(|&(k, m)| k == code && m == mods))
 }
 
 /// The intent of a key press.
-pub fn intent_for(key: KeyEvent, teaching: bool) -> Option<Intent> {
-    lookup(key, teaching).map(|b| b.intent)
+pub fn intent_for(key: KeyEvent, console: Console) -> Option<Intent> {
+    lookup(key, console).map(|b| b.intent)
 }
 
 /// The first key of a binding as the hint shows it.

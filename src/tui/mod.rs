@@ -1,19 +1,24 @@
-//! The teaching console: live keyboard teaching (`teach`) and oracle autoplay (`autoplay`) in
-//! one terminal screen. The step loop, the learner and the arm are the library's; this module
-//! maps keys to inputs, draws state, and owns the terminal.
+//! The teaching console: live keyboard teaching (`teach`), oracle autoplay (`autoplay`) and
+//! session replay (`replay FILE`) in one terminal screen. The step loop, the learner, the arm
+//! and the session files are the library's; this module maps keys to intents, draws state,
+//! and owns the terminal: one event loop runs every console.
 
 pub mod app;
 pub mod keys;
+pub mod replay;
+mod replay_view;
 pub mod theme;
 pub mod view;
 
 use crate::cli::UsageError;
 use crate::live::LiveArgs;
+use crate::record::cli::ReplayArgs;
 use anyhow::Context;
 use app::{App, AppOptions, Mode};
 use clap::Parser;
-use crossterm::event::{self, Event, KeyEventKind};
-use std::path::PathBuf;
+use crossterm::event::{self, Event, KeyEvent, KeyEventKind};
+use replay::Replay;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -107,9 +112,21 @@ pub fn run(mode: Mode, live: &LiveArgs, console: &ConsoleArgs) -> anyhow::Result
     run_console(app, console)
 }
 
-fn log_path(console: &ConsoleArgs) -> Option<PathBuf> {
-    if let Some(p) = &console.log {
-        return Some(p.clone());
+/// `amps-lab replay FILE`: index the file and play it back. A file that cannot be read is
+/// reported before the screen changes.
+pub fn run_replay(args: &ReplayArgs) -> anyhow::Result<()> {
+    let mut replay = Replay::open(args, no_color())?;
+    let log = init_logging(None);
+    tracing::info!(file = %args.file.display(), steps = replay.steps(), log = ?log, "replay starting");
+    let stop = stop_flag()?;
+    let result = in_terminal(&mut replay, &stop);
+    tracing::info!(step = replay.step, "replay closed");
+    result
+}
+
+fn log_path(explicit: Option<&Path>) -> Option<PathBuf> {
+    if let Some(p) = explicit {
+        return Some(p.to_path_buf());
     }
     let state = std::env::var_os("XDG_STATE_HOME")
         .map(PathBuf::from)
@@ -118,8 +135,8 @@ fn log_path(console: &ConsoleArgs) -> Option<PathBuf> {
 }
 
 /// Log to a file, never to the screen being drawn. A log that cannot be opened is skipped.
-fn init_logging(console: &ConsoleArgs) -> Option<PathBuf> {
-    let path = log_path(console)?;
+fn init_logging(explicit: Option<&Path>) -> Option<PathBuf> {
+    let path = log_path(explicit)?;
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).ok()?;
     }
@@ -140,9 +157,9 @@ fn init_logging(console: &ConsoleArgs) -> Option<PathBuf> {
 /// One frame at 30 fps.
 const FRAME: Duration = Duration::from_nanos(33_333_333);
 
-fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
-    let log = init_logging(console);
-    tracing::info!(mode = app.mode.name(), log = ?log, "console starting");
+/// A flag that SIGTERM, SIGINT and SIGHUP raise, so every console ends through its own
+/// clean-up.
+fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [
         signal_hook::consts::SIGTERM,
@@ -152,10 +169,96 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
         signal_hook::flag::register(sig, Arc::clone(&stop))
             .context("installing the signal handlers")?;
     }
+    Ok(stop)
+}
+
+/// Run a screen on the alternate screen until it quits or `stop` is raised; the terminal is
+/// restored however the loop ends.
+fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()> {
     // Other hooks first, then ratatui's: it restores the terminal on panic.
     let mut terminal = ratatui::init();
-    let result = event_loop(&mut terminal, &mut app, &stop);
+    let result = event_loop(&mut terminal, screen, stop);
     ratatui::restore();
+    result
+}
+
+/// What the event loop runs: a console's state, fed keys and time, drawn as a pure function.
+trait Screen {
+    fn handle_key(&mut self, key: KeyEvent);
+    fn should_quit(&self) -> bool;
+    /// Let `elapsed` wall time pass.
+    fn tick(&mut self, elapsed: Duration);
+    /// Whether one more tick within this frame would do more work (top speed).
+    fn wants_more(&self) -> bool;
+    fn draw(&self, frame: &mut ratatui::Frame);
+}
+
+/// A live console, logging each episode as it ends.
+struct Live<'a> {
+    app: &'a mut App,
+    episodes_logged: usize,
+}
+
+impl Screen for Live<'_> {
+    fn handle_key(&mut self, key: KeyEvent) {
+        self.app.handle_key(key);
+    }
+    fn should_quit(&self) -> bool {
+        self.app.should_quit()
+    }
+    fn tick(&mut self, elapsed: Duration) {
+        self.app.tick(elapsed);
+        let sums = self.app.driver().session().summaries();
+        for e in &sums[self.episodes_logged..] {
+            tracing::info!(
+                episode = e.episode,
+                score = e.score,
+                steps = e.steps,
+                reached = e.reached,
+                attended = e.attended,
+                labels = e.labels,
+                "episode end"
+            );
+        }
+        self.episodes_logged = sums.len();
+    }
+    fn wants_more(&self) -> bool {
+        self.app.wants_more()
+    }
+    fn draw(&self, frame: &mut ratatui::Frame) {
+        view::draw(frame, self.app);
+    }
+}
+
+impl Screen for Replay {
+    fn handle_key(&mut self, key: KeyEvent) {
+        Replay::handle_key(self, key);
+    }
+    fn should_quit(&self) -> bool {
+        Replay::should_quit(self)
+    }
+    fn tick(&mut self, elapsed: Duration) {
+        Replay::tick(self, elapsed);
+    }
+    fn wants_more(&self) -> bool {
+        false
+    }
+    fn draw(&self, frame: &mut ratatui::Frame) {
+        frame.render_widget(self, frame.area());
+    }
+}
+
+fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
+    let log = init_logging(console.log.as_deref());
+    tracing::info!(mode = app.mode.name(), log = ?log, "console starting");
+    let stop = stop_flag()?;
+    let result = in_terminal(
+        &mut Live {
+            app: &mut app,
+            episodes_logged: 0,
+        },
+        &stop,
+    );
     let recording = app.finish(stop.load(Ordering::Relaxed));
     let s = app.driver().session();
     tracing::info!(
@@ -177,23 +280,22 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
 /// a tick takes steps for most of a frame, then the screen is drawn again.
 fn event_loop(
     terminal: &mut ratatui::DefaultTerminal,
-    app: &mut App,
+    screen: &mut impl Screen,
     stop: &AtomicBool,
 ) -> anyhow::Result<()> {
     let mut last_tick = Instant::now();
     let mut next_tick = last_tick + FRAME;
-    let mut episodes_logged = 0;
     loop {
-        terminal.draw(|f| view::draw(f, app))?;
+        terminal.draw(|f| screen.draw(f))?;
         loop {
             let timeout = next_tick.saturating_duration_since(Instant::now());
             if event::poll(timeout)?
                 && let Event::Key(key) = event::read()?
                 && key.kind != KeyEventKind::Release
             {
-                app.handle_key(key);
+                screen.handle_key(key);
             }
-            if stop.load(Ordering::Relaxed) || app.should_quit() {
+            if stop.load(Ordering::Relaxed) || screen.should_quit() {
                 return Ok(());
             }
             if Instant::now() >= next_tick {
@@ -201,25 +303,12 @@ fn event_loop(
             }
         }
         let now = Instant::now();
-        app.tick(now - last_tick);
+        screen.tick(now - last_tick);
         let work_until = now + FRAME.mul_f64(0.6);
-        while app.wants_more() && Instant::now() < work_until {
-            app.tick(Duration::ZERO);
+        while screen.wants_more() && Instant::now() < work_until {
+            screen.tick(Duration::ZERO);
         }
         last_tick = now;
         next_tick = (next_tick + FRAME).max(Instant::now());
-        let sums = app.driver().session().summaries();
-        for e in &sums[episodes_logged..] {
-            tracing::info!(
-                episode = e.episode,
-                score = e.score,
-                steps = e.steps,
-                reached = e.reached,
-                attended = e.attended,
-                labels = e.labels,
-                "episode end"
-            );
-        }
-        episodes_logged = sums.len();
     }
 }

@@ -1,13 +1,15 @@
 //! The screen, drawn from [`App`] alone: no mutation, no clock, so every frame is a snapshot
-//! of state.
+//! of state. The panels take plain views of what they draw, so the replay screen
+//! (`replay_view.rs`) draws a recorded step with the same widgets.
 
 use super::app::{App, speed_label};
-use super::keys::{self, Intent, KEYS, Scope};
+use super::keys::{self, Console, Intent, KEYS};
 use super::theme::Theme;
 use crate::arm::{ArmState, ArmStatus, RoutineStep};
 use crate::driver::Phase;
-use crate::learner::{BoostSource, Decision, Rule};
-use crate::task::{Action, Cell};
+use crate::learner::{BoostSource, Decision, Learner, Rule};
+use crate::session::{EpisodeSummary, SessionConfig};
+use crate::task::{Action, Cell, Grid};
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -26,41 +28,120 @@ pub fn draw(frame: &mut Frame, app: &App) {
     frame.render_widget(app, frame.area());
 }
 
+/// Where the panels go.
+pub(crate) struct Areas {
+    pub grid: Rect,
+    pub decision: Rect,
+    pub arm: Rect,
+    pub curve: Rect,
+    pub status: Rect,
+}
+
+/// Clear the screen and lay the panels out for an `n`×`n` grid over a status bar of
+/// `status_h` lines; `None` (with a notice drawn) when the terminal is too small.
+pub(crate) fn layout(
+    t: &Theme,
+    n: u16,
+    status_h: u16,
+    area: Rect,
+    buf: &mut Buffer,
+) -> Option<Areas> {
+    Block::new().style(t.text).render(area, buf);
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(area, buf, t);
+        return None;
+    }
+    let [main, curve, status] = Layout::vertical([
+        Constraint::Min(12),
+        Constraint::Length((area.height / 4).clamp(6, 12)),
+        Constraint::Length(status_h),
+    ])
+    .areas(area);
+    let grid_w = (n * 4 + 2).min(main.width / 3).max(12);
+    let arm_w = (main.width * 3 / 10).clamp(30, 44);
+    let [grid, decision, arm] = Layout::horizontal([
+        Constraint::Length(grid_w),
+        Constraint::Min(40),
+        Constraint::Length(arm_w),
+    ])
+    .areas(main);
+    Some(Areas {
+        grid,
+        decision,
+        arm,
+        curve,
+        status,
+    })
+}
+
 impl Widget for &App {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let t = &self.theme;
-        Block::new().style(t.text).render(area, buf);
-        if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-            too_small(area, buf, t);
+        let e = self.driver();
+        let s = e.session();
+        let Some(a) = layout(t, s.grid().size, 2, area, buf) else {
             return;
-        }
-        let [main, curve, status] = Layout::vertical([
-            Constraint::Min(12),
-            Constraint::Length((area.height / 4).clamp(6, 12)),
-            Constraint::Length(2),
-        ])
-        .areas(area);
-        let n = self.driver().session().grid().size;
-        let grid_w = (n * 4 + 2).min(main.width / 3).max(12);
-        let arm_w = (main.width * 3 / 10).clamp(30, 44);
-        let [grid, probs, arm] = Layout::horizontal([
-            Constraint::Length(grid_w),
-            Constraint::Min(40),
-            Constraint::Length(arm_w),
-        ])
-        .areas(main);
-        grid_panel(self, grid, buf);
-        probs_panel(self, probs, buf);
-        arm_panel(self, arm, buf);
-        curve_panel(self, curve, buf);
-        status_bar(self, status, buf);
+        };
+        let grid = GridView {
+            grid: s.grid(),
+            cup: s.cell(),
+            trail: e.trail(),
+            overlay: self.overlay.then(|| s.learner()),
+        };
+        grid_panel(t, &grid, a.grid, buf);
+        let decision = shown_decision(self).map(|(d, moving)| DecisionView {
+            decision: d,
+            when: if moving { "executing" } else { "taken" },
+            details: learner_lines(t, s.learner(), d),
+        });
+        decision_panel(
+            t,
+            decision,
+            &["No step yet.", "Press space to run, or . to take one step."],
+            a.decision,
+            buf,
+        );
+        let state = e.arm_state();
+        let arm = ArmView {
+            kind: e.arm_kind(),
+            state: state.as_ref(),
+            phase: e.phase(),
+        };
+        arm_panel(t, &arm, a.arm, buf);
+        let curve = CurveView {
+            config: s.config(),
+            grid: s.grid(),
+            summaries: s.summaries(),
+            running: (!s.is_finished()).then(|| s.attending()),
+        };
+        curve_panel(t, &curve, a.curve, buf);
+        let notice: Vec<Span> = self
+            .notice()
+            .map(|n| Span::styled(format!(" {n} "), t.notice))
+            .into_iter()
+            .collect();
+        status_bar(
+            t,
+            vec![status_line(self)],
+            notice,
+            &hints(self),
+            a.status,
+            buf,
+        );
         if self.help {
-            help_overlay(self, area, buf);
+            help_overlay(
+                t,
+                self.mode.into(),
+                &format!(" Keys · {} · ? closes ", self.mode.name()),
+                " A label given while attention is off turns attention on.",
+                area,
+                buf,
+            );
         }
     }
 }
 
-fn panel<'a>(t: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
+pub(crate) fn panel<'a>(t: &Theme, title: impl Into<Line<'a>>) -> Block<'a> {
     Block::bordered()
         .border_style(t.border)
         .title(title.into().style(t.title))
@@ -94,11 +175,19 @@ fn shown_decision(app: &App) -> Option<(&Decision, bool)> {
         .or_else(|| e.last_outcome().map(|o| (&o.decision, false)))
 }
 
-fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
-    let t = &app.theme;
-    let s = app.driver().session();
-    let g = s.grid();
-    let title = if app.overlay {
+/// What the grid panel draws.
+pub(crate) struct GridView<'a> {
+    pub grid: Grid,
+    pub cup: Cell,
+    /// The episode's cells so far.
+    pub trail: &'a [Cell],
+    /// The learner whose per-cell overlay (greedy action, δ, A_good) to draw, if any.
+    pub overlay: Option<&'a Learner>,
+}
+
+pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) {
+    let g = v.grid;
+    let title = if v.overlay.is_some() {
         " Grid · overlay "
     } else {
         " Grid "
@@ -111,10 +200,7 @@ fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
     let ch = (inner.height / n).clamp(1, 2);
     let cols = (inner.width / cw).min(n);
     let rows = (inner.height / ch).min(n);
-    let trail = app.driver().trail();
-    let cup = s.cell();
-    let learner = s.learner();
-    let memory = learner.memory();
+    let (trail, cup) = (v.trail, v.cup);
     for r in 0..rows {
         for c in 0..cols {
             let cell = Cell::new(r, c);
@@ -133,9 +219,10 @@ fn grid_panel(app: &App, area: Rect, buf: &mut Buffer) {
             };
             let sx = x + (cw.saturating_sub(1)) / 2;
             buf.set_string(sx, y, sym, style);
-            if !app.overlay {
+            let Some(learner) = v.overlay else {
                 continue;
-            }
+            };
+            let memory = learner.memory();
             let q = learner.q_row(cell);
             let trained = g.available(cell).iter().any(|a| q[a.index()] != 0.0);
             let good = memory.good(cell);
@@ -201,19 +288,40 @@ fn bar(frac: f64, width: usize) -> String {
     s
 }
 
-fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
-    let t = &app.theme;
-    let Some((d, moving)) = shown_decision(app) else {
+/// What the decision panel draws: a decision's probability breakdown, then lines about it
+/// from whoever shows it (the live learner's Q row and δ, or a recorded step's outcome).
+pub(crate) struct DecisionView<'a> {
+    pub decision: &'a Decision,
+    /// `executing`, `taken`, …
+    pub when: &'a str,
+    pub details: Vec<Line<'a>>,
+}
+
+/// The decision panel; `empty` is what it says when there is no decision.
+pub(crate) fn decision_panel(
+    t: &Theme,
+    v: Option<DecisionView>,
+    empty: &[&str],
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let Some(DecisionView {
+        decision: d,
+        when,
+        details,
+    }) = v
+    else {
         let block = panel(t, " Decision ");
-        Paragraph::new(vec![
-            Line::styled("No step yet.", t.dim),
-            Line::styled("Press space to run, or . to take one step.", t.dim),
-        ])
+        Paragraph::new(
+            empty
+                .iter()
+                .map(|l| Line::styled(*l, t.dim))
+                .collect::<Vec<_>>(),
+        )
         .block(block)
         .render(area, buf);
         return;
     };
-    let when = if moving { "executing" } else { "taken" };
     let title = Line::from(vec![Span::raw(format!(
         " Decision · ep {} step {} at {} · {when} ",
         d.episode + 1,
@@ -321,7 +429,12 @@ fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
             Span::styled(txt, t.boost),
         ]));
     }
-    let learner = app.driver().session().learner();
+    lines.extend(details);
+    Paragraph::new(lines).render(inner, buf);
+}
+
+/// The live learner's Q row and feedback balance δ at the decision's cell.
+fn learner_lines<'a>(t: &Theme, learner: &Learner, d: &Decision) -> Vec<Line<'a>> {
     let q = learner.q_row(d.cell);
     let memory = learner.memory();
     let mut qline = vec![Span::styled("Q     ", t.dim)];
@@ -341,9 +454,7 @@ fn probs_panel(app: &App, area: Rect, buf: &mut Buffer) {
             },
         ));
     }
-    lines.push(Line::from(qline));
-    lines.push(Line::from(dline));
-    Paragraph::new(lines).render(inner, buf);
+    vec![Line::from(qline), Line::from(dline)]
 }
 
 /// What a routine step is, in a word or two.
@@ -398,20 +509,29 @@ fn colour(s: Style) -> Color {
     s.fg.unwrap_or(Color::Reset)
 }
 
-fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
-    let t = &app.theme;
-    let e = app.driver();
-    let kind = e.arm_kind();
-    let Some(state) = e.arm_state() else {
-        Paragraph::new(vec![
-            Line::styled("No arm: the learner", t.dim),
-            Line::styled("steps on its own.", t.dim),
-        ])
-        .block(panel(t, " Arm "))
-        .render(area, buf);
+/// What the arm panel draws.
+pub(crate) struct ArmView<'a> {
+    /// `none`, `sim`, `kortex`.
+    pub kind: &'a str,
+    pub state: Option<&'a ArmState>,
+    /// What the driver is doing with the arm (a replay shows a recorded state: `Ready`).
+    pub phase: &'a Phase,
+}
+
+pub(crate) fn arm_panel(t: &Theme, v: &ArmView, area: Rect, buf: &mut Buffer) {
+    let kind = v.kind;
+    let Some(state) = v.state else {
+        let lines = if kind == "none" {
+            ["No arm: the learner", "steps on its own."]
+        } else {
+            ["No arm state", "recorded for this step."]
+        };
+        Paragraph::new(lines.map(|l| Line::styled(l, t.dim)).to_vec())
+            .block(panel(t, " Arm "))
+            .render(area, buf);
         return;
     };
-    let conn = connection(kind, &state.status, e.phase());
+    let conn = connection(kind, &state.status, v.phase);
     let conn_style = match state.status {
         ArmStatus::Faulted { .. } | ArmStatus::Disconnected { .. } => t.fault,
         ArmStatus::Moving => t.accent,
@@ -462,7 +582,7 @@ fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
             t.text,
         ),
     ]));
-    lines.push(match e.phase() {
+    lines.push(match v.phase {
         Phase::Moving { step, .. } => Line::styled(routine_name(step), t.accent),
         Phase::Faulted { fault } => Line::styled(format!("{fault} · r recovers"), t.fault),
         Phase::Waiting { reason } => Line::styled(reason.clone(), t.fault),
@@ -470,7 +590,7 @@ fn arm_panel(app: &App, area: Rect, buf: &mut Buffer) {
     });
     Paragraph::new(lines).render(text, buf);
     if view.height >= 3 {
-        arm_drawing(&state, t, view, buf);
+        arm_drawing(state, t, view, buf);
     }
 }
 
@@ -500,15 +620,20 @@ fn arm_drawing(state: &ArmState, t: &Theme, area: Rect, buf: &mut Buffer) {
         .render(area, buf);
 }
 
-fn curve_panel(app: &App, area: Rect, buf: &mut Buffer) {
-    let t = &app.theme;
-    let s = app.driver().session();
-    let cfg = s.config();
-    let best = cfg
-        .max_steps
-        .saturating_sub(s.grid().shortest_path())
-        .max(1);
-    let sums = s.summaries();
+/// What the learning curve draws.
+pub(crate) struct CurveView<'a> {
+    pub config: &'a SessionConfig,
+    pub grid: Grid,
+    /// The episodes finished so far.
+    pub summaries: &'a [EpisodeSummary],
+    /// While an episode runs: whether the teacher attends (the cursor's shading).
+    pub running: Option<bool>,
+}
+
+pub(crate) fn curve_panel(t: &Theme, v: &CurveView, area: Rect, buf: &mut Buffer) {
+    let cfg = v.config;
+    let best = cfg.max_steps.saturating_sub(v.grid.shortest_path()).max(1);
+    let sums = v.summaries;
     let reached = sums.iter().filter(|e| e.reached).count();
     let title = Line::from(vec![
         Span::raw(format!(
@@ -565,11 +690,11 @@ fn curve_panel(app: &App, area: Rect, buf: &mut Buffer) {
             }
         }
     }
-    if !s.is_finished() {
+    if let Some(attending) = v.running {
         let k = sums.len() - skip;
         let x = plot.x + axis_w + k as u16 * colw;
         if x < plot.x + plot.width {
-            let style = if s.attending() {
+            let style = if attending {
                 t.accent.patch(t.curve_attended)
             } else {
                 t.accent
@@ -627,7 +752,8 @@ fn hints(app: &App) -> Vec<Intent> {
     v
 }
 
-fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
+/// The live console's first status line.
+fn status_line(app: &App) -> Vec<Span<'static>> {
     let t = &app.theme;
     let e = app.driver();
     let s = e.session();
@@ -662,11 +788,7 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
         sep(),
         Span::styled(format!("τ {:.3}", s.tau()), t.status),
         Span::styled(" ", t.status),
-        if s.attending() {
-            Span::styled(" ATTENTION ON ", t.attention_on)
-        } else {
-            Span::styled(" ATTENTION OFF ", t.attention_off)
-        },
+        attention_badge(t, s.attending()),
         Span::styled(" ", t.status),
         Span::styled(format!("labels {}", s.labels_given()), t.status),
         sep(),
@@ -695,16 +817,38 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
         },
         None => Span::styled("not recording", t.status),
     });
-    let [l1, l2] = Layout::vertical([Constraint::Length(1), Constraint::Length(1)]).areas(area);
-    Paragraph::new(Line::from(spans))
+    spans
+}
+
+/// The ATTENTION ON/OFF badge: impossible to miss.
+pub(crate) fn attention_badge(t: &Theme, on: bool) -> Span<'static> {
+    if on {
+        Span::styled(" ATTENTION ON ", t.attention_on)
+    } else {
+        Span::styled(" ATTENTION OFF ", t.attention_off)
+    }
+}
+
+/// The status bar: the status `lines`, then a line of notices and the hints of `hints` from
+/// the key table.
+pub(crate) fn status_bar(
+    t: &Theme,
+    lines: Vec<Vec<Span>>,
+    notices: Vec<Span>,
+    hints: &[Intent],
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let n = lines.len() as u16;
+    let [top, l2] = Layout::vertical([Constraint::Length(n), Constraint::Length(1)]).areas(area);
+    Paragraph::new(lines.into_iter().map(Line::from).collect::<Vec<_>>())
         .style(t.status)
-        .render(l1, buf);
-    let mut spans = Vec::new();
-    if let Some(n) = app.notice() {
-        spans.push(Span::styled(format!(" {n} "), t.notice));
+        .render(top, buf);
+    let mut spans = notices;
+    if !spans.is_empty() {
         spans.push(Span::styled("│", t.dim));
     }
-    for intent in hints(app) {
+    for &intent in hints {
         let b = keys::binding(intent);
         spans.push(Span::styled(format!(" {}", keys::short_key(b)), t.key));
         spans.push(Span::styled(format!(" {}", b.hint), t.dim));
@@ -712,12 +856,16 @@ fn status_bar(app: &App, area: Rect, buf: &mut Buffer) {
     Paragraph::new(Line::from(spans)).render(l2, buf);
 }
 
-fn help_overlay(app: &App, area: Rect, buf: &mut Buffer) {
-    let t = &app.theme;
-    let rows: Vec<_> = KEYS
-        .iter()
-        .filter(|b| app.teaching() || b.scope == Scope::Always)
-        .collect();
+/// The help overlay: every binding of `console`, from the key table itself.
+pub(crate) fn help_overlay(
+    t: &Theme,
+    console: Console,
+    title: &str,
+    footnote: &str,
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let rows: Vec<_> = KEYS.iter().filter(|b| console.has(b.scope)).collect();
     let label_w = rows
         .iter()
         .map(|b| b.label.chars().count())
@@ -734,10 +882,7 @@ fn help_overlay(app: &App, area: Rect, buf: &mut Buffer) {
         })
         .collect();
     lines.push(Line::raw(""));
-    lines.push(Line::styled(
-        " A label given while attention is off turns attention on.",
-        t.dim,
-    ));
+    lines.push(Line::styled(footnote, t.dim));
     let w = (lines.iter().map(Line::width).max().unwrap_or(40) as u16 + 4).min(area.width);
     let h = (lines.len() as u16 + 2).min(area.height);
     let popup = Rect::new(
@@ -749,6 +894,6 @@ fn help_overlay(app: &App, area: Rect, buf: &mut Buffer) {
     Clear.render(popup, buf);
     Paragraph::new(lines)
         .style(t.text)
-        .block(panel(t, format!(" Keys · {} · ? closes ", app.mode.name())).style(t.text))
+        .block(panel(t, title).style(t.text))
         .render(popup, buf);
 }

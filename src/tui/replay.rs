@@ -1,0 +1,309 @@
+//! Replay: a recorded session played back as it looked. The state is plain data — the file's
+//! index, the step shown and its frame, play/pause, speed, a pending "go to episode" — changed
+//! by intents and by elapsed time passed in; `replay_view.rs` draws it. Seeking anywhere reads
+//! at most one episode of the file, through the index built on open.
+
+use super::app::{MAX_CHUNK, SPEEDS, speed_index};
+use super::keys::{self, Console, Intent};
+use super::theme::Theme;
+use crate::cli::UsageError;
+use crate::record::cli::ReplayArgs;
+use crate::record::index::{ReplayFrame, SessionIndex};
+use crate::record::reader::ReadError;
+use crate::session::EpisodeSummary;
+use crate::task::Grid;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::time::Duration;
+
+/// How long a notice stays, in ticks (~3 s at 30 fps).
+const NOTICE_TICKS: u32 = 90;
+
+/// The longest episode number the "go to" prompt takes.
+const GOTO_DIGITS: usize = 9;
+
+/// A session file being replayed.
+#[derive(Debug)]
+pub struct Replay {
+    index: SessionIndex,
+    grid: Grid,
+    /// The finished episodes' summaries, in order (all but possibly the last episode).
+    summaries: Vec<EpisodeSummary>,
+    /// The global index of the step shown.
+    pub step: u64,
+    /// The step shown, read from the file (none when the file has no steps).
+    frame: Option<ReplayFrame>,
+    pub playing: bool,
+    pub speed_index: usize,
+    pub help: bool,
+    /// The digits typed so far while the "go to episode" prompt is open.
+    pub goto: Option<String>,
+    pub theme: Theme,
+    notice: Option<(String, u32)>,
+    step_credit: f64,
+    quit: bool,
+}
+
+/// A replay's file cannot be shown.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    #[error("{path}: the header's grid size {size} is not a grid this build can show")]
+    Grid { path: std::path::PathBuf, size: u16 },
+}
+
+impl Replay {
+    /// `amps-lab replay FILE`: check the options, index the file, read its first step.
+    pub fn open(args: &ReplayArgs, no_color: bool) -> anyhow::Result<Replay> {
+        let theme = Theme::select(Some(&args.theme), no_color)
+            .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
+        if args.speed.is_nan() || args.speed <= 0.0 {
+            return Err(UsageError::new(format!(
+                "--speed: '{}' is not a speed (steps per second > 0)",
+                args.speed
+            ))
+            .into());
+        }
+        let index = SessionIndex::build(&args.file)?;
+        Ok(Replay::new(index, args.speed, theme)?)
+    }
+
+    /// A replay of an indexed file, at its first step, playing at `speed` steps per second.
+    pub fn new(index: SessionIndex, speed: f64, theme: Theme) -> Result<Replay, ReplayError> {
+        let size = index.header.config.grid;
+        let grid = Grid::new(size).map_err(|_| ReplayError::Grid {
+            path: index.path.clone(),
+            size,
+        })?;
+        let frame = if index.steps() == 0 {
+            None
+        } else {
+            Some(index.frame(0)?)
+        };
+        Ok(Replay {
+            summaries: index.finished_episodes().copied().collect(),
+            playing: frame.is_some(),
+            index,
+            grid,
+            step: 0,
+            frame,
+            speed_index: speed_index(speed),
+            help: false,
+            goto: None,
+            theme,
+            notice: None,
+            step_credit: 0.0,
+            quit: false,
+        })
+    }
+
+    pub fn index(&self) -> &SessionIndex {
+        &self.index
+    }
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+    pub fn frame(&self) -> Option<&ReplayFrame> {
+        self.frame.as_ref()
+    }
+    /// Steps in the file.
+    pub fn steps(&self) -> u64 {
+        self.index.steps()
+    }
+    /// The episode shown (0-based position among the file's episodes).
+    pub fn episode(&self) -> usize {
+        self.index.episode_of(self.step)
+    }
+    /// Episodes in the file, the unfinished last one included.
+    pub fn episodes(&self) -> usize {
+        if self.steps() == 0 {
+            0
+        } else {
+            self.index.episodes.len()
+        }
+    }
+    /// The episodes finished at the step shown (the shown step's own, if it ended one).
+    pub fn finished_so_far(&self) -> &[EpisodeSummary] {
+        let ended_here = self
+            .frame
+            .as_ref()
+            .is_some_and(|f| f.outcome.episode_end.is_some());
+        let n = (self.episode() + usize::from(ended_here)).min(self.summaries.len());
+        &self.summaries[..n]
+    }
+    pub fn speed(&self) -> f64 {
+        SPEEDS[self.speed_index]
+    }
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_ref().map(|(s, _)| s.as_str())
+    }
+    pub fn should_quit(&self) -> bool {
+        self.quit
+    }
+
+    fn say(&mut self, msg: impl Into<String>) {
+        self.notice = Some((msg.into(), NOTICE_TICKS));
+    }
+
+    /// A key press: the "go to" prompt takes it while open, else the key table.
+    pub fn handle_key(&mut self, key: KeyEvent) {
+        let ctrl_c =
+            key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL);
+        if let Some(digits) = self.goto.as_mut() {
+            match key.code {
+                _ if ctrl_c => self.quit = true,
+                KeyCode::Char(c) if c.is_ascii_digit() && digits.len() < GOTO_DIGITS => {
+                    digits.push(c);
+                }
+                KeyCode::Backspace => {
+                    digits.pop();
+                }
+                KeyCode::Enter => {
+                    let digits = std::mem::take(digits);
+                    self.goto = None;
+                    self.go_to_episode(&digits);
+                }
+                KeyCode::Esc => self.goto = None,
+                _ => {}
+            }
+            return;
+        }
+        if let Some(intent) = keys::intent_for(key, Console::Replay) {
+            self.apply(intent);
+        }
+    }
+
+    /// Carry out an intent.
+    pub fn apply(&mut self, intent: Intent) {
+        let last = self.steps().saturating_sub(1);
+        match intent {
+            Intent::TogglePause => {
+                if !self.playing && self.step >= last {
+                    self.say("this is the last step: Home goes back to the start");
+                } else {
+                    self.playing = !self.playing;
+                    self.step_credit = 0.0;
+                }
+            }
+            Intent::StepOnce => {
+                self.playing = false;
+                if self.step < last {
+                    self.seek(self.step + 1);
+                } else {
+                    self.say("this is the last step");
+                }
+            }
+            Intent::StepBack => {
+                self.playing = false;
+                if self.step > 0 {
+                    self.seek(self.step - 1);
+                } else {
+                    self.say("this is the first step");
+                }
+            }
+            Intent::Slower => self.speed_index = self.speed_index.saturating_sub(1),
+            Intent::Faster => self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1),
+            Intent::PreviousEpisode => {
+                let e = self.episode().saturating_sub(1);
+                self.seek_episode(e);
+            }
+            Intent::NextEpisode => {
+                let e = self.episode() + 1;
+                if e < self.episodes() {
+                    self.seek_episode(e);
+                } else {
+                    self.say("this is the last episode");
+                }
+            }
+            Intent::GoToEpisode => {
+                if self.steps() > 0 {
+                    self.goto = Some(String::new());
+                }
+            }
+            Intent::FirstStep => self.seek(0),
+            Intent::LastStep => {
+                self.playing = false;
+                self.seek(last);
+            }
+            Intent::ToggleHelp => self.help = !self.help,
+            Intent::Quit => self.quit = true,
+            // A recording cannot be changed.
+            Intent::ToggleAttention
+            | Intent::LabelGood
+            | Intent::LabelBad
+            | Intent::ToggleOracleAssist
+            | Intent::StopArm
+            | Intent::Recover
+            | Intent::ToggleOverlay => {}
+        }
+    }
+
+    /// The prompt's Enter: episode `digits` (1-based), if the file has it.
+    fn go_to_episode(&mut self, digits: &str) {
+        if digits.is_empty() {
+            return;
+        }
+        let n = self.episodes();
+        match digits.parse::<usize>() {
+            Ok(e) if (1..=n).contains(&e) => self.seek_episode(e - 1),
+            _ => self.say(format!(
+                "no episode {digits}: the file has episodes 1 to {n}"
+            )),
+        }
+    }
+
+    fn seek_episode(&mut self, e: usize) {
+        if let Some(span) = self.index.episodes.get(e) {
+            self.seek(span.first_step);
+        }
+    }
+
+    /// Show step `k`. A step the file cannot give (it changed since it was indexed, or a line
+    /// is malformed) is reported and playing stops; the screen keeps the last good step.
+    fn seek(&mut self, k: u64) {
+        if self.steps() == 0 || (k == self.step && self.frame.is_some()) {
+            return;
+        }
+        match self.index.frame(k) {
+            Ok(f) => {
+                self.step = k;
+                self.frame = Some(f);
+            }
+            Err(e) => {
+                self.playing = false;
+                self.say(format!("cannot show step {}: {e}", k + 1));
+            }
+        }
+    }
+
+    /// Let `elapsed` wall time pass: while playing, move on as many steps as the speed allows
+    /// (reading only the step that will be shown), and stop at the last one.
+    pub fn tick(&mut self, elapsed: Duration) {
+        if let Some((_, left)) = self.notice.as_mut() {
+            *left = left.saturating_sub(1);
+            if *left == 0 {
+                self.notice = None;
+            }
+        }
+        if !self.playing {
+            return;
+        }
+        let rate = self.speed();
+        let n = if rate.is_infinite() {
+            u64::from(MAX_CHUNK)
+        } else {
+            // Credit never exceeds one frame's worth, so a stall is not a jump.
+            self.step_credit =
+                (self.step_credit + elapsed.as_secs_f64() * rate).min((rate / 30.0).max(1.0));
+            let n = self.step_credit.floor();
+            self.step_credit -= n;
+            n as u64
+        };
+        let last = self.steps().saturating_sub(1);
+        self.seek((self.step + n).min(last));
+        if self.step >= last {
+            self.playing = false;
+            self.say("end of the recording");
+        }
+    }
+}
