@@ -43,7 +43,7 @@ pub enum Intent {
     LastStep,
     /// Show or hide this help.
     ToggleHelp,
-    /// Quit (the session file is finalised).
+    /// Quit (a live session's file is finalised).
     Quit,
 }
 
@@ -279,7 +279,7 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::Quit,
         scope: Scope::Always,
         hint: "quit",
-        help: "quit (the session file is finalised)",
+        help: "quit (a live session's file is finalised)",
     },
 ];
 

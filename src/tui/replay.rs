@@ -18,6 +18,10 @@ use std::time::Duration;
 /// How long a notice stays, in ticks (~3 s at 30 fps).
 const NOTICE_TICKS: u32 = 90;
 
+/// How long the opening warning about a damaged file stays (~10 s); the status bar keeps a
+/// short form.
+const WARNING_TICKS: u32 = 300;
+
 /// The longest episode number the "go to" prompt takes.
 const GOTO_DIGITS: usize = 9;
 
@@ -80,7 +84,18 @@ impl Replay {
         } else {
             Some(index.frame(0)?)
         };
+        let warning = match (index.truncated, index.end) {
+            (Some(line), _) => Some(format!(
+                "line {line} was cut off mid-write: the {} steps before it replay",
+                index.steps()
+            )),
+            (None, None) => {
+                Some("the file has no end line: the session did not finish cleanly".into())
+            }
+            (None, Some(_)) => None,
+        };
         Ok(Replay {
+            notice: warning.map(|w| (w, WARNING_TICKS)),
             summaries: index.finished_episodes().copied().collect(),
             playing: frame.is_some(),
             index,
@@ -91,7 +106,6 @@ impl Replay {
             help: false,
             goto: None,
             theme,
-            notice: None,
             step_credit: 0.0,
             quit: false,
         })

@@ -118,16 +118,24 @@ fn sep(t: &Theme) -> Span<'static> {
     Span::styled(" │ ", t.status)
 }
 
-/// What the file is: its name, the header's mode, profile, algorithm, seed and arm, and how
-/// the recording ended (or that it did not).
+/// File names longer than this are cut (recordings are named by their timestamp first, and
+/// the header's fields follow on the same line).
+const NAME_CHARS: usize = 28;
+
+/// What the file is: its name, the header's mode, profile, algorithm and seed, and how the
+/// recording ended (or that it did not).
 fn file_line(r: &Replay) -> Vec<Span<'static>> {
     let t = &r.theme;
     let idx = r.index();
     let h = &idx.header;
-    let name = idx.path.file_name().map_or_else(
+    let full = idx.path.file_name().map_or_else(
         || idx.path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
+    let mut name: String = full.chars().take(NAME_CHARS).collect();
+    if name.len() < full.len() {
+        name.push('…');
+    }
     let mut spans = vec![
         Span::styled(" REPLAY ", t.accent.patch(t.status)),
         sep(t),
@@ -135,34 +143,29 @@ fn file_line(r: &Replay) -> Vec<Span<'static>> {
         sep(t),
         Span::styled(
             format!(
-                "{} · {} · {} · seed {} · arm {}",
+                "{} · {} · {} · seed {}",
                 h.mode,
                 h.config.profile.name,
                 h.config.algorithm.title(),
                 h.config.seed,
-                h.arm.kind
             ),
             t.status,
         ),
         sep(t),
     ];
-    match idx.end {
-        Some(end) => spans.push(Span::styled(
-            format!("ended: {:?}", end.reason).to_lowercase(),
-            t.status,
-        )),
-        None => spans.push(Span::styled(
-            " INCOMPLETE: no end event (the session did not finish cleanly) ",
+    spans.push(match (idx.truncated, idx.end) {
+        (Some(line), end) => Span::styled(
+            format!(
+                " TRUNCATED at line {line}{} ",
+                if end.is_none() { ", no end line" } else { "" }
+            ),
             t.fault,
-        )),
-    }
-    if let Some(line) = idx.truncated {
-        spans.push(Span::styled(" ", t.status));
-        spans.push(Span::styled(
-            format!(" TRUNCATED: line {line} was cut off mid-write; the steps before it replay "),
-            t.fault,
-        ));
-    }
+        ),
+        (None, None) => Span::styled(" INCOMPLETE: no end line ", t.fault),
+        (None, Some(end)) => {
+            Span::styled(format!("ended: {:?}", end.reason).to_lowercase(), t.status)
+        }
+    });
     spans
 }
 
@@ -232,9 +235,8 @@ fn outcome_lines<'a>(t: &Theme, f: &ReplayFrame) -> Vec<Line<'a>> {
         Span::styled("moved ", t.dim),
         Span::styled(
             format!(
-                "{} {} → {}   reward {:+.3}   Q {:.3} → {:.3}",
+                "{} to {}  reward {:+.2}  Q {:.3} → {:.3}",
                 o.decision.chosen.arrow(),
-                o.decision.chosen,
                 o.next,
                 o.reward,
                 o.q_before,

@@ -1,0 +1,375 @@
+//! The replay console: whole-screen snapshots and key sequences on the replay state, over
+//! sessions recorded by the real binary (`autoplay --headless`).
+#![cfg(feature = "tui")]
+
+use amps_lab::record::index::SessionIndex;
+use amps_lab::tui::replay::Replay;
+use amps_lab::tui::theme::Theme;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_amps-lab");
+
+/// Record `autoplay --headless --episodes 3 ARGS…` into `dir/session.jsonl`.
+fn record(dir: &Path, args: &[&str]) -> PathBuf {
+    let path = dir.join("session.jsonl");
+    let out = Command::new(BIN)
+        .args(["autoplay", "--headless", "--episodes", "3", "--record"])
+        .arg(&path)
+        .args(args)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    path
+}
+
+fn open(path: &Path) -> Replay {
+    Replay::new(
+        SessionIndex::build(path).unwrap(),
+        4.0,
+        Theme::default_theme(),
+    )
+    .unwrap()
+}
+
+/// A replay of three episodes on the simulated Gen3.
+fn sim_replay() -> (tempfile::TempDir, Replay) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(dir.path(), &["--arm", "sim", "--seed", "3"]);
+    let r = open(&path);
+    (dir, r)
+}
+
+fn key(code: KeyCode) -> KeyEvent {
+    KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+/// Press keys given as characters (`\n` is Enter, `\x1b` Esc).
+fn press(r: &mut Replay, keys: &str) {
+    for c in keys.chars() {
+        let code = match c {
+            '\n' => KeyCode::Enter,
+            '\x1b' => KeyCode::Esc,
+            c => KeyCode::Char(c),
+        };
+        r.handle_key(key(code));
+    }
+}
+
+fn render(r: &Replay, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(r, f.area())).unwrap();
+    t
+}
+
+fn screen(r: &Replay) -> String {
+    render(r, 120, 40).backend().to_string()
+}
+
+fn first_step_of(r: &Replay, episode: usize) -> u64 {
+    r.index().episodes[episode].first_step
+}
+
+#[test]
+fn first_step() {
+    let (_dir, r) = sim_replay();
+    insta::assert_snapshot!(render(&r, 120, 40).backend());
+}
+
+#[test]
+fn mid_episode() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "..........");
+    assert_eq!(r.step, 10);
+    insta::assert_snapshot!(render(&r, 120, 40).backend());
+}
+
+#[test]
+fn after_jumping_to_an_episode() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "g3\n....");
+    insta::assert_snapshot!(render(&r, 120, 40).backend());
+}
+
+#[test]
+fn help_overlay() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, " ?");
+    insta::assert_snapshot!(render(&r, 120, 40).backend());
+}
+
+#[test]
+fn the_screen_names_the_file_and_where_the_replay_is() {
+    let (_dir, mut r) = sim_replay();
+    let n = r.steps();
+    let text = screen(&r);
+    for want in [
+        "REPLAY",
+        "session.jsonl",
+        "autoplay · paper · AMPS · seed 3",
+        "ended: finished",
+        &format!("step 1/{n}"),
+        "ep 1/3 step 1/40",
+        "Arm · sim",
+        "Decision · ep 1 step 1 at (0,0) · taken",
+    ] {
+        assert!(text.contains(want), "{want:?} missing:\n{text}");
+    }
+    press(&mut r, "g2\n");
+    let text = screen(&r);
+    assert!(text.contains("ep 2/3 step 1/40"), "{text}");
+    assert!(text.contains("last: ep 1 score"), "{text}");
+}
+
+#[test]
+fn play_pause_and_play_to_the_end() {
+    let (_dir, mut r) = sim_replay();
+    assert!(r.playing, "a replay starts playing");
+    r.tick(Duration::from_millis(250));
+    assert_eq!(r.step, 1, "4 steps a second: one in a quarter second");
+    press(&mut r, " ");
+    assert!(!r.playing);
+    for _ in 0..10 {
+        r.tick(Duration::from_millis(250));
+    }
+    assert_eq!(r.step, 1, "paused: nothing moves");
+    press(&mut r, " >>>>>>>>>>>>>>>>>>>");
+    assert!(r.playing);
+    assert!(screen(&r).contains("speed max"));
+    for _ in 0..10 {
+        r.tick(Duration::from_millis(33));
+    }
+    assert_eq!(r.step, r.steps() - 1, "top speed reaches the end");
+    assert!(!r.playing, "playing stops at the last step");
+    let text = screen(&r);
+    assert!(
+        text.contains("end of the recording") && text.contains("■ at the end"),
+        "{text}"
+    );
+    press(&mut r, " ");
+    assert!(!r.playing, "space at the end does not play past it");
+}
+
+#[test]
+fn step_forward_and_back() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "...");
+    assert!(!r.playing, "stepping pauses");
+    assert_eq!(r.step, 3);
+    let at3 = r.frame().unwrap().clone();
+    assert_eq!(at3.outcome.index, 3);
+    assert_eq!(
+        at3.trail.len(),
+        5,
+        "the start, then the cup after steps 1 to 4"
+    );
+    assert_eq!(
+        at3.trail.last(),
+        Some(&at3.outcome.next),
+        "the cup ends the trail"
+    );
+    press(&mut r, ",,");
+    assert_eq!(r.step, 1);
+    press(&mut r, "bn");
+    assert_eq!(r.step, 1, "b steps back, n forward");
+    press(&mut r, "..");
+    assert_eq!(r.frame(), Some(&at3), "back and forth shows the same step");
+    press(&mut r, ",,,,,,");
+    assert_eq!(r.step, 0);
+    assert!(screen(&r).contains("this is the first step"));
+}
+
+#[test]
+fn episode_keys_and_go_to() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "]");
+    assert_eq!(r.step, first_step_of(&r, 1));
+    assert_eq!(r.frame().unwrap().outcome.decision.episode, 1);
+    press(&mut r, "]");
+    assert_eq!(r.step, first_step_of(&r, 2));
+    press(&mut r, "]");
+    assert_eq!(r.step, first_step_of(&r, 2), "no episode after the last");
+    assert!(screen(&r).contains("this is the last episode"));
+    press(&mut r, "..[");
+    assert_eq!(
+        r.step,
+        first_step_of(&r, 1),
+        "[ goes to the previous episode"
+    );
+    press(&mut r, "[[");
+    assert_eq!(r.step, 0);
+
+    press(&mut r, "g3");
+    assert!(screen(&r).contains("go to episode (1-3): 3"));
+    press(&mut r, "\n");
+    assert_eq!(r.step, first_step_of(&r, 2));
+    assert_eq!(r.goto, None);
+    press(&mut r, "g2\x1b");
+    assert_eq!(r.step, first_step_of(&r, 2), "Esc cancels");
+    assert!(!r.should_quit(), "Esc in the prompt does not quit");
+    press(&mut r, "g99\n");
+    assert_eq!(r.step, first_step_of(&r, 2));
+    assert!(screen(&r).contains("no episode 99: the file has episodes 1 to 3"));
+    r.handle_key(key(KeyCode::Char('g')));
+    r.handle_key(key(KeyCode::Char('1')));
+    r.handle_key(key(KeyCode::Char('2')));
+    r.handle_key(key(KeyCode::Backspace));
+    r.handle_key(key(KeyCode::Enter));
+    assert_eq!(r.step, 0, "Backspace takes a digit back: episode 1");
+}
+
+#[test]
+fn home_end_and_arrows() {
+    let (_dir, mut r) = sim_replay();
+    r.handle_key(key(KeyCode::End));
+    assert_eq!(r.step, r.steps() - 1);
+    assert!(!r.playing);
+    r.handle_key(key(KeyCode::Up));
+    assert_eq!(r.step, first_step_of(&r, 1), "↑ is the previous episode");
+    r.handle_key(key(KeyCode::Home));
+    assert_eq!(r.step, 0);
+    r.handle_key(key(KeyCode::Down));
+    assert_eq!(r.step, first_step_of(&r, 1), "↓ is the next episode");
+    press(&mut r, "k");
+    assert_eq!(r.step, 0);
+}
+
+#[test]
+fn quit_keys() {
+    for k in [
+        key(KeyCode::Char('q')),
+        key(KeyCode::Esc),
+        KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
+    ] {
+        let (_dir, mut r) = sim_replay();
+        r.handle_key(k);
+        assert!(r.should_quit(), "{k:?}");
+    }
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "g1");
+    r.handle_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(r.should_quit(), "Ctrl-C quits from the prompt too");
+}
+
+#[test]
+fn live_keys_do_nothing_in_a_replay() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, " ..");
+    let before = screen(&r);
+    press(&mut r, "a+-oxrv");
+    assert_eq!(screen(&r), before);
+}
+
+#[test]
+fn the_help_lists_the_replay_keys_only() {
+    let (_dir, mut r) = sim_replay();
+    press(&mut r, "?");
+    let text = screen(&r);
+    for b in amps_lab::tui::keys::KEYS {
+        assert_eq!(
+            text.contains(b.help),
+            amps_lab::tui::keys::Console::Replay.has(b.scope),
+            "{}",
+            b.help
+        );
+    }
+}
+
+#[test]
+fn the_curve_grows_with_the_episodes_replayed() {
+    let (_dir, mut r) = sim_replay();
+    assert!(r.finished_so_far().is_empty());
+    press(&mut r, "]");
+    assert_eq!(r.finished_so_far().len(), 1);
+    press(&mut r, ",");
+    assert_eq!(
+        r.finished_so_far().len(),
+        1,
+        "the step that ended episode 1 shows it finished"
+    );
+    assert!(r.frame().unwrap().outcome.episode_end.is_some());
+    assert!(screen(&r).contains("episode over"));
+    r.handle_key(key(KeyCode::End));
+    assert_eq!(r.finished_so_far().len(), 3);
+}
+
+#[test]
+fn a_truncated_last_line_is_reported_and_the_rest_replays() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(dir.path(), &["--arm", "none"]);
+    let text = std::fs::read_to_string(&path).unwrap();
+    // Keep everything up to the middle of a step line near the end.
+    let cut = text[..text.len() - 1].rfind("{\"event\":\"step\"").unwrap() + 40;
+    std::fs::write(&path, &text[..cut]).unwrap();
+    let lines = text[..cut].lines().count();
+    let mut r = open(&path);
+    let screen_text = screen(&r);
+    for want in [
+        format!("TRUNCATED at line {lines}, no end line"),
+        format!(
+            "line {lines} was cut off mid-write: the {} steps before it replay",
+            r.steps()
+        ),
+    ] {
+        assert!(
+            screen_text.contains(&want),
+            "{want:?} missing:\n{screen_text}"
+        );
+    }
+    assert!(screen_text.contains("No arm: the learner"), "{screen_text}");
+    r.handle_key(key(KeyCode::End));
+    let last = r.frame().unwrap();
+    assert_eq!(last.outcome.index + 1, r.steps());
+    assert_eq!(
+        r.steps() as usize,
+        text[..cut].matches("\"event\":\"step\"").count() - 1
+    );
+}
+
+#[test]
+fn a_bad_file_is_one_line_on_stderr_before_the_screen_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("notes.jsonl");
+    std::fs::write(&bad, "hello\n").unwrap();
+    for (file, want) in [
+        (bad, "is not an amps-lab session file"),
+        (dir.path().join("missing.jsonl"), "cannot read"),
+    ] {
+        let out = Command::new(BIN).arg("replay").arg(&file).output().unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.contains(want) && err.contains(&*file.to_string_lossy()),
+            "{err}"
+        );
+        assert!(out.stdout.is_empty(), "the terminal was not touched");
+    }
+}
+
+#[test]
+fn bad_options_are_usage_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(dir.path(), &["--arm", "none"]);
+    for args in [["--speed", "0"], ["--theme", "no-such-theme"]] {
+        let out = Command::new(BIN)
+            .arg("replay")
+            .arg(&path)
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(args[0]),
+            "{args:?}"
+        );
+    }
+}
