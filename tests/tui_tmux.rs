@@ -267,3 +267,81 @@ fn sigterm_restores_the_terminal_and_closes_the_session_file() {
         "{file}"
     );
 }
+
+/// The step the replay's status bar shows (`step K/N`).
+fn replay_step(pane: &str) -> u64 {
+    pane.lines()
+        .find_map(|l| l.trim_start().strip_prefix("step "))
+        .and_then(|rest| rest.split('/').next())
+        .and_then(|k| k.parse().ok())
+        .unwrap_or_else(|| panic!("no replay step on the screen:\n{pane}"))
+}
+
+#[test]
+fn replay_plays_steps_back_jumps_to_an_episode_and_quits() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(BIN)
+        .current_dir(dir.path())
+        .args([
+            "autoplay",
+            "--headless",
+            "--episodes",
+            "3",
+            "--arm",
+            "none",
+            "--record",
+            "three.jsonl",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let recorded = std::fs::read(dir.path().join("three.jsonl")).unwrap();
+    let Some(t) = Tmux::start("replay", dir.path(), "replay three.jsonl --speed 8") else {
+        return;
+    };
+    let p = t.wait_for("▶ playing", 20);
+    assert!(
+        p.contains("REPLAY")
+            && p.contains("three.jsonl")
+            && p.contains("autoplay · paper · AMPS · seed 0"),
+        "{p}"
+    );
+    assert!(p.contains("ended: finished") && p.contains("No arm"), "{p}");
+    t.wait_for("ep 1/3 step 5/40", 20);
+    t.keys(&["Space"]);
+    let p = t.wait_for("❚❚ paused", 10);
+    let k = replay_step(&p);
+    assert!(k >= 5, "{p}");
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(replay_step(&t.pane()), k, "paused: the step stays");
+
+    t.keys(&[","]);
+    let p = t.wait_for(&format!("step {}/", k - 1), 10);
+    assert!(
+        p.contains(&format!("Decision · ep 1 step {} at", k - 1)),
+        "{p}"
+    );
+
+    t.keys(&["g", "3"]);
+    t.wait_for("go to episode (1-3): 3", 10);
+    t.keys(&["Enter"]);
+    let p = t.wait_for("ep 3/3 step 1/40", 10);
+    assert!(p.contains("Decision · ep 3 step 1 at (0,0)"), "{p}");
+    assert!(
+        p.contains("goal reached"),
+        "the curve shows two episodes:\n{p}"
+    );
+
+    t.keys(&["End"]);
+    let p = t.wait_for("■ at the end", 10);
+    assert!(p.contains("last: ep 3 score"), "{p}");
+
+    t.keys(&["q"]);
+    let p = t.assert_clean_exit();
+    assert!(!p.contains("REPLAY"), "{p}");
+    assert_eq!(
+        std::fs::read(dir.path().join("three.jsonl")).unwrap(),
+        recorded,
+        "replay leaves the file as it was"
+    );
+}
