@@ -85,10 +85,23 @@ impl fmt::Display for Action {
     }
 }
 
-/// A set of actions as a 4-bit mask (bit i = action index i).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash, Serialize, Deserialize)]
-#[serde(transparent)]
+/// A set of actions as a 4-bit mask (bit i = action index i). Serialized as a list of action
+/// names in index order (`["down", "right"]`), so recorded files read without a decoder ring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 pub struct ActionSet(pub u8);
+
+impl Serialize for ActionSet {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.iter())
+    }
+}
+
+impl<'de> Deserialize<'de> for ActionSet {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let actions = Vec::<Action>::deserialize(d)?;
+        Ok(actions.into_iter().fold(ActionSet::EMPTY, ActionSet::with))
+    }
+}
 
 impl ActionSet {
     pub const EMPTY: ActionSet = ActionSet(0);
@@ -238,6 +251,15 @@ mod tests {
             Some(Cell::new(0, 1))
         );
         assert_eq!(g.shortest_path(), 12);
+    }
+
+    #[test]
+    fn action_sets_serialize_as_names() {
+        let set = ActionSet::EMPTY.with(Action::Right).with(Action::Down);
+        let json = serde_json::to_string(&set).unwrap();
+        assert_eq!(json, r#"["down","right"]"#);
+        assert_eq!(serde_json::from_str::<ActionSet>(&json).unwrap(), set);
+        assert!(serde_json::from_str::<ActionSet>(r#"["north"]"#).is_err());
     }
 
     #[test]
