@@ -38,7 +38,7 @@ fn steps(c: &mut Criterion) {
                             },
                             |s| {
                                 for _ in 0..STEPS {
-                                    black_box(s.step());
+                                    black_box(s.step().map(|o| o.reward));
                                 }
                             },
                             criterion::BatchSize::LargeInput,

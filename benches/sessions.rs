@@ -5,7 +5,7 @@ use amps_lab::learner::Algorithm;
 use amps_lab::profile::Profile;
 use amps_lab::record::verify::verify;
 use amps_lab::record::writer::Recorder;
-use amps_lab::record::{ArmInfo, EndReason, Event, Header};
+use amps_lab::record::{ArmInfo, EndReason, Header};
 use amps_lab::session::{Session, SessionConfig};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -46,7 +46,7 @@ fn recording(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1));
     g.bench_function("step without recording", |b| {
         let mut s = Session::new(config(u32::MAX)).unwrap();
-        b.iter(|| black_box(s.step()));
+        b.iter(|| black_box(s.step().map(|o| o.reward)));
     });
     let mut files = 0;
     g.bench_function("step and record it", |b| {
@@ -60,7 +60,7 @@ fn recording(c: &mut Criterion) {
         let mut s = Session::new(c).unwrap();
         b.iter(|| {
             let out = s.step().unwrap();
-            rec.write(&Event::Step(out));
+            rec.write_step(out);
         });
     });
     g.finish();

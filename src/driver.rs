@@ -313,10 +313,12 @@ impl Driver {
     }
 
     fn commit(&mut self, report: &mut TickReport) {
-        let Some(out) = self.session.commit() else {
+        let Some(&out) = self.session.commit() else {
             return;
         };
-        self.record(&Event::Step(out));
+        if let Some(r) = self.recorder.as_mut() {
+            r.write_step(&out);
+        }
         if let Some(state) = self.arm_state() {
             self.record(&Event::Arm(ArmRecord {
                 steps: self.session.steps_taken(),

@@ -86,7 +86,9 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
     }
     for (i, o) in out.iter_mut().enumerate() {
         if has(mask, i) {
-            *o = libm::exp(logits[i] - m);
+            let d = logits[i] - m;
+            // exp(0) = 1 exactly: the largest entry needs no call.
+            *o = if d == 0.0 { 1.0 } else { libm::exp(d) };
             sum += *o;
         }
     }

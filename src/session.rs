@@ -232,6 +232,8 @@ pub struct Session {
     attending_now: bool,
     pending: Option<Decision>,
     last: Option<StepRef>,
+    /// The last committed step, kept here so committing returns a reference, not a copy.
+    outcome: Option<StepOutcome>,
     index: u64,
     acc_return: f64,
     acc_attended: u32,
@@ -266,6 +268,7 @@ impl Session {
             attending_now: false,
             pending: None,
             last: None,
+            outcome: None,
             index: 0,
             acc_return: 0.0,
             acc_attended: 0,
@@ -366,7 +369,7 @@ impl Session {
 
     /// Carry out the pending decision (deciding first if needed): move the cup, update Q, let
     /// the teacher label, and close the episode if it ended. `None` once finished.
-    pub fn commit(&mut self) -> Option<StepOutcome> {
+    pub fn commit(&mut self) -> Option<&StepOutcome> {
         self.decide()?;
         let d = self.pending.take()?;
         let action = d.chosen;
@@ -412,19 +415,20 @@ impl Session {
         let reached = next == self.grid.goal();
         let episode_end =
             (reached || self.step >= self.config.max_steps).then(|| self.end_episode(reached));
-        Some(StepOutcome {
+        let label_source = (!labels.is_empty())
+            .then(|| self.teacher.source())
+            .flatten();
+        Some(self.outcome.insert(StepOutcome {
             index,
             decision: d,
             next,
             reward,
             q_before,
             q_after,
-            label_source: (!labels.is_empty())
-                .then(|| self.teacher.source())
-                .flatten(),
+            label_source,
             labels,
             episode_end,
-        })
+        }))
     }
 
     /// Drop the pending decision without carrying it out (the arm failed to execute it). The
@@ -434,7 +438,7 @@ impl Session {
     }
 
     /// Decide and commit in one go (batch runs, arms that complete instantly).
-    pub fn step(&mut self) -> Option<StepOutcome> {
+    pub fn step(&mut self) -> Option<&StepOutcome> {
         self.commit()
     }
 
@@ -606,7 +610,7 @@ mod tests {
             s.apply(Input::Attention { on: true }),
             Err(InputError::StepPending)
         );
-        let out = s.commit().unwrap();
+        let out = *s.commit().unwrap();
         // Human teacher: no automatic labels.
         assert!(out.labels.is_empty());
         // A label while unattended turns attention on and lands on the step just taken.

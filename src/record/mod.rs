@@ -131,6 +131,19 @@ pub fn encode(event: &Event, buf: &mut Vec<u8>) {
     buf.push(b'\n');
 }
 
+/// A step event by reference: the same bytes as `encode(&Event::Step(*out))`, no copy.
+#[derive(Serialize)]
+#[serde(tag = "event", rename_all = "kebab-case")]
+enum StepRef<'a> {
+    Step(&'a StepOutcome),
+}
+
+/// Append a step event as one line to `buf` (the hot path of recording and verification).
+pub fn encode_step(out: &StepOutcome, buf: &mut Vec<u8>) {
+    serde_json::to_writer(&mut *buf, &StepRef::Step(out)).expect("steps serialize to JSON");
+    buf.push(b'\n');
+}
+
 /// RFC 3339 UTC with seconds, from the system clock (headers and file names only — nothing a
 /// result depends on).
 pub fn utc_timestamp(t: std::time::SystemTime) -> String {
@@ -164,6 +177,22 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
 mod tests {
     use super::*;
     use std::time::{Duration, UNIX_EPOCH};
+
+    #[test]
+    fn a_step_encodes_the_same_by_reference() {
+        let mut s = crate::session::Session::new(crate::session::SessionConfig::new(
+            crate::profile::Profile::paper(),
+            crate::learner::Algorithm::BestAction,
+        ))
+        .unwrap();
+        for _ in 0..60 {
+            let out = *s.step().unwrap();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            encode(&Event::Step(out), &mut a);
+            encode_step(&out, &mut b);
+            assert_eq!(a, b);
+        }
+    }
 
     #[test]
     fn timestamps_are_rfc3339_utc() {

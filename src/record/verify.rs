@@ -6,7 +6,7 @@
 //! by field.
 
 use super::reader::{ReadError, SessionReader, parse_event};
-use super::{Event, encode};
+use super::{Event, encode_step};
 use crate::session::{ConfigError, Session};
 use serde::Serialize;
 use std::path::Path;
@@ -76,7 +76,8 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                     ));
                 };
                 buf.clear();
-                encode(&Event::Step(out), &mut buf);
+                encode_step(out, &mut buf);
+                let out = *out;
                 if buf[..buf.len() - 1] != *raw.bytes {
                     let bytes = raw.bytes.to_vec();
                     let recorded = parse_event(reader.path(), line, &bytes)?;
@@ -90,7 +91,7 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                     }
                 }
                 report.steps += 1;
-                report.episodes += u32::from(out.episode_end.is_some());
+                report.episodes += u32::from(session.summaries().len() as u32 > report.episodes);
             }
             Some(b"input") => {
                 let bytes = raw.bytes.to_vec();

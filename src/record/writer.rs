@@ -2,7 +2,8 @@
 //! survives a kill at any moment. A write error (a full disk, a vanished directory) stops the
 //! recording, is kept for the screen to show, and never stops the session.
 
-use super::{Event, Header, encode};
+use super::{Event, Header, encode, encode_step};
+use crate::session::StepOutcome;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -101,11 +102,23 @@ impl Recorder {
 
     /// Append one event. After a failure further events are dropped; see [`Recorder::status`].
     pub fn write(&mut self, event: &Event) {
+        self.buf.clear();
+        encode(event, &mut self.buf);
+        self.write_line();
+    }
+
+    /// Append a step event without copying the step (the hot path).
+    pub fn write_step(&mut self, out: &StepOutcome) {
+        self.buf.clear();
+        encode_step(out, &mut self.buf);
+        self.write_line();
+    }
+
+    /// One `write` call for the line in `buf`.
+    fn write_line(&mut self) {
         let Some(file) = self.file.as_mut() else {
             return;
         };
-        self.buf.clear();
-        encode(event, &mut self.buf);
         match file.write_all(&self.buf) {
             Ok(()) => self.events += 1,
             Err(e) => {
