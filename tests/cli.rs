@@ -1,0 +1,231 @@
+//! The command line as a user meets it: determinism of results across thread counts, and one
+//! clear line with the right exit code for every kind of bad input.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn amps() -> Command {
+    Command::cargo_bin("amps-lab").unwrap()
+}
+
+fn experiment(out: &Path, threads: &str) {
+    amps()
+        .args([
+            "experiment",
+            "--runs",
+            "6",
+            "--seed",
+            "42",
+            "--threads",
+            threads,
+            "--out",
+        ])
+        .arg(out)
+        .assert()
+        .success();
+}
+
+#[test]
+fn experiment_outputs_are_byte_identical_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("one"), dir.path().join("two"));
+    experiment(&a, "1");
+    experiment(&b, "2");
+    for f in ["curves.csv", "summary.json", "learning-curves.svg"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(!x.is_empty());
+        assert_eq!(x, y, "{f} differs between --threads 1 and 2");
+    }
+    let csv = std::fs::read_to_string(a.join("curves.csv")).unwrap();
+    assert!(csv.starts_with(
+        "algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels\n"
+    ));
+    assert_eq!(csv.lines().count(), 1 + 3 * 6 * 50);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"]["runs"], 6);
+    assert_eq!(summary["table"].as_array().unwrap().len(), 3);
+    assert!(summary["statistics"]["per_run"]["anova"]["p"].is_number());
+}
+
+#[test]
+fn experiment_prints_the_table_in_the_papers_terms() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = amps()
+        .args([
+            "experiment",
+            "--profile",
+            "seed-code",
+            "--runs",
+            "5",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    for s in [
+        "profile seed-code",
+        "score per run M (SD)",
+        "paper AUC M (SD)",
+        "Best Action",
+        "Tukey HSD",
+        "Games–Howell",
+    ] {
+        assert!(text.contains(s), "missing {s}:\n{text}");
+    }
+}
+
+/// Bad input: one line on stderr, exit code 2 for usage errors and 1 for other failures.
+fn fails(args: &[&str], code: i32, needle: &str) {
+    let out = amps().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(code), "{args:?}: {err}");
+    assert!(
+        err.contains(needle),
+        "{args:?}: expected '{needle}' in: {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
+#[test]
+fn bad_experiment_flags_are_usage_errors() {
+    let out = tempfile::tempdir().unwrap();
+    let o = out.path().to_str().unwrap();
+    fails(
+        &["experiment", "--algorithms", "amps,bogus", "--out", o],
+        2,
+        "bogus",
+    );
+    fails(
+        &["experiment", "--profile", "nonsense", "--out", o],
+        2,
+        "nonsense",
+    );
+    fails(
+        &["experiment", "--teacher", "robot", "--out", o],
+        2,
+        "robot",
+    );
+    fails(&["experiment", "--runs", "0", "--out", o], 2, "runs");
+    fails(&["experiment", "--grid", "1", "--out", o], 2, "grid");
+    fails(
+        &["experiment", "--max-steps", "0", "--out", o],
+        2,
+        "max-steps",
+    );
+    fails(&["experiment", "--attention", "5-2", "--out", o], 2, "5-2");
+    fails(
+        &["experiment", "--teacher", "human", "--out", o],
+        2,
+        "human",
+    );
+    fails(
+        &["experiment", "--out", "/dev/null/results"],
+        1,
+        "/dev/null/results",
+    );
+}
+
+#[test]
+fn bad_stats_input_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let ok = write("ok.csv", "g,v\na,1\na,2\na,4\nb,3\nb,5\nb,9\n");
+    fails(
+        &["stats", &ok, "--group", "grp", "--value", "v"],
+        2,
+        r#"the columns are "g", "v""#,
+    );
+    fails(
+        &[
+            "stats",
+            &write("nan.csv", "g,v\na,1\na,x\nb,3\nb,4\n"),
+            "--group",
+            "g",
+            "--value",
+            "v",
+        ],
+        1,
+        "line 3",
+    );
+    fails(
+        &[
+            "stats",
+            &write("one.csv", "g,v\na,1\nb,3\nb,4\n"),
+            "--group",
+            "g",
+            "--value",
+            "v",
+        ],
+        2,
+        "a",
+    );
+    fails(
+        &[
+            "stats",
+            &write("empty.csv", ""),
+            "--group",
+            "g",
+            "--value",
+            "v",
+        ],
+        1,
+        "empty",
+    );
+    fails(
+        &["stats", "/nonexistent.csv", "--group", "g", "--value", "v"],
+        1,
+        "/nonexistent.csv",
+    );
+    amps()
+        .args(["stats", &ok, "--group", "g", "--value", "v", "--json"])
+        .assert()
+        .success();
+}
+
+#[test]
+fn bad_session_files_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("x.jsonl");
+    std::fs::write(&p, "hello\n").unwrap();
+    fails(
+        &["replay", p.to_str().unwrap(), "--verify"],
+        1,
+        "not an amps-lab session file",
+    );
+    fails(&["autoplay", "--headless", "--arm", "robot"], 2, "robot");
+    fails(
+        &["autoplay", "--headless", "--algorithm", "nope"],
+        2,
+        "nope",
+    );
+}
+
+#[test]
+fn sessions_lists_the_shipped_examples() {
+    let out = amps()
+        .args([
+            "sessions",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/sessions"),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert!(rows.len() >= 3);
+    assert!(
+        rows.iter()
+            .any(|r| r["mode"] == "teach" && r["labels"].as_u64().unwrap() > 0)
+    );
+    assert!(rows.iter().all(|r| r["status"] == "finished"));
+}
