@@ -1,48 +1,55 @@
 //! Learner throughput: steps per second per algorithm and profile, on 7×7 and 200×200 grids,
-//! and the paper's whole experiment.
+//! in the paper's regime (runs of 50 episodes of at most 40 steps), and the paper's whole
+//! experiment. Session construction is outside the timed region, so the figures are the cost
+//! of a step.
 
 use amps_lab::experiment::{ExperimentSpec, run_all};
 use amps_lab::learner::Algorithm;
 use amps_lab::profile::ProfileName;
 use amps_lab::session::{Session, SessionConfig};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use std::hint::black_box;
+use std::time::{Duration, Instant};
 
-const STEPS: u64 = 100_000;
+/// Runs cycled through, so each measurement sees the same mix of runs.
+const RUNS: u64 = 32;
 
-fn session(profile: ProfileName, algorithm: Algorithm, grid: u16) -> Session {
+fn session(profile: ProfileName, algorithm: Algorithm, grid: u16, run: u64) -> Session {
     let mut c = SessionConfig::new(profile.profile(), algorithm);
     c.grid = grid;
-    c.episodes = u32::MAX;
+    c.run = run;
     Session::new(c).unwrap()
 }
 
 fn steps(c: &mut Criterion) {
     for profile in ProfileName::ALL {
         let mut g = c.benchmark_group(format!("steps/{profile}"));
-        g.throughput(Throughput::Elements(STEPS));
         for algorithm in Algorithm::ALL {
             for grid in [7u16, 200] {
+                // Mean steps of a run over the cycled runs: the throughput unit of one iteration.
+                let total: u64 = (0..RUNS)
+                    .map(|r| {
+                        session(profile, algorithm, grid, r)
+                            .run_to_end()
+                            .iter()
+                            .map(|e| u64::from(e.steps))
+                            .sum::<u64>()
+                    })
+                    .sum();
+                g.throughput(Throughput::Elements(total / RUNS));
                 g.bench_with_input(
                     BenchmarkId::new(algorithm.as_str(), format!("{grid}x{grid}")),
                     &grid,
                     |b, &grid| {
-                        b.iter_batched_ref(
-                            || {
-                                // Warm the run up past its first episodes so the tables hold labels.
-                                let mut s = session(profile, algorithm, grid);
-                                for _ in 0..2_000 {
-                                    s.step();
-                                }
-                                s
-                            },
-                            |s| {
-                                for _ in 0..STEPS {
-                                    black_box(s.step().map(|o| o.reward));
-                                }
-                            },
-                            criterion::BatchSize::LargeInput,
-                        );
+                        b.iter_custom(|iters| {
+                            let mut spent = Duration::ZERO;
+                            for i in 0..iters {
+                                let mut s = session(profile, algorithm, grid, i % RUNS);
+                                let t = Instant::now();
+                                s.run_to_end();
+                                spent += t.elapsed();
+                            }
+                            spent
+                        });
                     },
                 );
             }

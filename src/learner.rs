@@ -97,10 +97,11 @@ pub enum ExploreBranch {
 }
 
 /// The AMPS rule considered for this step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Rule {
     /// No attention logic (baselines).
+    #[default]
     Plain,
     /// Attending, coin says explore: avoid what the teacher has already seen here.
     Explore,
@@ -134,7 +135,7 @@ pub struct Boost {
 }
 
 /// Everything that went into one choice of action.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Decision {
     /// 0-based episode.
     pub episode: u32,
@@ -235,6 +236,23 @@ impl Learner {
         tau: f64,
         rng: &mut RunStreams,
     ) -> Decision {
+        let mut d = Decision::default();
+        self.decide_into(&mut d, episode, step, cell, attending, tau, rng);
+        d
+    }
+
+    /// [`Learner::decide`] writing into `out` (the step loop's own slot: nothing is copied).
+    #[allow(clippy::too_many_arguments)]
+    pub fn decide_into(
+        &self,
+        out: &mut Decision,
+        episode: u32,
+        step: u32,
+        cell: Cell,
+        attending: bool,
+        tau: f64,
+        rng: &mut RunStreams,
+    ) {
         let p = &self.profile;
         let available = self.grid.available(cell);
         let q = self.q_row(cell);
@@ -323,7 +341,7 @@ impl Learner {
             Selection::Argmax => argmax_random_ties(&final_probs, support, &mut rng.policy),
         };
 
-        Decision {
+        *out = Decision {
             episode,
             step,
             cell,
@@ -339,7 +357,7 @@ impl Learner {
             boost,
             final_probs,
             chosen,
-        }
+        };
     }
 
     fn boost_target(
@@ -399,7 +417,12 @@ impl Learner {
                 QTarget::AllEntries if avail == ActionSet::ALL => f64::NEG_INFINITY,
                 QTarget::AllEntries => 0.0,
             };
-            let best = avail.iter().map(|a| qn[a.index()]).fold(init, f64::max);
+            let mut best = init;
+            for (i, &v) in qn.iter().enumerate() {
+                if avail.0 >> i & 1 == 1 {
+                    best = best.max(v);
+                }
+            }
             reward + self.profile.gamma * best
         };
         let i = self.grid.index(cell) * 4 + action.index();

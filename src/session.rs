@@ -163,7 +163,7 @@ impl std::fmt::Display for LabelSourceName {
 }
 
 /// The metrics of a finished episode.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct EpisodeSummary {
     pub episode: u32,
     /// At least one step was taken with attention.
@@ -181,7 +181,7 @@ pub struct EpisodeSummary {
 }
 
 /// One committed step.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepOutcome {
     /// Global 0-based step index in the session.
     pub index: u64,
@@ -230,10 +230,12 @@ pub struct Session {
     attention_override: Option<bool>,
     /// Attention used by the last decision, for display between steps.
     attending_now: bool,
-    pending: Option<Decision>,
+    /// Whether `outcome.decision` holds a decision not yet committed.
+    pending: bool,
     last: Option<StepRef>,
-    /// The last committed step, kept here so committing returns a reference, not a copy.
-    outcome: Option<StepOutcome>,
+    /// The step being decided and then committed, in place: the hot loop copies nothing. Its
+    /// fields other than the decision are the last committed step's until the next commit.
+    outcome: StepOutcome,
     index: u64,
     acc_return: f64,
     acc_attended: u32,
@@ -266,9 +268,9 @@ impl Session {
             cell: grid.start(),
             attention_override,
             attending_now: false,
-            pending: None,
+            pending: false,
             last: None,
-            outcome: None,
+            outcome: StepOutcome::default(),
             index: 0,
             acc_return: 0.0,
             acc_attended: 0,
@@ -315,7 +317,7 @@ impl Session {
         self.episode >= self.config.episodes
     }
     pub fn pending(&self) -> Option<&Decision> {
-        self.pending.as_ref()
+        self.pending.then_some(&self.outcome.decision)
     }
     pub fn last_step(&self) -> Option<StepRef> {
         self.last
@@ -347,14 +349,15 @@ impl Session {
         if self.is_finished() {
             return None;
         }
-        if self.pending.is_none() {
+        if !self.pending {
             let attending = match (self.attention_override, self.config.attention.per_step()) {
                 (Some(on), _) => on,
                 (None, Some(p)) => self.streams.attention.uniform() < p,
                 (None, None) => self.scheduled_attention(),
             };
             self.attending_now = attending;
-            let d = self.learner.decide(
+            self.learner.decide_into(
+                &mut self.outcome.decision,
                 self.episode,
                 self.step,
                 self.cell,
@@ -362,28 +365,29 @@ impl Session {
                 self.tau,
                 &mut self.streams,
             );
-            self.pending = Some(d);
+            self.pending = true;
         }
-        self.pending.as_ref()
+        Some(&self.outcome.decision)
     }
 
     /// Carry out the pending decision (deciding first if needed): move the cup, update Q, let
     /// the teacher label, and close the episode if it ended. `None` once finished.
     pub fn commit(&mut self) -> Option<&StepOutcome> {
         self.decide()?;
-        let d = self.pending.take()?;
-        let action = d.chosen;
+        self.pending = false;
+        let d = &self.outcome.decision;
+        let (cell, action, attending) = (d.cell, d.chosen, d.attending);
         let next = self
             .grid
-            .next(d.cell, action)
+            .next(cell, action)
             .expect("decisions choose available actions");
         let reward = self.grid.reward(next);
-        let (q_before, q_after) = self.learner.update(d.cell, action, next, reward);
+        let (q_before, q_after) = self.learner.update(cell, action, next, reward);
 
         let mut labels = Labels::default();
-        if d.attending || self.teacher.labels_unattended() {
+        if attending || self.teacher.labels_unattended() {
             let view = StepView {
-                cell: d.cell,
+                cell,
                 action,
                 next,
                 q_before,
@@ -396,7 +400,7 @@ impl Session {
                 &mut self.streams.teacher,
             );
             for v in labels.iter() {
-                self.learner.memory_mut().record(d.cell, action, v);
+                self.learner.memory_mut().record(cell, action, v);
                 self.acc_labels += u32::from(v != LabelValue::Seen);
             }
         }
@@ -405,11 +409,11 @@ impl Session {
         self.index += 1;
         self.last = Some(StepRef {
             index,
-            cell: d.cell,
+            cell,
             action,
         });
         self.acc_return += reward;
-        self.acc_attended += u32::from(d.attending);
+        self.acc_attended += u32::from(attending);
         self.step += 1;
         self.cell = next;
         let reached = next == self.grid.goal();
@@ -418,23 +422,22 @@ impl Session {
         let label_source = (!labels.is_empty())
             .then(|| self.teacher.source())
             .flatten();
-        Some(self.outcome.insert(StepOutcome {
-            index,
-            decision: d,
-            next,
-            reward,
-            q_before,
-            q_after,
-            label_source,
-            labels,
-            episode_end,
-        }))
+        let o = &mut self.outcome;
+        o.index = index;
+        o.next = next;
+        o.reward = reward;
+        o.q_before = q_before;
+        o.q_after = q_after;
+        o.label_source = label_source;
+        o.labels = labels;
+        o.episode_end = episode_end;
+        Some(&self.outcome)
     }
 
     /// Drop the pending decision without carrying it out (the arm failed to execute it). The
     /// random draws it used stay consumed, so a replay that abandons at the same point agrees.
     pub fn abandon_pending(&mut self) -> Option<Decision> {
-        self.pending.take()
+        std::mem::take(&mut self.pending).then_some(self.outcome.decision)
     }
 
     /// Decide and commit in one go (batch runs, arms that complete instantly).
@@ -478,7 +481,7 @@ impl Session {
 
     /// Apply an operator input between steps.
     pub fn apply(&mut self, input: Input) -> Result<Applied, InputError> {
-        if self.pending.is_some() {
+        if self.pending {
             return Err(InputError::StepPending);
         }
         if self.is_finished() {

@@ -4,7 +4,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A grid cell, `(row, col)`, both 0-based. Row 0 is the top of the screen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 pub struct Cell {
     pub row: u16,
     pub col: u16,
@@ -29,9 +31,12 @@ impl fmt::Display for Cell {
 
 /// A push direction. The order (Up, Down, Left, Right) is the action index everywhere:
 /// probability vectors, tie-breaking ("lowest index") and recorded files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Action {
+    #[default]
     Up = 0,
     Down = 1,
     Left = 2,
