@@ -152,6 +152,23 @@ pub fn forward(q: &Joints) -> Fk {
     }
 }
 
+/// The chain's points in the base frame, base to tool: the base, the six joint origins, the
+/// flange and the tool point (for drawing the arm).
+pub fn chain_points(q: &Joints) -> [Vector3<f64>; 9] {
+    let fixed = &*FIXED;
+    let mut t = Isometry3::identity();
+    let mut pts = [Vector3::zeros(); 9];
+    for (i, qi) in q.iter().enumerate() {
+        t *= fixed[i];
+        pts[i + 1] = t.translation.vector;
+        t *= UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *qi);
+    }
+    let flange = t * fixed[6];
+    pts[7] = flange.translation.vector;
+    pts[8] = (flange * tool_from_flange()).translation.vector;
+    pts
+}
+
 /// Tool pose and the geometric Jacobian (linear rows first) at the tool point.
 fn tool_and_jacobian(q: &Joints) -> (Isometry3<f64>, Matrix6<f64>) {
     let fixed = &*FIXED;
@@ -362,6 +379,26 @@ pub fn inverse_down(position: Vector3<f64>, seed: &Joints) -> Result<Joints, Kin
 /// The tool rotation's angle from pointing straight down, in radians.
 pub fn angle_from_down(tool: &Isometry3<f64>) -> f64 {
     tool.rotation.angle_to(&down_rotation())
+}
+
+#[cfg(test)]
+mod chain_tests {
+    use super::*;
+
+    #[test]
+    fn the_chain_ends_at_the_tool_forward_kinematics_gives() {
+        for q in [HOME, RETRACT, VERTICAL, [0.3, 0.5, -1.9, 0.2, 0.8, -0.4]] {
+            let pts = chain_points(&q);
+            let fk = forward(&q);
+            assert!((pts[8] - fk.tool.translation.vector).norm() < 1e-12);
+            assert!((pts[7] - fk.flange.translation.vector).norm() < 1e-12);
+            assert_eq!(pts[0], Vector3::zeros());
+        }
+        // Straight up: every point on the z axis, the flange at 1.1766 m.
+        let up = chain_points(&VERTICAL);
+        assert!(up.iter().all(|p| p.x.hypot(p.y) < 0.02));
+        assert!((up[7].z - 1.1766).abs() < 1e-3);
+    }
 }
 
 #[cfg(test)]

@@ -371,27 +371,12 @@ fn connection(kind: &str, status: &ArmStatus, phase: &Phase) -> String {
     }
 }
 
-/// Side-view joint positions `(reach, height)` in metres of the Gen3's pitch chain: base,
-/// shoulder, elbow, wrist, flange, tool tip. Joint 1 (yaw) turns the plane; joints 2, 3 and
-/// 5 pitch in it; joint 4's roll folds the wrist pitch into or out of the plane.
-pub fn side_view(joints_deg: &[f64; 6]) -> [(f64, f64); 6] {
-    const SHOULDER: f64 = 0.156_43 + 0.128_38;
-    const UPPER: f64 = 0.41;
-    const FORE: f64 = 0.208_43 + 0.105_93;
-    const WRIST: f64 = 0.105_93;
-    const HAND: f64 = 0.061_525 + 0.12;
+/// Side view of the arm: each point of the kinematic chain (base, six joints, flange, tool)
+/// as `(reach, height)` in metres, in the vertical plane joint 1 turns to.
+pub fn side_view(joints_deg: &[f64; 6]) -> [(f64, f64); 9] {
     let q = joints_deg.map(f64::to_radians);
-    let a1 = q[1];
-    let a2 = a1 - q[2];
-    let a3 = a2 - q[4] * q[3].cos();
-    let step = |p: (f64, f64), a: f64, l: f64| (p.0 + l * a.sin(), p.1 + l * a.cos());
-    let base = (0.0, 0.0);
-    let shoulder = (0.0, SHOULDER);
-    let elbow = step(shoulder, a1, UPPER);
-    let wrist = step(elbow, a2, FORE);
-    let flange = step(wrist, a3, WRIST);
-    let tip = step(flange, a3, HAND);
-    [base, shoulder, elbow, wrist, flange, tip]
+    let (s, c) = q[0].sin_cos();
+    crate::arm::kinematics::chain_points(&q).map(|p| (p.x * c + p.y * s, p.z))
 }
 
 fn colour(s: Style) -> Color {
@@ -490,7 +475,7 @@ fn arm_drawing(state: &ArmState, t: &Theme, area: Rect, buf: &mut Buffer) {
                 ctx.draw(&CanvasLine::new(w[0].0, w[0].1, w[1].0, w[1].1, link));
             }
             ctx.layer();
-            ctx.draw(&Points::new(&pts[1..5], joint));
+            ctx.draw(&Points::new(&pts[1..7], joint));
             ctx.print(
                 tool_reach,
                 state.tool.z.max(0.0),
