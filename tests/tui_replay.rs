@@ -373,3 +373,40 @@ fn bad_options_are_usage_errors() {
         );
     }
 }
+
+#[test]
+fn every_shipped_session_replays_from_end_to_end() {
+    let mut seen = 0;
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/sessions")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|x| x != "jsonl") {
+            continue;
+        }
+        seen += 1;
+        let mut r = open(&path);
+        let mode = r.index().header.mode.clone();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let text = screen(&r);
+        assert!(
+            text.contains(&format!("REPLAY  │ {}", &name[..name.len().min(28)]))
+                && text.contains(&mode),
+            "{text}"
+        );
+        // Every step, forward then back, shows its own recorded step.
+        let n = r.steps();
+        for k in 1..n {
+            press(&mut r, ".");
+            assert_eq!(r.frame().unwrap().outcome.index, k, "{name}");
+        }
+        assert_eq!(
+            r.finished_so_far().len(),
+            r.index().finished_episodes().count()
+        );
+        for k in (0..n - 1).rev() {
+            press(&mut r, ",");
+            assert_eq!(r.frame().unwrap().outcome.index, k, "{name}");
+        }
+        screen(&r);
+    }
+    assert!(seen >= 3, "the shipped examples are there");
+}
