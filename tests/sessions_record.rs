@@ -315,3 +315,29 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn seeking_to_a_corrupt_step_names_its_line_in_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(
+        dir.path(),
+        config(ProfileName::Paper, Algorithm::Amps, 11),
+        false,
+    );
+    let mut lines: Vec<String> = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    // Line 60 (1-based) is a step well inside some episode.
+    let target = 59;
+    assert!(lines[target].starts_with("{\"event\":\"step\""));
+    lines[target] = lines[target].replacen("\"reward\":", "\"reward\":\"x\",\"y\":", 1);
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    let idx = SessionIndex::build(&path).unwrap();
+    let k = (0..idx.steps())
+        .find(|&k| idx.frame(k).is_err())
+        .expect("the corrupt step fails to load");
+    let err = idx.frame(k).unwrap_err().to_string();
+    assert!(err.contains("line 60") && err.contains("reward"), "{err}");
+}

@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 pub struct EpisodeSpan {
     /// Global index of its first step.
     pub first_step: u64,
+    /// The file line its first step is on (1-based), for error messages while seeking.
+    pub first_line: u64,
     /// Its summary, once it ended.
     pub summary: Option<EpisodeSummary>,
 }
@@ -69,6 +71,7 @@ impl SessionIndex {
             step_offsets: Vec::new(),
             episodes: vec![EpisodeSpan {
                 first_step: 0,
+                first_line: 2,
                 summary: None,
             }],
             key_labels: 0,
@@ -80,16 +83,24 @@ impl SessionIndex {
             let raw = raw?;
             match raw.kind() {
                 Some(b"step") => {
+                    if idx
+                        .episodes
+                        .last()
+                        .is_some_and(|e| e.first_step == idx.steps())
+                    {
+                        idx.episodes.last_mut().expect("never empty").first_line = raw.line;
+                    }
                     idx.step_offsets.push(raw.offset);
-                    if finder.find(raw.bytes).is_some() {
+                    if let Some(at) = finder.find(raw.bytes) {
                         let (line, bytes) = (raw.line, raw.bytes.to_vec());
-                        if let Event::Step(out) = parse_event(path, line, &bytes)?
-                            && let Some(summary) = out.episode_end
+                        if let Some(summary) =
+                            episode_end(path, line, &bytes, at + finder.needle().len())?
                         {
                             let last = idx.episodes.last_mut().expect("never empty");
                             last.summary = Some(summary);
                             idx.episodes.push(EpisodeSpan {
-                                first_step: out.index + 1,
+                                first_step: idx.steps(),
+                                first_line: line + 1,
                                 summary: None,
                             });
                         }
@@ -185,7 +196,7 @@ impl SessionIndex {
         let mut inputs = Vec::new();
         let mut buf = Vec::new();
         let mut step = first;
-        let mut line_guess = 0;
+        let mut line = self.episodes[e].first_line;
         loop {
             buf.clear();
             let n = r
@@ -197,8 +208,8 @@ impl SessionIndex {
             if n == 0 || buf.last() != Some(&b'\n') {
                 break;
             }
-            line_guess += 1;
-            let event = parse_event(&self.path, line_guess, &buf[..buf.len() - 1])?;
+            let event = parse_event(&self.path, line, &buf[..buf.len() - 1])?;
+            line += 1;
             match event {
                 Event::Step(out) => {
                     if frame.is_some() {
@@ -247,6 +258,26 @@ impl SessionIndex {
             line: 0,
             message: format!("step {k} is not in the file ({} steps)", self.steps()),
         })
+    }
+}
+
+/// The `episode_end` summary of a step line. It is the line's last field as this build
+/// writes it, so only that object is parsed (`value_start` is where it begins); a line
+/// written in another field order is parsed whole.
+fn episode_end(
+    path: &Path,
+    line: u64,
+    bytes: &[u8],
+    value_start: usize,
+) -> Result<Option<EpisodeSummary>, ReadError> {
+    if let Some(tail) = bytes.get(value_start..bytes.len().saturating_sub(1))
+        && let Ok(summary) = serde_json::from_slice::<EpisodeSummary>(tail)
+    {
+        return Ok(Some(summary));
+    }
+    match parse_event(path, line, bytes)? {
+        Event::Step(out) => Ok(out.episode_end),
+        _ => Ok(None),
     }
 }
 
