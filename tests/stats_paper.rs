@@ -81,9 +81,13 @@ fn episode_level_welch_and_levene_match_the_paper() {
     assert_eq!(a.welch.df1, 2.0);
     assert_digits("Welch df2", a.welch.df2, 69.53, 4);
     assert_digits("Welch p", a.welch.p, 1.99e-12, 3);
-    assert_eq!((a.levene.df1, a.levene.df2), (2, 147));
-    assert_digits("Levene W", a.levene.w, 69.3, 3);
-    assert_digits("Levene p", a.levene.p, 6.3e-22, 2);
+    let levene = a
+        .levene
+        .as_ref()
+        .expect("Levene is defined on the paper's data");
+    assert_eq!((levene.df1, levene.df2), (2, 147));
+    assert_digits("Levene W", levene.w, 69.3, 3);
+    assert_digits("Levene p", levene.p, 6.3e-22, 2);
     assert_eq!(a.games_howell.len(), 3);
 }
 

@@ -28,10 +28,16 @@ proptest! {
     #[test]
     fn analyze_never_panics_and_never_returns_nan(groups in groups()) {
         if let Ok(analysis) = analyze(&groups) {
-            let json = serde_json::to_string(&analysis).unwrap();
+            // NaN and infinity would serialize as null; an undefined Levene is the one null.
+            let mut value = serde_json::to_value(&analysis).unwrap();
+            if analysis.levene.is_none() {
+                value.as_object_mut().unwrap().remove("levene");
+            }
+            let json = value.to_string();
             prop_assert!(!json.contains("null"), "{json}");
-            let p_values = [analysis.anova.p, analysis.welch.p, analysis.levene.p]
+            let p_values = [analysis.anova.p, analysis.welch.p]
                 .into_iter()
+                .chain(analysis.levene.as_ref().map(|l| l.p))
                 .chain(analysis.tukey.iter().chain(&analysis.games_howell).map(|c| c.p));
             for p in p_values {
                 prop_assert!((0.0..=1.0).contains(&p), "p = {p}");

@@ -43,7 +43,9 @@ pub struct Analysis {
     pub groups: Vec<GroupSummary>,
     pub anova: Anova,
     pub welch: Welch,
-    pub levene: Levene,
+    /// `None` when the test is undefined: every group's deviations from its median are equal
+    /// (always so with two values per group). The other tests do not depend on it.
+    pub levene: Option<Levene>,
     /// Tukey–Kramer comparisons, pairs `(a, b)` with `a` before `b` in the input.
     pub tukey: Vec<Comparison>,
     /// Games–Howell comparisons, same pairs as `tukey`.

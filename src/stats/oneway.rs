@@ -74,7 +74,11 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
             .collect::<Vec<_>>(),
     )?;
     let welch = welch(&scaled)?;
-    let levene = levene(&scaled)?;
+    let levene = match levene(&scaled) {
+        Ok(l) => Some(l),
+        Err(StatsError::ZeroVariance { .. }) => None,
+        Err(e) => return Err(e),
+    };
 
     let mse = {
         let ssw: f64 = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum();
@@ -293,11 +297,12 @@ fn ensure_finite(analysis: &Analysis) -> Result<(), StatsError> {
         ("Welch's df".to_owned(), w.df2),
         ("Welch's p".to_owned(), w.p),
     ]);
-    let l = &analysis.levene;
-    fields.extend([
-        ("Levene's W".to_owned(), l.w),
-        ("Levene's p".to_owned(), l.p),
-    ]);
+    if let Some(l) = &analysis.levene {
+        fields.extend([
+            ("Levene's W".to_owned(), l.w),
+            ("Levene's p".to_owned(), l.p),
+        ]);
+    }
     for (label, list) in [
         ("Tukey", &analysis.tukey),
         ("Games–Howell", &analysis.games_howell),
@@ -400,7 +405,11 @@ mod tests {
             let analysis = analyze(&groups(&[("a", &sa), ("b", &sb)])).unwrap();
             assert_rel(analysis.anova.f, base.anova.f, 1e-12);
             assert_rel(analysis.welch.p, base.welch.p, 1e-10);
-            assert_rel(analysis.levene.w, base.levene.w, 1e-10);
+            assert_rel(
+                analysis.levene.as_ref().unwrap().w,
+                base.levene.as_ref().unwrap().w,
+                1e-10,
+            );
             assert_rel(analysis.tukey[0].upper, base.tukey[0].upper * factor, 1e-10);
             assert_rel(analysis.groups[1].sd, base.groups[1].sd * factor, 1e-12);
         }
@@ -447,14 +456,13 @@ mod tests {
     }
 
     /// With two values per group the deviations from each median are equal: Levene's test
-    /// has no within-group variation to compare against.
+    /// has no within-group variation to compare against, so it is left out and the rest stands.
     #[test]
-    fn levene_without_spread_in_deviations_is_an_error() {
-        let err = analyze(&groups(&[("a", &[1.0, 3.0]), ("b", &[2.0, 7.0])])).unwrap_err();
-        assert!(
-            matches!(err, StatsError::ZeroVariance { test, .. } if test.starts_with("Levene")),
-            "{err}"
-        );
+    fn levene_without_spread_in_deviations_is_left_out() {
+        let a = analyze(&groups(&[("a", &[1.0, 3.0]), ("b", &[2.0, 7.0])])).unwrap();
+        assert!(a.levene.is_none());
+        assert!(a.anova.p > 0.0 && a.anova.p < 1.0);
+        assert!(a.to_string().contains("Levene (median)  undefined"), "{a}");
     }
 
     #[test]

@@ -31,31 +31,44 @@ impl fmt::Display for Analysis {
         writeln!(f)?;
         let a = &self.anova;
         let w = &self.welch;
-        let l = &self.levene;
+        let levene = match &self.levene {
+            Some(l) => (
+                format!("W({}, {}) = {}", l.df1, l.df2, stat(l.w)),
+                Some(l.p),
+            ),
+            None => (
+                "undefined (no spread in the deviations from the medians)".to_owned(),
+                None,
+            ),
+        };
         let lines = [
             (
                 "One-way ANOVA",
                 format!("F({}, {}) = {}", a.df_between, a.df_within, stat(a.f)),
-                a.p,
+                Some(a.p),
             ),
             (
                 "Welch's ANOVA",
                 format!("F({}, {:.2}) = {}", w.df1, w.df2, stat(w.f)),
-                w.p,
+                Some(w.p),
             ),
-            (
-                "Levene (median)",
-                format!("W({}, {}) = {}", l.df1, l.df2, stat(l.w)),
-                l.p,
-            ),
+            ("Levene (median)", levene.0, levene.1),
         ];
-        let stat_width = lines.iter().map(|l| l.1.len()).max().unwrap_or(0);
+        let stat_width = lines
+            .iter()
+            .filter(|l| l.2.is_some())
+            .map(|l| l.1.len())
+            .max()
+            .unwrap_or(0);
         for (label, statistic, p) in &lines {
-            writeln!(
-                f,
-                "{label:<15}  {statistic:<stat_width$}  p = {}",
-                pvalue(*p)
-            )?;
+            match p {
+                Some(p) => writeln!(
+                    f,
+                    "{label:<15}  {statistic:<stat_width$}  p = {}",
+                    pvalue(*p)
+                )?,
+                None => writeln!(f, "{label:<15}  {statistic}")?,
+            }
         }
         let level = (CONFIDENCE * 100.0).round();
         writeln!(f)?;
