@@ -1,5 +1,5 @@
 //! The studentized range distribution and the full analysis at the sizes the project uses
-//! (15 runs per method) and at a large size (10 000 episodes per method).
+//! (15 runs per method, 50 episodes per method) and at a large size (10 000 per method).
 
 use amps_lab::stats::{Group, StudentizedRange, analyze, q_crit};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -45,7 +45,7 @@ fn studentized_range(c: &mut Criterion) {
 }
 
 fn analysis(c: &mut Criterion) {
-    for per_group in [15, 10_000] {
+    for per_group in [15, 50, 10_000] {
         let data = groups(per_group);
         c.bench_function(&format!("analyze 3x{per_group}"), |b| {
             b.iter(|| analyze(black_box(&data)))

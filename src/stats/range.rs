@@ -9,7 +9,7 @@
 //! its relative precision instead of being the difference of two numbers near 1.
 
 use super::StatsError;
-use super::quadrature::GaussLegendre;
+use super::quadrature::{GaussHermite, GaussLegendre};
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 use std::f64::consts::{LN_2, PI, SQRT_2};
 
@@ -23,16 +23,20 @@ const NORMAL_REACH: f64 = 8.7;
 /// Half-width of the window around the centre of the upper-tail inner integrand, whose
 /// envelope is `exp(−u²)`; `exp(−6.5²) ≈ 5e−19`.
 const TAIL_REACH: f64 = 6.5;
-/// The outer integral stops a side once a panel adds less than this fraction of the total.
-const OUTER_TOLERANCE: f64 = 1e-16;
 /// Below this, `exp` underflows to zero.
 const MIN_LOG: f64 = -746.0;
+/// Newton steps in `ln q` below these end the draft and the full iterations of a quantile:
+/// the draft integrals are good to ~1e−8, and a full step of 1e−6 leaves an error ~1e−12.
+const DRAFT_SETTLED: f64 = 1e-6;
+const FULL_SETTLED: f64 = 1e-6;
+/// Safety bound on the Newton steps of each stage of a quantile search.
+const MAX_NEWTON_STEPS: usize = 200;
 /// Safety bound on the panels of each side of the outer integral.
 const MAX_OUTER_PANELS: usize = 2_000;
 
 /// Which tail of a distribution function to compute.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Tail {
+pub(super) enum Tail {
     /// `P(X ≤ x)`.
     Lower,
     /// `P(X > x)`.
@@ -102,8 +106,12 @@ impl StudentizedRange {
 
     /// The `q` with `P(Q ≤ q) = p`, for `0 < p < 1`.
     ///
-    /// Brent's method on the logarithm of the smaller tail, so that `p` close to 1 is solved
-    /// against `1 − p` given exactly, not against a CDF that has rounded to 1.
+    /// Newton's method on the logarithm of the smaller tail against `ln q`, so that `p` close
+    /// to 1 is solved against `1 − p` given exactly, not against a CDF that has rounded to 1;
+    /// the density comes from the same integral as the tail. The iterates start from the
+    /// Bonferroni bound and run on cheaper [`DRAFT`] integrals until they settle, then take
+    /// [`FULL`] steps: Newton converges quadratically, so the last full step is accurate to
+    /// about the square of its length.
     pub fn quantile(&self, p: f64) -> Result<f64, StatsError> {
         if !(p > 0.0 && p < 1.0) {
             return Err(StatsError::InvalidParameter {
@@ -111,47 +119,29 @@ impl StudentizedRange {
                 value: p,
             });
         }
-        // g is increasing in q in both cases.
-        let g = |q: f64| -> f64 {
-            let value = if p > 0.5 {
-                (1.0 - p).ln() - self.sf(q).ln()
-            } else {
-                self.cdf(q).ln() - p.ln()
-            };
-            // ln 0 = −∞ where a tail underflows: keep the sign, drop the infinity.
-            value.clamp(-1e4, 1e4)
+        let (tail, target) = if p > 0.5 {
+            (Tail::Upper, (1.0 - p).ln())
+        } else {
+            (Tail::Lower, p.ln())
         };
-        let guess = self.bonferroni_guess(p);
-        let (mut lo, mut hi) = (0.85 * guess, 1.01 * guess);
-        let (mut g_lo, mut g_hi) = (g(lo), g(hi));
-        let mut expansions = 0;
-        while g_lo > 0.0 {
-            hi = lo;
-            g_hi = g_lo;
-            lo *= 0.5;
-            g_lo = g(lo);
-            expansions += 1;
-            if expansions > 200 {
-                return Err(StatsError::NoConvergence {
-                    what: "quantile",
-                    value: p,
-                });
+        // g(y) at y = ln q, increasing in y, and its derivative.
+        let g = |y: f64, accuracy: &Accuracy| -> (f64, f64) {
+            let q = y.exp();
+            let (value, density) = self.integrate_with(q, tail, accuracy, true);
+            let slope = q * density / value;
+            match tail {
+                Tail::Upper => (target - value.ln(), slope),
+                Tail::Lower => (value.ln() - target, slope),
             }
+        };
+        let mut y = self.bonferroni_guess(p).ln();
+        for (accuracy, settled) in [(&DRAFT, DRAFT_SETTLED), (&FULL, FULL_SETTLED)] {
+            y = newton(y, |y| g(y, accuracy), settled).ok_or(StatsError::NoConvergence {
+                what: "quantile",
+                value: p,
+            })?;
         }
-        while g_hi < 0.0 {
-            lo = hi;
-            g_lo = g_hi;
-            hi *= 2.0;
-            g_hi = g(hi);
-            expansions += 1;
-            if expansions > 200 {
-                return Err(StatsError::NoConvergence {
-                    what: "quantile",
-                    value: p,
-                });
-            }
-        }
-        Ok(brent(g, lo, hi, g_lo, g_hi))
+        Ok(y.exp())
     }
 
     /// A starting point for the quantile search: the Bonferroni bound `√2·t` with the
@@ -173,9 +163,21 @@ impl StudentizedRange {
     }
 
     fn integrate(&self, q: f64, tail: Tail) -> f64 {
+        self.integrate_with(q, tail, &FULL, false).0
+    }
+
+    /// The chosen tail at `q` and, if `with_density`, the density of `Q` at `q` (else 0).
+    pub(super) fn integrate_with(
+        &self,
+        q: f64,
+        tail: Tail,
+        accuracy: &Accuracy,
+        with_density: bool,
+    ) -> (f64, f64) {
+        let k = self.k;
         let inner = |w: f64| match tail {
-            Tail::Lower => range_cdf(w, self.k),
-            Tail::Upper => range_sf(w, self.k),
+            Tail::Lower => range_cdf(w, k, accuracy, with_density),
+            Tail::Upper => range_sf(w, k, accuracy, with_density),
         };
         if self.df.is_infinite() || self.df > LARGE_DF {
             return inner(q);
@@ -186,18 +188,33 @@ impl StudentizedRange {
         let a = 0.5 * nu;
         let log_norm = LN_2 + 0.5 * a.ln() - 0.5 * (2.0 * PI).ln() - stirling_remainder(a);
         let log_density = |t: f64| log_norm - nu * (0.5 * (2.0 * t).exp_m1() - t);
-        let integrand = |t: f64| log_density(t).exp() * inner(q * t.exp());
         // Start where the integrand peaks, from the tail's behaviour in the two limits:
         // P(R > w) ~ exp(−w²/4) for large w, P(R ≤ w) ~ w^{k−1} for small w.
         let start = match tail {
             Tail::Upper => 0.5 * (2.0 * nu / (2.0 * nu + q * q)).ln(),
-            Tail::Lower => 0.5 * ((self.k - 1) as f64 / nu).ln_1p(),
+            Tail::Lower => 0.5 * ((k - 1) as f64 / nu).ln_1p(),
         };
         // At its peak the integrand has width ≈ 1/√(2ν) in t in both tails; for small ν the
-        // χ density is skewed and needs narrower panels.
-        let width = (if nu >= 10.0 { 3.5 } else { 2.0 }) / (2.0 * nu).sqrt();
-        let rule = GaussLegendre::sixteen();
-        let mut total = 0.0;
+        // χ density is skewed and needs narrower panels, and once that is wider than the
+        // inner probability's rise (≈ 1/√k in ln w) the panels follow the rise instead.
+        let skew = if nu >= 10.0 { 1.0 } else { 4.0 / 7.0 };
+        let width = accuracy.outer_width * (skew / (2.0 * nu).sqrt()).min(1.0 / (k as f64).sqrt());
+        if nu >= accuracy.hermite_df {
+            // The lower tail's peak from the elasticity β = d ln P(R ≤ w)/d ln w at w = q:
+            // with P(R ≤ q s) ≈ P(R ≤ q) s^β the integrand peaks where ν(e^{2t} − 1) = β
+            // (β = k − 1 for small q, the limit `start` uses; β → 0 for large q).
+            let peak = match tail {
+                Tail::Upper => start,
+                Tail::Lower => {
+                    let (p, d) = range_cdf(q, k, accuracy, true);
+                    let elasticity = if p > 0.0 { q * d / p } else { (k - 1) as f64 };
+                    0.5 * (elasticity / nu).ln_1p()
+                }
+            };
+            return hermite_outer(q, nu, log_norm, peak, accuracy, inner);
+        }
+        let rule = GaussLegendre::of_order(accuracy.outer);
+        let (mut total, mut density) = (0.0, 0.0);
         // Direction in which the inner probability falls.
         let inner_falls = match tail {
             Tail::Upper => 1.0,
@@ -213,21 +230,178 @@ impl StudentizedRange {
                 // or the inner probability has underflowed and only falls further.
                 if total == 0.0
                     && ((direction * near >= 0.0 && log_density(near) < MIN_LOG)
-                        || (direction == inner_falls && inner(q * near.exp()) == 0.0))
+                        || (direction == inner_falls && inner(q * near.exp()).0 == 0.0))
                 {
                     break;
                 }
-                let piece = rule.panel(near.min(far), near.max(far), integrand);
+                let (centre, half) = (0.5 * (near + far), 0.5 * (far - near));
+                let (mut piece, mut piece_density) = (0.0, 0.0);
+                // The integrand at the panel's nodes nearest to and farthest from the start.
+                let (mut first, mut last) = (f64::NAN, 0.0);
+                for (x, weight) in rule.points() {
+                    let t = centre + half * x;
+                    let s = t.exp();
+                    let (p, d) = inner(q * s);
+                    let f = log_density(t).exp();
+                    piece += weight * f * p;
+                    piece_density += weight * f * s * d;
+                    if first.is_nan() {
+                        first = f * p;
+                    }
+                    last = f * p;
+                }
+                // `half` carries the direction's sign; both pieces are non-negative.
+                piece *= half.abs();
+                piece_density *= half.abs();
                 total += piece;
-                if total > 0.0 && piece <= OUTER_TOLERANCE * total && piece <= previous {
+                density += piece_density;
+                if total <= 0.0 {
+                    previous = piece;
+                    continue;
+                }
+                // Past the peak a log-concave integrand leaves at most f·Δ/ln(f_near/f_far)
+                // beyond the last node; `first`/`last` are in node order, so swap going left.
+                let (f_near, f_far) = if direction > 0.0 {
+                    (first, last)
+                } else {
+                    (last, first)
+                };
+                let rest = if f_far < f_near {
+                    f_far * (2.0 * half.abs()) / (f_near / f_far).ln()
+                } else {
+                    f64::INFINITY
+                };
+                if rest <= accuracy.tolerance * total
+                    || (piece <= accuracy.tolerance * total && piece <= previous)
+                {
                     break;
                 }
                 previous = piece;
             }
         }
-        total.min(1.0)
+        (total.min(1.0), density)
     }
 }
+
+/// The outer integral for larger `ν` by Gauss–Hermite quadrature in `x`, the variable in which
+/// the χ density is exactly normal: `D(t) = x²/2`. The rule is centred on the integrand's
+/// estimated peak (`start`) and narrowed to its estimated width there, so the function left
+/// over for the rule is smooth and nearly flat and a fixed, small number of nodes suffices.
+fn hermite_outer(
+    q: f64,
+    nu: f64,
+    log_norm: f64,
+    start: f64,
+    accuracy: &Accuracy,
+    inner: impl Fn(f64) -> (f64, f64),
+) -> (f64, f64) {
+    let centre = start.signum() * (2.0 * chi_fall(start, nu)).sqrt();
+    // At the peak the integrand has width ≈ 1/√(2ν) in t (both tails' limits), i.e.
+    // 1/(√(2ν)·dt/dx) in x.
+    let scale = (1.0 / ((2.0 * nu).sqrt() * chi_jacobian(centre, start, nu))).clamp(0.3, 1.0);
+    let rule = GaussHermite::of_order(accuracy.hermite);
+    let (mut total, mut density) = (0.0, 0.0);
+    for (y, weight) in rule.points() {
+        let x = centre + scale * y;
+        let t = chi_root(x, nu);
+        let s = t.exp();
+        let (p, d) = inner(q * s);
+        let factor = weight * (0.5 * (y * y - x * x) + log_norm).exp() * chi_jacobian(x, t, nu);
+        total += factor * p;
+        density += factor * s * d;
+    }
+    ((scale * total).min(1.0), scale * density)
+}
+
+/// `D(t) = ν((e^{2t} − 1)/2 − t)`, the fall of the χ log-density in `t = ln s` from its mode at
+/// 0, from its series near 0 where the closed form cancels.
+fn chi_fall(t: f64, nu: f64) -> f64 {
+    let u = 2.0 * t;
+    let g = if u.abs() < 0.5 {
+        // e^u − 1 − u = u² Σ u^m/(m + 2)!
+        let (mut term, mut sum) = (0.5, 0.0);
+        for m in 0..20 {
+            sum += term;
+            term *= u / f64::from(m + 3);
+        }
+        u * u * sum
+    } else {
+        u.exp_m1() - u
+    };
+    0.5 * nu * g
+}
+
+/// `dt/dx = x/D'(t)` on the curve `D(t) = x²/2`.
+fn chi_jacobian(x: f64, t: f64, nu: f64) -> f64 {
+    if x == 0.0 {
+        1.0 / (2.0 * nu).sqrt()
+    } else {
+        x / (nu * (2.0 * t).exp_m1())
+    }
+}
+
+/// The `t` with `D(t) = x²/2` and the sign of `x`, by Newton's method from `x/√(2ν)`, which is
+/// on the far side of the root from 0 or between: `D` is convex, so the iterates converge
+/// after at most one overshoot.
+fn chi_root(x: f64, nu: f64) -> f64 {
+    let target = 0.5 * x * x;
+    let mut t = x / (2.0 * nu).sqrt();
+    if x == 0.0 {
+        return 0.0;
+    }
+    for _ in 0..100 {
+        let step = (chi_fall(t, nu) - target) / (nu * (2.0 * t).exp_m1());
+        t -= step;
+        if step.abs() <= 1e-15 * t.abs() {
+            break;
+        }
+    }
+    t
+}
+
+/// How finely the two integrals are resolved.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Accuracy {
+    /// Gauss–Legendre order of each inner panel.
+    pub inner: usize,
+    /// Inner panel width for one group; it shrinks as `1/√k`, up to `inner_cap`.
+    pub inner_width: f64,
+    pub inner_cap: f64,
+    /// Gauss–Legendre order of each outer panel.
+    pub outer: usize,
+    /// Outer panel width in units of the χ density's width `1/√(2ν)`.
+    pub outer_width: f64,
+    /// The outer integral stops a side once what is left is below this fraction of the total.
+    pub tolerance: f64,
+    /// From this many degrees of freedom on the outer integral is a Gauss–Hermite rule of
+    /// order `hermite` instead.
+    pub hermite_df: f64,
+    pub hermite: usize,
+}
+
+/// The accuracy of every reported value: relative error ≲ 1e−11.
+pub(super) const FULL: Accuracy = Accuracy {
+    inner: 16,
+    inner_width: 8.0,
+    inner_cap: 5.0,
+    outer: 16,
+    outer_width: 3.5,
+    tolerance: 1e-15,
+    hermite_df: 10.0,
+    hermite: 24,
+};
+
+/// Cheaper integrals for the quantile search to approach its root with: relative error ≲ 1e−7.
+pub(super) const DRAFT: Accuracy = Accuracy {
+    inner: 10,
+    inner_width: 6.0,
+    inner_cap: 4.0,
+    outer: 10,
+    outer_width: 3.0,
+    tolerance: 1e-12,
+    hermite_df: 10.0,
+    hermite: 16,
+};
 
 /// Critical value of the studentized range: the `q` with `P(Q ≤ q) = p` for `k` groups and
 /// `df` degrees of freedom (Tukey's `q(p; k, df)`).
@@ -245,58 +419,85 @@ fn normal_pdf(x: f64) -> f64 {
 }
 
 /// Panels for the inner integrands: their narrowest feature is ≈ 1/√k wide.
-fn inner_panels(length: f64, k: usize) -> usize {
-    let width = (5.0 / (k as f64).sqrt()).min(3.0);
+fn inner_panels(length: f64, k: usize, accuracy: &Accuracy) -> usize {
+    let width = (accuracy.inner_width / (k as f64).sqrt()).min(accuracy.inner_cap);
     ((length / width).ceil() as usize).max(1)
 }
 
-/// `P(R ≤ w)` for the range of `k` standard normals:
-/// `k ∫ φ(z) (Φ(z + w) − Φ(z))^{k−1} dz`. With `z = u − w/2` the bracket is even in `u`,
-/// so the integral folds onto `u ≥ 0`.
-fn range_cdf(w: f64, k: usize) -> f64 {
+/// `(P(R ≤ w), density of R at w)` for the range of `k` standard normals, the density only
+/// if asked for: `P(R ≤ w) = k ∫ φ(z) (Φ(z + w) − Φ(z))^{k−1} dz` and the density is
+/// `k(k−1) ∫ φ(z) φ(z + w) (Φ(z + w) − Φ(z))^{k−2} dz`. With `z = u − w/2` both are even in
+/// `u`, so the integrals fold onto `u ≥ 0`.
+fn range_cdf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64, f64) {
     if w <= 0.0 {
-        return 0.0;
+        return (0.0, 0.0);
     }
     let half = 0.5 * w;
-    let power = (k - 1) as i32;
+    let power = (k - 2) as i32;
     let lo = (half - NORMAL_REACH).max(0.0);
     let hi = half + NORMAL_REACH;
-    let integrand = |u: f64| {
-        let inside = normal_sf(u - half) - normal_sf(u + half);
-        (normal_pdf(u - half) + normal_pdf(u + half)) * inside.powi(power)
-    };
-    let value =
-        k as f64 * GaussLegendre::sixteen().composite(lo, hi, inner_panels(hi - lo, k), integrand);
-    value.min(1.0)
+    let rule = GaussLegendre::of_order(accuracy.inner);
+    let panels = inner_panels(hi - lo, k, accuracy);
+    let width = (hi - lo) / panels as f64;
+    let (mut value, mut density) = (0.0, 0.0);
+    for j in 0..panels {
+        let centre = lo + width * (j as f64 + 0.5);
+        for (x, weight) in rule.points() {
+            let u = centre + 0.5 * width * x;
+            let inside = normal_sf(u - half) - normal_sf(u + half);
+            let (below, above) = (normal_pdf(u - half), normal_pdf(u + half));
+            let partial = inside.powi(power);
+            value += weight * (below + above) * partial * inside;
+            if with_density {
+                density += weight * below * above * partial;
+            }
+        }
+    }
+    let kf = k as f64;
+    let scale = 0.5 * width * kf;
+    ((scale * value).min(1.0), 2.0 * (kf - 1.0) * scale * density)
 }
 
-/// `P(R > w)` for the range of `k` standard normals, integrated directly:
-/// `k ∫ φ(z) (A^{k−1} − B^{k−1}) dz` with `A = P(Z > z)` (the other `k − 1` all above `z`)
-/// and `B = A − P(Z > z + w)` (all within `[z, z + w]`). The difference of powers is
-/// `A^{k−1} (1 − (1 − C/A)^{k−1})` with `C = P(Z > z + w)`, evaluated with `ln_1p`/`exp_m1`.
-fn range_sf(w: f64, k: usize) -> f64 {
+/// `(P(R > w), density of R at w)` for the range of `k` standard normals, the tail integrated
+/// directly: `k ∫ φ(z) (A^{k−1} − B^{k−1}) dz` with `A = P(Z > z)` (the other `k − 1` all
+/// above `z`) and `B = A − P(Z > z + w)` (all within `[z, z + w]`). The difference of powers
+/// is `A^{k−1} (1 − (1 − C/A)^{k−1})` with `C = P(Z > z + w)`, evaluated with `ln_1p`/`exp_m1`.
+fn range_sf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64, f64) {
     if w <= 0.0 {
-        return 1.0;
+        return (1.0, 0.0);
     }
     let half = 0.5 * w;
     let m = (k - 1) as f64;
     let power = (k - 1) as i32;
     // In u = z + w/2 the integrand's envelope is φ(u − w/2)·P(Z > u + w/2) ≲ exp(−u² − w²/4):
-    // centred on 0, except that for small w the left side runs out to z ≈ −8.7.
+    // centred on 0, except that for small w the left side runs out to z ≈ −8.7. The density's
+    // integrand φ(u − w/2)·φ(u + w/2)·… has the same envelope.
     let lo = (half - NORMAL_REACH).min(-TAIL_REACH);
     let hi = TAIL_REACH;
-    let integrand = |u: f64| {
-        let a = normal_sf(u - half);
-        if a <= 0.0 {
-            return 0.0;
+    let rule = GaussLegendre::of_order(accuracy.inner);
+    let panels = inner_panels(hi - lo, k, accuracy);
+    let width = (hi - lo) / panels as f64;
+    let (mut value, mut density) = (0.0, 0.0);
+    for j in 0..panels {
+        let centre = lo + width * (j as f64 + 0.5);
+        for (x, weight) in rule.points() {
+            let u = centre + 0.5 * width * x;
+            let a = normal_sf(u - half);
+            if a <= 0.0 {
+                continue;
+            }
+            let c = normal_sf(u + half);
+            let ratio = (c / a).min(1.0);
+            let below = normal_pdf(u - half);
+            value += weight * below * a.powi(power) * -(m * (-ratio).ln_1p()).exp_m1();
+            if with_density {
+                density += weight * below * normal_pdf(u + half) * (a - c).powi(power - 1);
+            }
         }
-        let c = normal_sf(u + half);
-        let ratio = (c / a).min(1.0);
-        normal_pdf(u - half) * a.powi(power) * -(m * (-ratio).ln_1p()).exp_m1()
-    };
-    let value =
-        k as f64 * GaussLegendre::sixteen().composite(lo, hi, inner_panels(hi - lo, k), integrand);
-    value.min(1.0)
+    }
+    let kf = k as f64;
+    let scale = 0.5 * width * kf;
+    ((scale * value).min(1.0), (kf - 1.0) * scale * density)
 }
 
 /// `ln Γ(a) − ((a − ½) ln a − a + ½ ln 2π)`, the remainder of Stirling's formula.
@@ -311,73 +512,43 @@ fn stirling_remainder(a: f64) -> f64 {
     }
 }
 
-/// Brent's root finder for an increasing `g` with `g(lo) ≤ 0 ≤ g(hi)`.
-fn brent(g: impl Fn(f64) -> f64, lo: f64, hi: f64, g_lo: f64, g_hi: f64) -> f64 {
-    let (mut a, mut b, mut fa, mut fb) = (lo, hi, g_lo, g_hi);
-    if fa == 0.0 {
-        return a;
-    }
-    if fb == 0.0 {
-        return b;
-    }
-    let (mut c, mut fc) = (a, fa);
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if (fb > 0.0) == (fc > 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
+/// Newton's method for an increasing `g` (returning its value and derivative) from `y`,
+/// safeguarded by the bracket the signs of `g` establish: a step that leaves it, or a value
+/// without a usable derivative (a tail that underflowed), bisects the bracket or, while it
+/// is open on that side, moves by 1. Returns the root once a Newton step is below `settled`
+/// (or the bracket is narrower than that).
+fn newton(mut y: f64, g: impl Fn(f64) -> (f64, f64), settled: f64) -> Option<f64> {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for _ in 0..MAX_NEWTON_STEPS {
+        let (value, slope) = g(y);
+        if value == 0.0 {
+            return Some(y);
         }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol = 1e-12 * b.abs() + 1e-300;
-        let m = 0.5 * (c - b);
-        if m.abs() <= tol || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= tol && fa.abs() > fb.abs() {
-            // Inverse quadratic interpolation, or the secant step when only two points differ.
-            let s = fb / fa;
-            let (mut p, mut q) = if a == c {
-                (2.0 * m * s, 1.0 - s)
-            } else {
-                let qa = fa / fc;
-                let r = fb / fc;
-                (
-                    s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0)),
-                    (qa - 1.0) * (r - 1.0) * (s - 1.0),
-                )
-            };
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = m;
-                e = m;
-            }
+        if value > 0.0 {
+            hi = y;
         } else {
-            d = m;
-            e = m;
+            lo = y;
         }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol { d } else { tol.copysign(m) };
-        fb = g(b);
+        let step = value / slope;
+        let next = y - step;
+        let usable = step.is_finite() && slope > 0.0;
+        if usable && step.abs() < settled {
+            return Some(next);
+        }
+        if usable && next > lo && next < hi {
+            y = next;
+        } else {
+            y = match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => 0.5 * (lo + hi),
+                (true, false) => lo + 1.0,
+                _ => hi - 1.0,
+            };
+            if hi - lo < settled {
+                return Some(y);
+            }
+        }
     }
-    b
+    None
 }
 
 #[cfg(test)]
