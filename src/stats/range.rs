@@ -4,9 +4,12 @@
 //! Computed as in Copenhaver & Holland (1988, J. Statist. Comput. Simul. 30:1–15): an inner
 //! Gauss–Legendre integral gives the distribution of the range `R` of normals, and an outer one
 //! averages it over the distribution of `S`. For `ν = ∞` only the inner integral is needed.
+//! The outer integral is a fixed Gauss–Hermite rule once the χ density is narrow enough
+//! (`ν ≥ 10`, and `ν ≥ 2k`), and Gauss–Legendre panels marched out from the peak below that.
 //!
-//! Both tails are integrated directly from non-negative integrands, so a tail of `1e−12` keeps
-//! its relative precision instead of being the difference of two numbers near 1.
+//! Either tail can be integrated directly from a non-negative integrand; the smaller one is,
+//! so a tail of `1e−12` keeps its relative precision instead of being the difference of two
+//! numbers near 1, and the larger is its complement.
 
 use super::StatsError;
 use super::quadrature::{GaussHermite, GaussLegendre};
@@ -18,15 +21,10 @@ use std::f64::consts::{LN_2, PI, SQRT_2};
 const LARGE_DF: f64 = 1e9;
 /// The largest number of groups accepted (the inner integrand raises to the power `k − 1`).
 const MAX_GROUPS: usize = 100_000;
-/// Standard normal deviates beyond which a density factor is below ~1e−17 of its peak.
-const NORMAL_REACH: f64 = 8.7;
-/// Half-width of the window around the centre of the upper-tail inner integrand, whose
-/// envelope is `exp(−u²)`; `exp(−6.5²) ≈ 5e−19`.
-const TAIL_REACH: f64 = 6.5;
 /// Below this, `exp` underflows to zero.
 const MIN_LOG: f64 = -746.0;
 /// Newton steps in `ln q` below these end the draft and the full iterations of a quantile:
-/// the draft integrals are good to ~1e−8, and a full step of 1e−6 leaves an error ~1e−12.
+/// a full step of 1e−6 leaves an error ~1e−12.
 const DRAFT_SETTLED: f64 = 1e-6;
 const FULL_SETTLED: f64 = 1e-6;
 /// Safety bound on the Newton steps of each stage of a quantile search.
@@ -175,13 +173,44 @@ impl StudentizedRange {
         with_density: bool,
     ) -> (f64, f64) {
         let k = self.k;
+        if self.df.is_infinite() || self.df > LARGE_DF {
+            return match tail {
+                Tail::Lower => range_cdf(q, k, accuracy, with_density),
+                Tail::Upper => range_sf(q, k, accuracy, with_density),
+            };
+        }
+        // Integrate the smaller tail, judged by the range of normals at q, and take the other
+        // as its complement: that keeps the small one's relative precision, and makes the two
+        // add up to 1 exactly. The proxy tail is at least ~0.3 whenever it is taken for the
+        // larger one, so the complement loses no significant digits.
+        let proxy = range_cdf(q, k, accuracy, true);
+        let smaller = if proxy.0 > 0.5 {
+            Tail::Upper
+        } else {
+            Tail::Lower
+        };
+        let (value, density) = self.integrate_tail(q, smaller, accuracy, with_density, proxy);
+        if smaller == tail {
+            (value, density)
+        } else {
+            (1.0 - value, density)
+        }
+    }
+
+    /// One tail at `q` for finite `ν`, given `P(R ≤ q)` and the range's density at `q`.
+    fn integrate_tail(
+        &self,
+        q: f64,
+        tail: Tail,
+        accuracy: &Accuracy,
+        with_density: bool,
+        proxy: (f64, f64),
+    ) -> (f64, f64) {
+        let k = self.k;
         let inner = |w: f64| match tail {
             Tail::Lower => range_cdf(w, k, accuracy, with_density),
             Tail::Upper => range_sf(w, k, accuracy, with_density),
         };
-        if self.df.is_infinite() || self.df > LARGE_DF {
-            return inner(q);
-        }
         let nu = self.df;
         // Integrate over t = ln s, where s² ~ χ²_ν/ν; ln f(t) = const − ν((e^{2t} − 1)/2 − t).
         // The constant uses the Stirling remainder so that no large terms cancel for big ν.
@@ -199,14 +228,16 @@ impl StudentizedRange {
         // inner probability's rise (≈ 1/√k in ln w) the panels follow the rise instead.
         let skew = if nu >= 10.0 { 1.0 } else { 4.0 / 7.0 };
         let width = accuracy.outer_width * (skew / (2.0 * nu).sqrt()).min(1.0 / (k as f64).sqrt());
-        if nu >= accuracy.hermite_df {
+        // With many groups the inner probability rises steeply in t, too steeply for a fixed
+        // rule unless the χ density is narrower still.
+        if nu >= accuracy.hermite_df.max(2.0 * k as f64) {
             // The lower tail's peak from the elasticity β = d ln P(R ≤ w)/d ln w at w = q:
             // with P(R ≤ q s) ≈ P(R ≤ q) s^β the integrand peaks where ν(e^{2t} − 1) = β
             // (β = k − 1 for small q, the limit `start` uses; β → 0 for large q).
             let peak = match tail {
                 Tail::Upper => start,
                 Tail::Lower => {
-                    let (p, d) = range_cdf(q, k, accuracy, true);
+                    let (p, d) = proxy;
                     let elasticity = if p > 0.0 { q * d / p } else { (k - 1) as f64 };
                     0.5 * (elasticity / nu).ln_1p()
                 }
@@ -260,12 +291,9 @@ impl StudentizedRange {
                     continue;
                 }
                 // Past the peak a log-concave integrand leaves at most f·Δ/ln(f_near/f_far)
-                // beyond the last node; `first`/`last` are in node order, so swap going left.
-                let (f_near, f_far) = if direction > 0.0 {
-                    (first, last)
-                } else {
-                    (last, first)
-                };
+                // beyond the last node. `half` carries the direction, so in both directions
+                // the first node is the one nearest the start.
+                let (f_near, f_far) = (first, last);
                 let rest = if f_far < f_near {
                     f_far * (2.0 * half.abs()) / (f_near / f_far).ln()
                 } else {
@@ -367,6 +395,10 @@ pub(super) struct Accuracy {
     /// Inner panel width for one group; it shrinks as `1/√k`, up to `inner_cap`.
     pub inner_width: f64,
     pub inner_cap: f64,
+    /// Standard normal deviates beyond which the inner integrands are dropped: the normal
+    /// density's own reach, and that of the upper tail's narrower envelope `exp(−u²)`.
+    pub normal_reach: f64,
+    pub tail_reach: f64,
     /// Gauss–Legendre order of each outer panel.
     pub outer: usize,
     /// Outer panel width in units of the χ density's width `1/√(2ν)`.
@@ -379,28 +411,35 @@ pub(super) struct Accuracy {
     pub hermite: usize,
 }
 
-/// The accuracy of every reported value: relative error ≲ 1e−11.
+/// The accuracy of every reported value: relative error ≲ 1e−11 for `ν < 10`, where the
+/// outer integral is marched to `tolerance`, and ≲ 4e−9 from `ν = 10` on (1e−10 from `ν ≈ 40`
+/// for a few groups; 1e−5 for 50 groups at `ν = 10`).
 pub(super) const FULL: Accuracy = Accuracy {
     inner: 16,
     inner_width: 8.0,
     inner_cap: 5.0,
+    normal_reach: 8.3,
+    tail_reach: 5.6,
     outer: 16,
     outer_width: 3.5,
     tolerance: 1e-15,
     hermite_df: 10.0,
-    hermite: 24,
+    hermite: 20,
 };
 
-/// Cheaper integrals for the quantile search to approach its root with: relative error ≲ 1e−7.
+/// Cheaper integrals for the quantile search to approach its root with: relative error
+/// ≲ 1e−6, which the final [`FULL`] Newton step removes.
 pub(super) const DRAFT: Accuracy = Accuracy {
-    inner: 10,
-    inner_width: 6.0,
-    inner_cap: 4.0,
+    inner: 12,
+    inner_width: 10.0,
+    inner_cap: 6.0,
+    normal_reach: 6.0,
+    tail_reach: 4.4,
     outer: 10,
     outer_width: 3.0,
-    tolerance: 1e-12,
+    tolerance: 1e-10,
     hermite_df: 10.0,
-    hermite: 16,
+    hermite: 12,
 };
 
 /// Critical value of the studentized range: the `q` with `P(Q ≤ q) = p` for `k` groups and
@@ -434,8 +473,9 @@ fn range_cdf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64,
     }
     let half = 0.5 * w;
     let power = (k - 2) as i32;
-    let lo = (half - NORMAL_REACH).max(0.0);
-    let hi = half + NORMAL_REACH;
+    // Above u = w/2 the integrand falls like φ(v)·P(Z > v)^{k−1} ≲ exp(−k v²/2) in v = u − w/2.
+    let lo = (half - accuracy.normal_reach).max(0.0);
+    let hi = half + accuracy.normal_reach / (k as f64).sqrt();
     let rule = GaussLegendre::of_order(accuracy.inner);
     let panels = inner_panels(hi - lo, k, accuracy);
     let width = (hi - lo) / panels as f64;
@@ -472,8 +512,8 @@ fn range_sf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64, 
     // In u = z + w/2 the integrand's envelope is φ(u − w/2)·P(Z > u + w/2) ≲ exp(−u² − w²/4):
     // centred on 0, except that for small w the left side runs out to z ≈ −8.7. The density's
     // integrand φ(u − w/2)·φ(u + w/2)·… has the same envelope.
-    let lo = (half - NORMAL_REACH).min(-TAIL_REACH);
-    let hi = TAIL_REACH;
+    let lo = (half - accuracy.normal_reach).min(-accuracy.tail_reach);
+    let hi = accuracy.tail_reach;
     let rule = GaussLegendre::of_order(accuracy.inner);
     let panels = inner_panels(hi - lo, k, accuracy);
     let width = (hi - lo) / panels as f64;
@@ -639,6 +679,37 @@ mod tests {
                     assert_rel(d.sf(q), 1.0 - p, 1e-8);
                 } else {
                     assert_rel(d.cdf(q), p, 1e-8);
+                }
+            }
+        }
+    }
+
+    /// The fixed Gauss–Hermite outer rule agrees with the panels marched to a 1e−15
+    /// tolerance, in both tails, from the bulk out to tails of ~1e−30.
+    #[test]
+    fn hermite_outer_rule_matches_marched_panels() {
+        let marched = Accuracy {
+            hermite_df: f64::INFINITY,
+            ..FULL
+        };
+        for (k, df) in [
+            (2, 10.0),
+            (3, 12.0),
+            (3, 42.0),
+            (4, 69.5),
+            (5, 147.0),
+            (3, 5e4),
+        ] {
+            let d = dist(k, df);
+            for q in [0.3, 1.0, 2.5, 3.4, 5.0, 9.4, 15.0] {
+                for tail in [Tail::Lower, Tail::Upper] {
+                    let want = d.integrate_with(q, tail, &marched, false).0;
+                    let got = d.integrate_with(q, tail, &FULL, false).0;
+                    let rel = (got / want - 1.0).abs();
+                    assert!(
+                        rel < 5e-9,
+                        "k={k} df={df} q={q} {tail:?}: {got:e} vs {want:e}"
+                    );
                 }
             }
         }
