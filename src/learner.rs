@@ -172,6 +172,8 @@ pub struct Learner {
     algorithm: Algorithm,
     q: Vec<f64>,
     memory: FeedbackMemory,
+    /// `ln(boost)`, for the log-space fallback of a boosted step.
+    log_boost: f64,
 }
 
 impl Learner {
@@ -188,6 +190,7 @@ impl Learner {
             algorithm,
             q: vec![0.0; grid.cells() * 4],
             memory,
+            log_boost: libm::log(profile.boost),
             profile,
         }
     }
@@ -327,7 +330,7 @@ impl Learner {
             }
             b.effective = support.contains(b.action);
             weights[b.action.index()] = b.factor;
-            log_weights[b.action.index()] = libm::log(b.factor);
+            log_weights[b.action.index()] = self.log_boost;
             b
         });
         let final_probs = if support == available && boost.is_none() {
