@@ -3,6 +3,7 @@
 use amps_lab::cli::UsageError;
 use amps_lab::live::{LiveArgs, Mode};
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::process::ExitCode;
 
 /// Teach a robot arm by reinforcement learning with human feedback when the human is not
@@ -109,7 +110,8 @@ fn main() -> ExitCode {
         // A closed pipe (`amps-lab … | head`) is the reader's choice, not a failure.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("amps-lab: {e:#}");
+            // stderr may be a terminal that hung up: report if we can, never panic.
+            let _ = writeln!(std::io::stderr(), "amps-lab: {e:#}");
             if e.downcast_ref::<UsageError>().is_some() {
                 ExitCode::from(2)
             } else {

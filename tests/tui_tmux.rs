@@ -268,6 +268,26 @@ fn sigterm_restores_the_terminal_and_closes_the_session_file() {
     );
 }
 
+#[test]
+fn a_terminal_that_hangs_up_ends_the_console_and_finalises_the_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("hangup", dir.path(), "teach --speed 8") else {
+        return;
+    };
+    t.wait_for("Decision · ep 1 step", 20);
+    let pid = t.program_pid();
+    // The terminal goes away under the program (an SSH drop, a closed window).
+    let _ = t.cmd(&["kill-server"]);
+    let end = Instant::now() + Duration::from_secs(10);
+    while Path::new(&format!("/proc/{pid}")).exists() {
+        assert!(Instant::now() < end, "the console outlived its terminal");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let file = session_file(dir.path());
+    let last = file.trim_end().lines().last().unwrap().to_string();
+    assert!(last.contains("\"reason\":\"interrupted\""), "{last}");
+}
+
 /// The step the replay's status bar shows (`step K/N`).
 fn replay_step(pane: &str) -> u64 {
     pane.lines()

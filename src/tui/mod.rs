@@ -18,9 +18,10 @@ use app::{App, AppOptions, Mode};
 use clap::Parser;
 use crossterm::event::{self, Event, KeyEvent, KeyEventKind};
 use replay::Replay;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 use theme::Theme;
 
@@ -178,7 +179,12 @@ fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()
     // Other hooks first, then ratatui's: it restores the terminal on panic.
     let mut terminal = ratatui::init();
     let result = event_loop(&mut terminal, screen, stop);
-    ratatui::restore();
+    // Not `ratatui::restore()`: it prints its error to stderr, which panics when the terminal
+    // has hung up, and the session must still be finalised then. For the same reason a dead
+    // terminal is not dropped: its `Drop` would print to it too.
+    if ratatui::try_restore().is_err() {
+        std::mem::forget(terminal);
+    }
     result
 }
 
@@ -268,12 +274,34 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
         "console closed"
     );
     if let Some(r) = recording {
-        match r.error {
-            None => eprintln!("session recorded to {}", r.path.display()),
-            Some(e) => eprintln!("session file {}: {e}", r.path.display()),
-        }
+        // The terminal may be gone (a hang-up): never panic on a closed stderr.
+        let mut err = std::io::stderr();
+        let _ = match r.error {
+            None => writeln!(err, "session recorded to {}", r.path.display()),
+            Some(e) => writeln!(err, "session file {}: {e}", r.path.display()),
+        };
     }
     result
+}
+
+/// Terminal events, read on their own thread: crossterm's reader can spin without returning
+/// on a terminal that hung up, and the loop must still see the stop flag, finalise the
+/// session and exit. The thread ends with the process.
+fn terminal_events() -> mpsc::Receiver<std::io::Result<Event>> {
+    let (tx, rx) = mpsc::sync_channel(64);
+    std::thread::Builder::new()
+        .name("terminal-input".into())
+        .spawn(move || {
+            loop {
+                let ev = event::read();
+                let failed = ev.is_err();
+                if tx.send(ev).is_err() || failed {
+                    break;
+                }
+            }
+        })
+        .expect("spawning the terminal input thread");
+    rx
 }
 
 /// Draw, wait for a key or the next tick, update. Steps never hold up a frame: at top speed
@@ -283,17 +311,24 @@ fn event_loop(
     screen: &mut impl Screen,
     stop: &AtomicBool,
 ) -> anyhow::Result<()> {
+    let events = terminal_events();
     let mut last_tick = Instant::now();
     let mut next_tick = last_tick + FRAME;
     loop {
         terminal.draw(|f| screen.draw(f))?;
         loop {
             let timeout = next_tick.saturating_duration_since(Instant::now());
-            if event::poll(timeout)?
-                && let Event::Key(key) = event::read()?
-                && key.kind != KeyEventKind::Release
-            {
-                screen.handle_key(key);
+            match events.recv_timeout(timeout) {
+                Ok(Ok(Event::Key(key))) if key.kind != KeyEventKind::Release => {
+                    screen.handle_key(key)
+                }
+                Ok(Ok(_)) | Err(mpsc::RecvTimeoutError::Timeout) => {}
+                Ok(Err(e)) => {
+                    return Err(anyhow::Error::new(e).context("the terminal stopped answering"));
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    anyhow::bail!("the terminal went away")
+                }
             }
             if stop.load(Ordering::Relaxed) || screen.should_quit() {
                 return Ok(());
