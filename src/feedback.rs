@@ -131,6 +131,9 @@ fn within_radius(f: u32, bits: u32, radius: u32) -> Vec<u32> {
     out
 }
 
+/// Half-width of the `pr_c` table.
+const PR_C_TABLE: i64 = 64;
+
 /// The feedback memory of one run.
 #[derive(Debug, Clone)]
 pub struct FeedbackMemory {
@@ -144,6 +147,9 @@ pub struct FeedbackMemory {
     seen: Vec<ActionSet>,
     good: Vec<ActionSet>,
     c: f64,
+    /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a table lookup instead of
+    /// an `exp` and a `log1p` per label (the same bits either way).
+    pr_c_by_delta: Vec<(f64, f64)>,
     /// +1 labels per action over all cells (Best Action, `paper`).
     positive_by_action: [u64; 4],
     /// +1 labels per (feature code, action) (Similarity, `paper`).
@@ -177,6 +183,7 @@ impl FeedbackMemory {
             seen: vec![ActionSet::EMPTY; n],
             good: vec![ActionSet::EMPTY; n],
             c,
+            pr_c_by_delta: (-PR_C_TABLE..=PR_C_TABLE).map(|d| pr_c(d, c)).collect(),
             positive_by_action: [0; 4],
             positive_by_code: vec![[0; 4]; codes],
             delta_positive: (0..codes).map(|_| Default::default()).collect(),
@@ -204,7 +211,10 @@ impl FeedbackMemory {
         self.labels += u64::from(value != LabelValue::Seen);
         let after = self.delta_at(i);
         if before != after {
-            self.pr_c[i] = pr_c(after, self.c);
+            self.pr_c[i] = match usize::try_from(after + PR_C_TABLE) {
+                Ok(k) if k < self.pr_c_by_delta.len() => self.pr_c_by_delta[k],
+                _ => pr_c(after, self.c),
+            };
             let set =
                 &mut self.delta_positive[self.features.cell_code[ci] as usize][action.index()];
             match (before > 0, after > 0) {
@@ -366,6 +376,19 @@ mod tests {
         assert_eq!(m.good(s), ActionSet::EMPTY.with(Action::Down));
         assert!((m.pr_c(s).0[Action::Down.index()] - 0.987805).abs() < 1e-6);
         assert_eq!(m.labels(), 3);
+    }
+
+    #[test]
+    fn cached_pr_c_is_bit_identical_to_the_formula() {
+        let mut m = memory(SimilarityRule::Hamming);
+        let s = Cell::new(1, 2);
+        for k in 0..100 {
+            m.record(s, Action::Up, LabelValue::Good);
+            m.record(s, Action::Down, LabelValue::Bad);
+            let (p, lp) = m.pr_c(s);
+            assert_eq!((p[0], lp[0]), pr_c(k + 1, 0.9), "δ = {}", k + 1);
+            assert_eq!((p[1], lp[1]), pr_c(-(k + 1), 0.9), "δ = {}", -(k + 1));
+        }
     }
 
     #[test]
