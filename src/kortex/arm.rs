@@ -646,14 +646,7 @@ fn pose_action(p: &Pose, speed: f64) -> Action {
     Action {
         name: "amps-lab move".into(),
         action_parameters: Some(ActionParameters::ReachPose(ConstrainedPose {
-            target_pose: Some(messages::Pose {
-                x: p.x as f32,
-                y: p.y as f32,
-                z: p.z as f32,
-                theta_x: p.theta_x as f32,
-                theta_y: p.theta_y as f32,
-                theta_z: p.theta_z as f32,
-            }),
+            target_pose: Some(messages::Pose::from(p)),
             constraint: Some(CartesianTrajectoryConstraint {
                 constraint_type: Some(CartesianConstraintType::Speed(CartesianSpeed {
                     translation: speed as f32,

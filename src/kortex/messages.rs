@@ -70,6 +70,21 @@ pub struct Pose {
     pub theta_z: f32,
 }
 
+/// The wire carries `f32`.
+#[allow(clippy::cast_possible_truncation)]
+impl From<&crate::arm::Pose> for Pose {
+    fn from(p: &crate::arm::Pose) -> Pose {
+        Pose {
+            x: p.x as f32,
+            y: p.y as f32,
+            z: p.z as f32,
+            theta_x: p.theta_x as f32,
+            theta_y: p.theta_y as f32,
+            theta_z: p.theta_z as f32,
+        }
+    }
+}
+
 #[derive(Clone, Copy, PartialEq, prost::Message)]
 pub struct ConstrainedPose {
     #[prost(message, optional, tag = "1")]

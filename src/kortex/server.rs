@@ -624,7 +624,7 @@ fn handle(
             ok(joint_angles(&lock(&shared.robot).plant).encode_to_vec())
         }
         uid::GET_MEASURED_CARTESIAN_POSE => {
-            ok(kortex_pose(&lock(&shared.robot).plant.tool_pose()).encode_to_vec())
+            ok(super::messages::Pose::from(&lock(&shared.robot).plant.tool_pose()).encode_to_vec())
         }
         uid::ON_NOTIFICATION_ACTION_TOPIC => {
             let mut robot = lock(&shared.robot);
@@ -860,18 +860,6 @@ fn joint_angles(plant: &Plant) -> JointAngles {
     to_joint_angles(&plant.joints_deg())
 }
 
-#[allow(clippy::cast_possible_truncation)] // the wire carries f32
-fn kortex_pose(p: &crate::arm::Pose) -> super::messages::Pose {
-    super::messages::Pose {
-        x: p.x as f32,
-        y: p.y as f32,
-        z: p.z as f32,
-        theta_x: p.theta_x as f32,
-        theta_y: p.theta_y as f32,
-        theta_z: p.theta_z as f32,
-    }
-}
-
 fn arm_state(robot: &Robot) -> ArmState {
     if robot.plant.sim.fault().is_some() {
         ArmState::InFault
@@ -882,7 +870,7 @@ fn arm_state(robot: &Robot) -> ArmState {
 
 #[allow(clippy::cast_possible_truncation)] // the wire carries f32
 fn feedback(robot: &Robot) -> Feedback {
-    let pose = kortex_pose(&robot.plant.tool_pose());
+    let pose = super::messages::Pose::from(&robot.plant.tool_pose());
     let velocities = robot.plant.joint_velocities_deg();
     Feedback {
         frame_id: 0,
