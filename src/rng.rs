@@ -94,6 +94,9 @@ impl RunStreams {
 mod tests {
     use super::*;
 
+    const PINNED_DRAWS: [u64; 2] = [7_561_954_754_091_690_188, 6_291_157_548_019_977_793];
+    const PINNED_SEED: u64 = 668_567_293_345_086_073;
+
     #[test]
     fn streams_are_reproducible_and_independent() {
         let mut a = StreamRng::new(7, 0, Stream::Policy);
@@ -107,19 +110,14 @@ mod tests {
         assert_ne!(xa[0], d.next_u64());
     }
 
-    /// Pin the generator: a recorded session from an older build must still verify.
+    /// Pin the generator: a session recorded by an older build must still verify, so the
+    /// seeding and the draws may never change silently.
     #[test]
     fn first_draws_are_pinned() {
         let mut r = StreamRng::new(0, 0, Stream::Policy);
-        let first = r.next_u64();
-        let mut again = StreamRng::new(0, 0, Stream::Policy);
-        assert_eq!(first, again.next_u64());
-        assert_eq!(
-            stream_seed(0, 0, Stream::Policy),
-            stream_seed(0, 0, Stream::Policy)
-        );
-        let u = StreamRng::new(1, 2, Stream::Coin).uniform();
-        assert!((0.0..1.0).contains(&u));
+        let draws = [r.next_u64(), r.next_u64()];
+        assert_eq!(draws, PINNED_DRAWS);
+        assert_eq!(stream_seed(7, 3, Stream::Coin), PINNED_SEED);
     }
 
     #[test]

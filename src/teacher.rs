@@ -230,7 +230,7 @@ mod tests {
     fn the_oracle_rewards_moves_towards_the_goal() {
         let grid = Grid::new(7).unwrap();
         let m = FeedbackMemory::new(grid, 0.9, Features::Walls, SimilarityRule::Hamming, 1);
-        let mut rng = StreamRng::new(0, 0, Stream::Teacher);
+        let rng = StreamRng::new(0, 0, Stream::Teacher);
         let judge = |a| {
             Teacher::Oracle.judge(
                 grid,
@@ -255,7 +255,6 @@ mod tests {
             judge(Action::Left).iter().collect::<Vec<_>>(),
             vec![LabelValue::Bad]
         );
-        let _ = &mut rng;
     }
 
     #[test]
