@@ -317,3 +317,20 @@ fn an_arm_move_holds_the_next_step_and_a_stop_waits_for_recover() {
     app.tick(Duration::from_millis(1000));
     assert_eq!(app.driver().session().steps_taken(), 2);
 }
+
+#[test]
+fn before_the_first_step_the_decision_panel_says_what_the_arm_is_doing() {
+    let mut app = teach_with_arm(&[]);
+    app.tick(std::time::Duration::from_millis(33));
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains("No step yet: the arm is going home."),
+        "{text}"
+    );
+    // Home and the grip take a tenth of a second each on the scripted arm.
+    for _ in 0..10 {
+        app.tick(std::time::Duration::from_millis(33));
+    }
+    let text = screen(&app, 120, 40);
+    assert!(text.contains("Press space to run"), "{text}");
+}

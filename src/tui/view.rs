@@ -94,13 +94,19 @@ impl Widget for &App {
             when: if moving { "executing" } else { "taken" },
             details: learner_lines(t, s.learner(), d),
         });
-        decision_panel(
-            t,
-            decision,
-            &["No step yet.", "Press space to run, or . to take one step."],
-            a.decision,
-            buf,
-        );
+        // Before the first step: say what the arm is doing, or how to start.
+        let (first, then) = match e.phase() {
+            Phase::Moving { step, .. } => (
+                format!("No step yet: the arm is {}.", routine_name(step)),
+                "The learner starts once the cup is gripped.",
+            ),
+            _ if self.paused => (
+                "No step yet.".to_owned(),
+                "Press space to run, or . to take one step.",
+            ),
+            _ => ("No step yet.".to_owned(), "Running: step 1 is on its way."),
+        };
+        decision_panel(t, decision, &[&first, then], a.decision, buf);
         let state = e.arm_state();
         let arm = ArmView {
             kind: e.arm_kind(),
