@@ -334,3 +334,66 @@ fn before_the_first_step_the_decision_panel_says_what_the_arm_is_doing() {
     let text = screen(&app, 120, 40);
     assert!(text.contains("Press space to run"), "{text}");
 }
+
+/// A writer that takes a few events, then fails like a full disk.
+struct FullDisk(usize);
+
+impl std::io::Write for FullDisk {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if buf.len() > self.0 {
+            return Err(std::io::Error::from_raw_os_error(28));
+        }
+        self.0 -= buf.len();
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_recording_that_fails_is_shown_on_screen_and_the_session_goes_on() {
+    use amps_lab::driver::Driver;
+    use amps_lab::record::writer::Recorder;
+    use amps_lab::record::{ArmInfo, Header};
+    use amps_lab::tui::app::{App, AppOptions};
+    let config = amps_lab::session::SessionConfig::new(
+        amps_lab::profile::Profile::paper(),
+        amps_lab::learner::Algorithm::Amps,
+    );
+    let header = Header::new(
+        "teach",
+        config.clone(),
+        ArmInfo {
+            kind: "none".into(),
+            address: None,
+            calibration: None,
+        },
+    );
+    let path = std::path::Path::new("sessions/full.jsonl");
+    let recorder = Recorder::from_writer(Box::new(FullDisk(8_000)), path, &header).unwrap();
+    let driver = Driver::new(
+        amps_lab::session::Session::new(config).unwrap(),
+        None,
+        Some(recorder),
+    );
+    let theme = amps_lab::tui::theme::Theme::default_theme();
+    let mut app = App::new(
+        Mode::Autoplay,
+        driver,
+        AppOptions {
+            speed: 1000.0,
+            paused: false,
+            theme,
+        },
+    );
+    for _ in 0..30 {
+        app.tick(Duration::from_millis(33));
+    }
+    assert!(
+        app.driver().session().steps_taken() > 100,
+        "the session went on"
+    );
+    let text = screen(&app, 160, 48);
+    assert!(text.contains("recording stopped"), "{text}");
+}
