@@ -355,3 +355,47 @@ proptest! {
         server.shutdown();
     }
 }
+
+#[test]
+fn calibrating_from_the_current_pose_makes_it_cell_0_0() {
+    let server = serve(fast_config());
+    let mut arm = KortexArm::connect(address(server.local_addr()), "admin", options()).unwrap();
+    // Put the tool over cell (2,3) of the default placement, then call that spot (0,0).
+    assert_eq!(run(&mut arm, RoutineStep::Home), Progress::Done);
+    assert_eq!(
+        run(
+            &mut arm,
+            RoutineStep::Grip {
+                cell: Cell::new(2, 3)
+            }
+        ),
+        Progress::Done
+    );
+    let tool = arm.state().tool;
+    let cal = arm.calibrate_here().unwrap().clone();
+    let [x, y] = cal.table_xy(0.0, 0.0);
+    assert!(
+        (x - tool.x).abs() < 1e-3 && (y - tool.y).abs() < 1e-3,
+        "({x}, {y}) vs ({}, {})",
+        tool.x,
+        tool.y
+    );
+    // A push now moves one cell from the new origin.
+    assert_eq!(
+        run(
+            &mut arm,
+            RoutineStep::Push {
+                from: Cell::new(0, 0),
+                action: Push::Down
+            }
+        ),
+        Progress::Done
+    );
+    let [x1, y1] = cal.table_xy(1.0, 0.0);
+    let after = arm.state().tool;
+    assert!(
+        (after.x - x1).abs() < 2e-3 && (after.y - y1).abs() < 2e-3,
+        "{after:?} vs ({x1}, {y1})"
+    );
+    server.shutdown();
+}
