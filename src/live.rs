@@ -13,7 +13,7 @@ use crate::learner::Algorithm;
 use crate::profile::Profile;
 use crate::record::writer::{Recorder, create_in};
 use crate::record::{ArmInfo, EndReason, Header};
-use crate::session::{AttentionControl, Session, SessionConfig, default_teacher};
+use crate::session::{AttentionControl, Session, SessionConfig};
 use crate::task::Grid;
 use crate::teacher::Teacher;
 use anyhow::Context as _;
@@ -129,7 +129,7 @@ impl LiveArgs {
         let profile = Profile::load(&self.profile).map_err(|e| UsageError::new(e.to_string()))?;
         let teacher = match mode {
             Mode::Teach => Teacher::Human,
-            Mode::Autoplay => self.teacher.unwrap_or_else(|| default_teacher(&profile)),
+            Mode::Autoplay => self.teacher.unwrap_or(profile.teacher),
         };
         if mode == Mode::Autoplay && teacher == Teacher::Human {
             return Err(UsageError::new(

@@ -6,6 +6,7 @@
 //! records them all.
 
 use crate::attention::AttentionSchedule;
+use crate::teacher::Teacher;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -121,6 +122,9 @@ pub struct Profile {
     pub c: f64,
     /// The attention schedule experiments and autoplay use unless told otherwise.
     pub attention: AttentionSchedule,
+    /// The teacher experiments and autoplay use unless told otherwise: the oracle for
+    /// `paper`, the published code's automatic rule for `seed-code`.
+    pub teacher: Teacher,
     /// Best Action / Similarity scale factor ("increases … by 50%").
     pub boost: f64,
     pub boost_apply: BoostApply,
@@ -198,6 +202,7 @@ impl Profile {
             shaping: true,
             c: 0.9,
             attention: AttentionSchedule::paper(),
+            teacher: Teacher::Oracle,
             boost: 1.5,
             boost_apply: BoostApply::Scale,
             unexplored: Unexplored::NoPositiveFeedback,
@@ -219,6 +224,7 @@ impl Profile {
             q_target: QTarget::AllEntries,
             shaping: false,
             attention: AttentionSchedule::seed_code(),
+            teacher: Teacher::SeedRule,
             boost_apply: BoostApply::ReviveFromUnmasked,
             unexplored: Unexplored::Always,
             best_action: BestActionRule::FirstPositiveCell,
@@ -274,6 +280,9 @@ impl Profile {
         }
         if self.radius > 8 {
             return bad("radius", "must be at most 8");
+        }
+        if self.teacher.validate().is_err() {
+            return bad("teacher", "has a correctness outside [0, 1]");
         }
         self.attention.validate().map_err(|why| ProfileError {
             field: "attention",
@@ -419,6 +428,14 @@ mod load_tests {
         let p = Profile::from_toml("base = \"seed-code\"\nattention = { kind = \"episodes\", ranges = [[0, 4], [20, 25]] }").unwrap();
         assert_eq!(p.selection, Selection::Argmax);
         assert_eq!(p.attention, AttentionSchedule::paper());
+        // The teacher comes with the base, whatever the profile is called.
+        let p = Profile::from_toml("base = \"seed-code\"\nname = \"lab-variant\"").unwrap();
+        assert_eq!(p.teacher, Teacher::SeedRule);
+        let p = Profile::from_toml("teacher = { kind = \"noisy-oracle\", correctness = 2.0 }");
+        assert!(
+            matches!(&p, Err(FromTomlError::Invalid(e)) if e.field == "teacher"),
+            "{p:?}"
+        );
         let e = Profile::from_toml("alpah = 0.2").unwrap_err().to_string();
         assert!(e.contains("alpah") && e.contains("alpha"), "{e}");
         assert!(matches!(

@@ -43,7 +43,7 @@ impl SessionConfig {
     /// The paper's experiment for one algorithm: 50 episodes of at most 40 steps, the
     /// profile's attention schedule, its teacher.
     pub fn new(profile: Profile, algorithm: Algorithm) -> Self {
-        let teacher = default_teacher(&profile);
+        let teacher = profile.teacher;
         SessionConfig {
             attention: profile.attention.clone(),
             profile,
@@ -72,15 +72,6 @@ impl SessionConfig {
             .map_err(|why| ConfigError::Invalid(format!("attention {why}")))?;
         self.teacher.validate().map_err(ConfigError::Invalid)?;
         Ok(())
-    }
-}
-
-/// The teacher a profile's experiments use: the oracle, or the published code's rule.
-pub fn default_teacher(profile: &Profile) -> Teacher {
-    if profile.name == "seed-code" {
-        Teacher::SeedRule
-    } else {
-        Teacher::Oracle
     }
 }
 

@@ -7,7 +7,6 @@ use crate::attention::AttentionSchedule;
 use crate::cli::UsageError;
 use crate::learner::Algorithm;
 use crate::profile::Profile;
-use crate::session::default_teacher;
 use crate::stats::{Group, analyze};
 use crate::teacher::Teacher;
 use anyhow::Context as _;
@@ -74,7 +73,7 @@ impl ExperimentArgs {
             max_steps: self.max_steps,
             grid: self.grid,
             seed: self.seed,
-            teacher: self.teacher.unwrap_or_else(|| default_teacher(&profile)),
+            teacher: self.teacher.unwrap_or(profile.teacher),
             attention: self
                 .attention
                 .clone()
