@@ -35,7 +35,8 @@ fn create_session_bytes_match_the_worked_example() {
         h.message_id = 1;
         h.session_id = 42;
         s.write_all(&Packet::new(h, Vec::new()).encode()).unwrap();
-        (got, expected)
+        // Hand the stream back: closing it would end the session before the test reads it.
+        (got, expected, s)
     });
     let client = KortexClient::connect(addr, Duration::from_secs(2)).unwrap();
     client
@@ -45,7 +46,7 @@ fn create_session_bytes_match_the_worked_example() {
             Duration::from_millis(2000),
         )
         .unwrap();
-    let (got, expected) = robot.join().unwrap();
+    let (got, expected, _open) = robot.join().unwrap();
     assert_eq!(got, expected);
     assert_eq!(client.session_id(), Some(42));
 }
