@@ -66,6 +66,23 @@ fn record(dir: &Path, c: SessionConfig, with_inputs: bool) -> PathBuf {
     path
 }
 
+/// Rewrite line `index` (0-based) of a file.
+fn edit_line(path: &Path, index: usize, edit: impl FnOnce(&str) -> String) {
+    let mut lines: Vec<String> = std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    lines[index] = edit(&lines[index]);
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// Make a step line's `reward` a string: a field of the wrong type.
+fn corrupt_reward(line: &str) -> String {
+    assert!(line.starts_with("{\"event\":\"step\""), "{line}");
+    line.replacen("\"reward\":", "\"reward\":\"lots\",\"x\":", 1)
+}
+
 #[test]
 fn every_algorithm_and_profile_round_trips_through_verify() {
     let dir = tempfile::tempdir().unwrap();
@@ -141,13 +158,7 @@ fn a_corrupt_line_in_the_middle_names_the_line_and_the_field() {
         config(ProfileName::Paper, Algorithm::BestAction, 3),
         false,
     );
-    let mut lines: Vec<String> = std::fs::read_to_string(&path)
-        .unwrap()
-        .lines()
-        .map(String::from)
-        .collect();
-    lines[10] = lines[10].replacen("\"reward\":", "\"reward\":\"lots\",\"x\":", 1);
-    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    edit_line(&path, 10, corrupt_reward);
     let err = verify(&path).unwrap_err().to_string();
     assert!(err.contains("line 11") && err.contains("reward"), "{err}");
 }
@@ -324,16 +335,8 @@ fn seeking_to_a_corrupt_step_names_its_line_in_the_file() {
         config(ProfileName::Paper, Algorithm::Amps, 11),
         false,
     );
-    let mut lines: Vec<String> = std::fs::read_to_string(&path)
-        .unwrap()
-        .lines()
-        .map(String::from)
-        .collect();
     // Line 60 (1-based) is a step well inside some episode.
-    let target = 59;
-    assert!(lines[target].starts_with("{\"event\":\"step\""));
-    lines[target] = lines[target].replacen("\"reward\":", "\"reward\":\"x\",\"y\":", 1);
-    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    edit_line(&path, 59, corrupt_reward);
     let idx = SessionIndex::build(&path).unwrap();
     let k = (0..idx.steps())
         .find(|&k| idx.frame(k).is_err())
