@@ -142,22 +142,35 @@ pub struct FeedbackMemory {
     positive: Vec<u32>,
     /// −1 labels per (cell, action).
     negative: Vec<u32>,
-    /// Cached `(Pr_c, ln Pr_c)` per (cell, action), refreshed when a label arrives.
-    pr_c: Vec<(f64, f64)>,
-    seen: Vec<ActionSet>,
-    good: Vec<ActionSet>,
+    /// Per cell, row-major: what a step there reads.
+    cells: Vec<CellFeedback>,
     c: f64,
-    /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a table lookup instead of
-    /// an `exp` and a `log1p` per label (the same bits either way).
-    pr_c_by_delta: Vec<(f64, f64)>,
+    /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a lookup instead of an
+    /// `exp` and a `log1p` per label (the same bits either way). Filled as δs occur, so a
+    /// run pays only for the handful it meets.
+    pr_c_by_delta: Vec<Option<(f64, f64)>>,
     /// +1 labels per action over all cells (Best Action, `paper`).
     positive_by_action: [u64; 4],
     /// +1 labels per (feature code, action) (Similarity, `paper`).
     positive_by_code: Vec<[u64; 4]>,
-    /// Cells with δ > 0, per (feature code, action), ordered row-major (the `seed-code` scans).
+    /// Cells with δ > 0, per (feature code, action), ordered row-major (the `seed-code` scans);
+    /// empty, and not kept up to date, when no scan was asked for.
     delta_positive: Vec<[BTreeSet<u32>; 4]>,
     features: FeatureIndex,
     labels: u64,
+}
+
+/// What the teacher has said about one cell, kept together because a step reads all of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellFeedback {
+    /// `A_seen`: actions with any label here.
+    pub seen: ActionSet,
+    /// `A_good`: actions with a +1 label here.
+    pub good: ActionSet,
+    /// `Pr_c` per action, refreshed when a label arrives.
+    pub pr_c: [f64; 4],
+    /// `ln Pr_c`, for the log-space fallback of policy shaping.
+    pub log_pr_c: [f64; 4],
 }
 
 /// A boost target and what backs it.
@@ -171,22 +184,40 @@ pub struct Evidence {
 }
 
 impl FeedbackMemory {
-    pub fn new(grid: Grid, c: f64, features: Features, rule: SimilarityRule, radius: u32) -> Self {
+    /// `scans`: keep the ordered sets the `seed-code` scans ([`Self::first_positive_cell`],
+    /// [`Self::first_positive_similar_cell`]) read; without it those scans find nothing.
+    pub fn new(
+        grid: Grid,
+        c: f64,
+        features: Features,
+        rule: SimilarityRule,
+        radius: u32,
+        scans: bool,
+    ) -> Self {
         let n = grid.cells();
         let features = FeatureIndex::new(grid, features, rule, radius);
         let codes = features.similar.len();
+        let (p, lp) = pr_c(0, c);
         FeedbackMemory {
             grid,
             positive: vec![0; n * 4],
             negative: vec![0; n * 4],
-            pr_c: vec![pr_c(0, c); n * 4],
-            seen: vec![ActionSet::EMPTY; n],
-            good: vec![ActionSet::EMPTY; n],
+            cells: vec![
+                CellFeedback {
+                    seen: ActionSet::EMPTY,
+                    good: ActionSet::EMPTY,
+                    pr_c: [p; 4],
+                    log_pr_c: [lp; 4],
+                };
+                n
+            ],
             c,
-            pr_c_by_delta: (-PR_C_TABLE..=PR_C_TABLE).map(|d| pr_c(d, c)).collect(),
+            pr_c_by_delta: vec![None; (2 * PR_C_TABLE + 1) as usize],
             positive_by_action: [0; 4],
             positive_by_code: vec![[0; 4]; codes],
-            delta_positive: (0..codes).map(|_| Default::default()).collect(),
+            delta_positive: (0..if scans { codes } else { 0 })
+                .map(|_| Default::default())
+                .collect(),
             features,
             labels: 0,
         }
@@ -200,32 +231,45 @@ impl FeedbackMemory {
         match value {
             LabelValue::Good => {
                 self.positive[i] += 1;
-                self.good[ci] = self.good[ci].with(action);
+                self.cells[ci].good = self.cells[ci].good.with(action);
                 self.positive_by_action[action.index()] += 1;
                 self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] += 1;
             }
             LabelValue::Bad => self.negative[i] += 1,
             LabelValue::Seen => {}
         }
-        self.seen[ci] = self.seen[ci].with(action);
+        self.cells[ci].seen = self.cells[ci].seen.with(action);
         self.labels += u64::from(value != LabelValue::Seen);
         let after = self.delta_at(i);
         if before != after {
-            self.pr_c[i] = match usize::try_from(after + PR_C_TABLE) {
-                Ok(k) if k < self.pr_c_by_delta.len() => self.pr_c_by_delta[k],
-                _ => pr_c(after, self.c),
-            };
-            let set =
-                &mut self.delta_positive[self.features.cell_code[ci] as usize][action.index()];
-            match (before > 0, after > 0) {
-                (false, true) => {
-                    set.insert(ci as u32);
+            let (p, lp) = self.pr_c_of(after);
+            self.cells[ci].pr_c[action.index()] = p;
+            self.cells[ci].log_pr_c[action.index()] = lp;
+            if let Some(sets) = self
+                .delta_positive
+                .get_mut(self.features.cell_code[ci] as usize)
+            {
+                let set = &mut sets[action.index()];
+                match (before > 0, after > 0) {
+                    (false, true) => {
+                        set.insert(ci as u32);
+                    }
+                    (true, false) => {
+                        set.remove(&(ci as u32));
+                    }
+                    _ => {}
                 }
-                (true, false) => {
-                    set.remove(&(ci as u32));
-                }
-                _ => {}
             }
+        }
+    }
+
+    fn pr_c_of(&mut self, delta: i64) -> (f64, f64) {
+        let c = self.c;
+        match usize::try_from(delta + PR_C_TABLE) {
+            Ok(k) if k < self.pr_c_by_delta.len() => {
+                *self.pr_c_by_delta[k].get_or_insert_with(|| pr_c(delta, c))
+            }
+            _ => pr_c(delta, c),
         }
     }
 
@@ -244,20 +288,19 @@ impl FeedbackMemory {
         self.negative[self.grid.index(cell) * 4 + action.index()]
     }
     /// `(Pr_c, ln Pr_c)` for the four actions of a cell.
-    pub fn pr_c(&self, cell: Cell) -> ([f64; 4], [f64; 4]) {
-        let base = self.grid.index(cell) * 4;
-        let mut p = [0.0; 4];
-        let mut lp = [0.0; 4];
-        for k in 0..4 {
-            (p[k], lp[k]) = self.pr_c[base + k];
-        }
-        (p, lp)
+    pub fn pr_c(&self, cell: Cell) -> (&[f64; 4], &[f64; 4]) {
+        let f = self.cell(cell);
+        (&f.pr_c, &f.log_pr_c)
     }
     pub fn seen(&self, cell: Cell) -> ActionSet {
-        self.seen[self.grid.index(cell)]
+        self.cell(cell).seen
     }
     pub fn good(&self, cell: Cell) -> ActionSet {
-        self.good[self.grid.index(cell)]
+        self.cell(cell).good
+    }
+    /// Everything recorded about `cell`.
+    pub fn cell(&self, cell: Cell) -> &CellFeedback {
+        &self.cells[self.grid.index(cell)]
     }
     /// Labels with a verdict (+1 or −1) recorded so far.
     pub fn labels(&self) -> u64 {
@@ -316,9 +359,9 @@ impl FeedbackMemory {
         available: ActionSet,
     ) -> Option<Evidence> {
         let mut first: Option<u32> = None;
-        for g in codes {
+        for sets in codes.filter_map(|g| self.delta_positive.get(g)) {
             for a in available.iter() {
-                if let Some(&ci) = self.delta_positive[g][a.index()].first() {
+                if let Some(&ci) = sets[a.index()].first() {
                     first = Some(first.map_or(ci, |f| f.min(ci)));
                 }
             }
@@ -357,7 +400,7 @@ mod tests {
     use super::*;
 
     fn memory(rule: SimilarityRule) -> FeedbackMemory {
-        FeedbackMemory::new(Grid::new(7).unwrap(), 0.9, Features::Walls, rule, 1)
+        FeedbackMemory::new(Grid::new(7).unwrap(), 0.9, Features::Walls, rule, 1, true)
     }
 
     #[test]
@@ -499,8 +542,14 @@ mod tests {
     #[test]
     fn coordinate_features_find_neighbours_in_code_space() {
         let grid = Grid::new(8).unwrap();
-        let mut m =
-            FeedbackMemory::new(grid, 0.9, Features::Coordinates, SimilarityRule::Hamming, 1);
+        let mut m = FeedbackMemory::new(
+            grid,
+            0.9,
+            Features::Coordinates,
+            SimilarityRule::Hamming,
+            1,
+            false,
+        );
         // (2,3) → row bits 010; (3,3) differs by one bit.
         m.record(Cell::new(3, 3), Action::Up, LabelValue::Good);
         assert_eq!(

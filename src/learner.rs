@@ -3,7 +3,7 @@
 //! Similarity boost — with every intermediate kept so the operator can see the decision.
 
 use crate::feedback::FeedbackMemory;
-use crate::policy::{Probs, boltzmann_logits, reweight, softmax, uniform};
+use crate::policy::{Probs, Weights, boltzmann, max_over, reweight, uniform};
 use crate::profile::{
     BestActionRule, BoostApply, Exploration, Profile, QTarget, Selection, SimilarityRule,
     Unexplored,
@@ -148,20 +148,36 @@ pub struct Decision {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub explore: Option<ExploreBranch>,
     /// The base distribution: Boltzmann (or the ε-mix).
-    pub pr_q: Probs,
+    #[serde(with = "as_probs")]
+    pub pr_q: Weights,
     /// The policy-shaping factor, when it is applied.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pr_c: Option<Probs>,
-    /// `Pr_q · Pr_c` renormalised (equal to `pr_q` when shaping is off).
-    pub shaped: Probs,
+    /// `Pr_q · Pr_c` (equal to `pr_q` when shaping is off).
+    #[serde(with = "as_probs")]
+    pub shaped: Weights,
     pub rule: Rule,
     /// Actions the AMPS restriction removed.
     pub masked: ActionSet,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub boost: Option<Boost>,
-    /// The distribution the action came from (argmax profiles: the vector normalised).
-    pub final_probs: Probs,
+    /// The distribution the action came from (argmax profiles: the largest entry).
+    #[serde(with = "as_probs")]
+    pub final_probs: Weights,
     pub chosen: Action,
+}
+
+/// Distributions are recorded as probabilities; read back, they are already normalised.
+mod as_probs {
+    use crate::policy::{Probs, Weights};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(w: &Weights, s: S) -> Result<S::Ok, S::Error> {
+        w.probs().serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Weights, D::Error> {
+        Probs::deserialize(d).map(Weights::normalised)
+    }
 }
 
 /// Q values and feedback of one run, and the choice rule.
@@ -170,7 +186,10 @@ pub struct Learner {
     grid: Grid,
     profile: Profile,
     algorithm: Algorithm,
-    q: Vec<f64>,
+    /// Q per cell (row-major), one entry per action.
+    q: Vec<Probs>,
+    /// The available actions per cell, looked up rather than recomputed on the hot path.
+    available: Vec<ActionSet>,
     memory: FeedbackMemory,
     /// `ln(boost)`, for the log-space fallback of a boosted step.
     log_boost: f64,
@@ -178,17 +197,23 @@ pub struct Learner {
 
 impl Learner {
     pub fn new(grid: Grid, profile: Profile, algorithm: Algorithm) -> Self {
+        let scans = profile.best_action == BestActionRule::FirstPositiveCell
+            || profile.similarity == SimilarityRule::SeedCodeWalls;
         let memory = FeedbackMemory::new(
             grid,
             profile.c,
             profile.features,
             profile.similarity,
             profile.radius,
+            scans,
         );
         Learner {
             grid,
             algorithm,
-            q: vec![0.0; grid.cells() * 4],
+            q: vec![[0.0; 4]; grid.cells()],
+            available: (0..grid.cells())
+                .map(|i| grid.available(grid.cell(i)))
+                .collect(),
             memory,
             log_boost: libm::log(profile.boost),
             profile,
@@ -213,8 +238,7 @@ impl Learner {
 
     /// The four Q values of a cell (0 for unavailable actions, which are never updated).
     pub fn q_row(&self, cell: Cell) -> Probs {
-        let i = self.grid.index(cell) * 4;
-        [self.q[i], self.q[i + 1], self.q[i + 2], self.q[i + 3]]
+        self.q[self.grid.index(cell)]
     }
 
     /// The available action with the largest Q (lowest index on ties), for overlays.
@@ -257,38 +281,32 @@ impl Learner {
         rng: &mut RunStreams,
     ) {
         let p = &self.profile;
-        let available = self.grid.available(cell);
-        let q = self.q_row(cell);
+        let ci = self.grid.index(cell);
+        let available = self.available[ci];
+        let q = &self.q[ci];
 
         let (pr_q, explore) = match p.exploration {
-            Exploration::Boltzmann => (softmax(&boltzmann_logits(&q, tau), available), None),
+            Exploration::Boltzmann => (boltzmann(q, tau, available), None),
             Exploration::EpsilonSoftmax { epsilon } => {
                 if rng.explore.uniform() < epsilon {
                     (uniform(available), Some(ExploreBranch::Uniform))
                 } else {
-                    (
-                        softmax(&boltzmann_logits(&q, tau), available),
-                        Some(ExploreBranch::Softmax),
-                    )
+                    (boltzmann(q, tau, available), Some(ExploreBranch::Softmax))
                 }
             }
         };
 
-        let seen = self.memory.seen(cell).intersect(available);
-        let (pr_c, shaped) = if p.shaping && self.algorithm.uses_labels() {
-            let (w, lw) = self.memory.pr_c(cell);
-            // With no labels in the cell every Pr_c is ½ and shaping changes nothing.
-            let shaped = if seen.is_empty() {
-                pr_q
-            } else {
-                reweight(&pr_q, &w, &lw, available)
-            };
-            (Some(w), shaped)
+        let feedback = self.memory.cell(cell);
+        let seen = feedback.seen.intersect(available);
+        let shaping = p.shaping && self.algorithm.uses_labels();
+        // With no labels in the cell every Pr_c is ½ and shaping changes nothing.
+        let shaped = if shaping && !seen.is_empty() {
+            reweight(&pr_q, &feedback.pr_c, &feedback.log_pr_c, available)
         } else {
-            (None, pr_q)
+            pr_q
         };
 
-        let good = self.memory.good(cell);
+        let good = feedback.good;
         let (rule, allowed) = if !self.algorithm.uses_attention() {
             (Rule::Plain, available)
         } else if attending {
@@ -339,28 +357,31 @@ impl Learner {
             reweight(&shaped, &weights, &log_weights, support)
         };
 
+        // From the weights themselves: no normalisation on the step's critical path.
         let chosen = match p.selection {
-            Selection::Sample => sample(&final_probs, support, rng.policy.uniform()),
-            Selection::Argmax => argmax_random_ties(&final_probs, support, &mut rng.policy),
+            Selection::Sample => sample(
+                &final_probs.w,
+                support,
+                rng.policy.uniform() * final_probs.total,
+            ),
+            Selection::Argmax => argmax_random_ties(&final_probs.w, support, &mut rng.policy),
         };
 
-        *out = Decision {
-            episode,
-            step,
-            cell,
-            attending,
-            available,
-            tau,
-            explore,
-            pr_q,
-            pr_c,
-            shaped,
-            rule,
-            masked: available.minus(allowed),
-            boost,
-            final_probs,
-            chosen,
-        };
+        out.episode = episode;
+        out.step = step;
+        out.cell = cell;
+        out.attending = attending;
+        out.available = available;
+        out.tau = tau;
+        out.explore = explore;
+        out.pr_q = pr_q;
+        out.pr_c = shaping.then_some(feedback.pr_c);
+        out.shaped = shaped;
+        out.rule = rule;
+        out.masked = available.minus(allowed);
+        out.boost = boost;
+        out.final_probs = final_probs;
+        out.chosen = chosen;
     }
 
     fn boost_target(
@@ -413,44 +434,46 @@ impl Learner {
         let target = if next == self.grid.goal() {
             reward
         } else {
-            let qn = self.q_row(next);
-            let avail = self.grid.available(next);
-            let init = match self.profile.q_target {
-                QTarget::Available => f64::NEG_INFINITY,
-                QTarget::AllEntries if avail == ActionSet::ALL => f64::NEG_INFINITY,
-                QTarget::AllEntries => 0.0,
+            let ni = self.grid.index(next);
+            let best = max_over(&self.q[ni], self.available[ni]);
+            // The published code maximises over all four entries: the unavailable ones are 0.
+            let best = match self.profile.q_target {
+                QTarget::AllEntries if self.available[ni] != ActionSet::ALL => best.max(0.0),
+                _ => best,
             };
-            let mut best = init;
-            for (i, &v) in qn.iter().enumerate() {
-                if avail.0 >> i & 1 == 1 {
-                    best = best.max(v);
-                }
-            }
             reward + self.profile.gamma * best
         };
-        let i = self.grid.index(cell) * 4 + action.index();
-        let before = self.q[i];
+        let entry = &mut self.q[self.grid.index(cell)][action.index()];
+        let before = *entry;
         let after = before + self.profile.alpha * (target - before);
-        self.q[i] = after;
+        *entry = after;
         (before, after)
     }
 }
 
-/// Inverse-CDF sampling over `support` in index order.
-fn sample(p: &Probs, support: ActionSet, u: f64) -> Action {
-    let mut acc = 0.0;
-    let mut last = None;
-    for a in support.iter() {
-        if p[a.index()] > 0.0 {
-            acc += p[a.index()];
-            last = Some(a);
-            if u < acc {
-                return a;
-            }
-        }
+/// Inverse-CDF sampling in index order: the first action whose cumulative weight exceeds
+/// `threshold` (a uniform draw scaled to the weights' total). The weights are 0 outside
+/// `support`.
+///
+/// Branch-free: the index is the number of cumulative sums at or below the threshold, so
+/// the step does not stall on a mispredicted branch per action.
+#[inline]
+fn sample(w: &Probs, support: ActionSet, threshold: f64) -> Action {
+    let c0 = w[0];
+    let c1 = c0 + w[1];
+    let c2 = c1 + w[2];
+    let i =
+        usize::from(threshold >= c0) + usize::from(threshold >= c1) + usize::from(threshold >= c2);
+    if w[i] > 0.0 {
+        return Action::from_index(i);
     }
-    // Rounding left `acc` a hair under 1: the last action with mass takes the remainder.
-    last.or_else(|| support.iter().next())
+    // Rounding left the total a hair under the threshold: the last action with mass takes
+    // the rest.
+    (0..4)
+        .rev()
+        .find(|&k| w[k] > 0.0)
+        .map(Action::from_index)
+        .or_else(|| support.iter().next())
         .expect("the support is never empty")
 }
 
@@ -537,7 +560,7 @@ mod tests {
                 }
                 r => panic!("unexpected rule {r:?}"),
             }
-            assert!((d.final_probs.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!((d.final_probs.probs().iter().sum::<f64>() - 1.0).abs() < 1e-12);
         }
         assert!(
             explore > 60 && exploit > 60,
@@ -561,8 +584,8 @@ mod tests {
             (BoostSource::BestAction, Action::Right, 1)
         );
         // Q all zero: uniform 1/4, Right scaled by 1.5 → 1.5/4.5.
-        assert!((d.final_probs[Action::Right.index()] - 1.5 / 4.5).abs() < 1e-12);
-        assert!((d.final_probs[Action::Up.index()] - 1.0 / 4.5).abs() < 1e-12);
+        assert!((d.final_probs.probs()[Action::Right.index()] - 1.5 / 4.5).abs() < 1e-12);
+        assert!((d.final_probs.probs()[Action::Up.index()] - 1.0 / 4.5).abs() < 1e-12);
         // Attending: no boost. An explored cell (has A_good): no boost.
         assert!(
             l.decide(0, 0, Cell::new(4, 4), true, 0.5, &mut rng)

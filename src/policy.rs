@@ -1,8 +1,8 @@
 //! The probability arithmetic: Boltzmann exploration, the policy-shaping factor and their
 //! combination, all numerically stable (no NaN, no 0/0) for any finite Q, any δ and τ > 0.
 //!
-//! `libm` is used rather than the platform's `exp`/`ln` so results are bit-identical on every
-//! machine.
+//! `libm` and this module's own `exp_fast` are used rather than the platform's `exp`/`ln`, so
+//! results are bit-identical on every machine.
 
 use crate::task::ActionSet;
 
@@ -63,90 +63,286 @@ fn has(mask: ActionSet, i: usize) -> bool {
     mask.0 >> i & 1 == 1
 }
 
-/// `exp(x_a − max)` over `mask`, 0 elsewhere, and their sum. `mask` must not be empty.
-#[inline]
-fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
-    let mut m = f64::NEG_INFINITY;
-    for (i, &x) in logits.iter().enumerate() {
-        if has(mask, i) {
-            m = m.max(x);
-        }
-    }
-    let mut out = [0.0; 4];
-    let mut sum = 0.0;
-    if m == f64::NEG_INFINITY {
-        // Every logit is −∞: no information, so uniform over the mask.
-        for (i, o) in out.iter_mut().enumerate() {
-            if has(mask, i) {
-                *o = 1.0;
-                sum += 1.0;
+/// `1.0` on the actions of each mask, `0.0` elsewhere: multiplying by a row applies a mask
+/// without a branch per action.
+const MASK_ONES: [[f64; 4]; 16] = {
+    let mut t = [[0.0; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut i = 0;
+        while i < 4 {
+            if m >> i & 1 == 1 {
+                t[m][i] = 1.0;
             }
+            i += 1;
         }
-        return (out, sum);
+        m += 1;
     }
-    for (i, o) in out.iter_mut().enumerate() {
-        if has(mask, i) {
-            let d = logits[i] - m;
-            // exp(0) = 1 exactly: the largest entry needs no call.
-            *o = if d == 0.0 { 1.0 } else { libm::exp(d) };
-            sum += *o;
-        }
-    }
-    (out, sum)
+    t
+};
+
+/// `1.0`/`0.0` per action of `mask`.
+#[inline]
+fn mask_ones(mask: ActionSet) -> &'static Probs {
+    &MASK_ONES[usize::from(mask.0 & 15)]
 }
 
-/// Divide by `sum` (the total over the mask; entries outside it are 0); `None` if the sum is
-/// too small to trust.
+/// `max` for values known not to be NaN: one instruction, where `f64::max` spends several
+/// on NaN handling.
 #[inline]
-fn normalised(mut w: Probs, sum: f64) -> Option<Probs> {
-    if sum.is_nan() || sum < UNDERFLOW_GUARD || sum.is_infinite() {
-        return None;
+fn max_of(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// `exp(x_a − max)` over `mask`, 0 elsewhere, and their sum. `mask` must not be empty and
+/// the logits must not be NaN.
+#[inline(always)]
+fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
+    let masked = masked_values(logits, mask);
+    let m = max_of(max_of(masked[0], masked[1]), max_of(masked[2], masked[3]));
+    if m == f64::NEG_INFINITY {
+        // Every logit is −∞: no information, so uniform over the mask.
+        return (*mask_ones(mask), f64::from(mask.len()));
     }
-    for v in &mut w {
-        *v /= sum;
+    let mut out = [0.0; 4];
+    for (o, &x) in out.iter_mut().zip(&masked) {
+        let d = x - m;
+        // exp(0) = 1 exactly, and the actions outside the mask are 0: neither needs a call.
+        if d >= EXP_FAST_MIN {
+            *o = if d == 0.0 { 1.0 } else { exp_fast(d) };
+        } else if d > f64::NEG_INFINITY {
+            *o = libm::exp(d);
+        }
     }
-    Some(w)
+    (out, (out[0] + out[1]) + (out[2] + out[3]))
+}
+
+/// The largest of `values` over `mask` (`−∞` for an empty mask); the values must not be NaN.
+#[inline]
+pub fn max_over(values: &Probs, mask: ActionSet) -> f64 {
+    let v = masked_values(values, mask);
+    // A balanced tree: two levels of dependent `max` instead of three.
+    max_of(max_of(v[0], v[1]), max_of(v[2], v[3]))
+}
+
+/// `values` with the actions outside `mask` set to `−∞` (the values must be finite or −∞).
+#[inline(always)]
+fn masked_values(values: &Probs, mask: ActionSet) -> Probs {
+    let excluded = &MASK_EXCLUDED[usize::from(mask.0 & 15)];
+    std::array::from_fn(|i| values[i] + excluded[i])
+}
+
+/// `0` on the actions of each mask, `−∞` elsewhere: added to logits, it removes the others
+/// from a maximum.
+const MASK_EXCLUDED: [[f64; 4]; 16] = {
+    let mut t = [[f64::NEG_INFINITY; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut i = 0;
+        while i < 4 {
+            if m >> i & 1 == 1 {
+                t[m][i] = 0.0;
+            }
+            i += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// `2^(j/64)` for `j` in `0..64`, correctly rounded (checked against `libm::exp2` in the tests).
+const EXP2_SIXTY_FOURTHS: [u64; 64] = [
+    0x3ff0000000000000,
+    0x3ff02c9a3e778061,
+    0x3ff059b0d3158574,
+    0x3ff0874518759bc8,
+    0x3ff0b5586cf9890f,
+    0x3ff0e3ec32d3d1a2,
+    0x3ff11301d0125b51,
+    0x3ff1429aaea92de0,
+    0x3ff172b83c7d517b,
+    0x3ff1a35beb6fcb75,
+    0x3ff1d4873168b9aa,
+    0x3ff2063b88628cd6,
+    0x3ff2387a6e756238,
+    0x3ff26b4565e27cdd,
+    0x3ff29e9df51fdee1,
+    0x3ff2d285a6e4030b,
+    0x3ff306fe0a31b715,
+    0x3ff33c08b26416ff,
+    0x3ff371a7373aa9cb,
+    0x3ff3a7db34e59ff7,
+    0x3ff3dea64c123422,
+    0x3ff4160a21f72e2a,
+    0x3ff44e086061892d,
+    0x3ff486a2b5c13cd0,
+    0x3ff4bfdad5362a27,
+    0x3ff4f9b2769d2ca7,
+    0x3ff5342b569d4f82,
+    0x3ff56f4736b527da,
+    0x3ff5ab07dd485429,
+    0x3ff5e76f15ad2148,
+    0x3ff6247eb03a5585,
+    0x3ff6623882552225,
+    0x3ff6a09e667f3bcd,
+    0x3ff6dfb23c651a2f,
+    0x3ff71f75e8ec5f74,
+    0x3ff75feb564267c9,
+    0x3ff7a11473eb0187,
+    0x3ff7e2f336cf4e62,
+    0x3ff82589994cce13,
+    0x3ff868d99b4492ed,
+    0x3ff8ace5422aa0db,
+    0x3ff8f1ae99157736,
+    0x3ff93737b0cdc5e5,
+    0x3ff97d829fde4e50,
+    0x3ff9c49182a3f090,
+    0x3ffa0c667b5de565,
+    0x3ffa5503b23e255d,
+    0x3ffa9e6b5579fdbf,
+    0x3ffae89f995ad3ad,
+    0x3ffb33a2b84f15fb,
+    0x3ffb7f76f2fb5e47,
+    0x3ffbcc1e904bc1d2,
+    0x3ffc199bdd85529c,
+    0x3ffc67f12e57d14b,
+    0x3ffcb720dcef9069,
+    0x3ffd072d4a07897c,
+    0x3ffd5818dcfba487,
+    0x3ffda9e603db3285,
+    0x3ffdfc97337b9b5f,
+    0x3ffe502ee78b3ff6,
+    0x3ffea4afa2a490da,
+    0x3ffefa1bee615a27,
+    0x3fff50765b6e4540,
+    0x3fffa7c1819e90d8,
+];
+
+/// Below this `e^x` nears the subnormal range, where [`exp_fast`]'s scaling does not hold.
+const EXP_FAST_MIN: f64 = -708.0;
+
+/// `e^x` for `x` in `[−708, 0]` (the shifted logits of a softmax), within 1 ulp of
+/// `libm::exp`.
+///
+/// The Boltzmann step is the learner's critical path, and `libm::exp` spends a division and a
+/// five-deep polynomial on it. This is a reduction by `ln 2 / 64`, a table of `2^(j/64)` and a
+/// degree-5 polynomial in Estrin form: half the latency, no division, no branch. Like `libm`
+/// it is plain IEEE arithmetic, so it gives the same bits on every machine. Below −708 the
+/// result nears the subnormal range, where its scaling does not hold: callers use `libm`.
+#[inline]
+fn exp_fast(x: f64) -> f64 {
+    // Adding 1.5 · 2⁵² rounds to the nearest integer and leaves it in the low mantissa bits.
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    const SIXTY_FOUR_OVER_LN2: f64 = 92.332_482_616_893_66;
+    // ln 2 / 64 split so that `k · HI` is exact for every |k| < 2¹⁷.
+    const LN2_OVER_64_HI: f64 = f64::from_bits(0x3f86_2e42_fe00_0000);
+    const LN2_OVER_64_LO: f64 = f64::from_bits(0x3dbf_473d_e6af_278f);
+    let shifted = x * SIXTY_FOUR_OVER_LN2 + ROUND;
+    let k_float = shifted - ROUND;
+    let k = shifted.to_bits() as i32;
+    // |r| ≤ ln 2 / 128, where the degree-5 Taylor polynomial is exact to 4e-17.
+    let r = (x - k_float * LN2_OVER_64_HI) - k_float * LN2_OVER_64_LO;
+    let r2 = r * r;
+    // e^r − 1: kept apart from the 1 so its rounding errors stay relative to a small number.
+    let expm1 = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 + r * (1.0 / 120.0)));
+    let t = f64::from_bits(EXP2_SIXTY_FOURTHS[(k & 63) as usize]);
+    let mantissa = t + t * expm1;
+    // Multiply by 2^(k div 64) by adding to the exponent field (the result stays normal).
+    let scale = (i64::from(k >> 6) as u64) << 52;
+    f64::from_bits(mantissa.to_bits().wrapping_add(scale))
+}
+
+/// A distribution before normalisation: non-negative weights (0 outside the actions it is
+/// over) and their total. The step samples from the weights directly, so the divisions that
+/// turn them into probabilities happen only when someone looks.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Weights {
+    pub w: Probs,
+    pub total: f64,
+}
+
+/// Two distributions are equal when their probabilities are: a recorded one (normalised)
+/// equals the weights it was computed from.
+impl PartialEq for Weights {
+    fn eq(&self, other: &Self) -> bool {
+        self.probs() == other.probs()
+    }
+}
+
+impl Weights {
+    /// Already normalised probabilities.
+    pub fn normalised(probs: Probs) -> Self {
+        Weights {
+            w: probs,
+            total: 1.0,
+        }
+    }
+
+    /// The probabilities: one division and four products (a division per entry would make
+    /// the divider a bottleneck). All 0 for an empty distribution.
+    pub fn probs(&self) -> Probs {
+        if self.total > 0.0 {
+            let inverse = 1.0 / self.total;
+            self.w.map(|v| v * inverse)
+        } else {
+            [0.0; 4]
+        }
+    }
+
+    /// Whether the total is large enough to divide by safely (and finite).
+    fn well_scaled(&self) -> bool {
+        self.total >= UNDERFLOW_GUARD && self.total <= f64::MAX
+    }
 }
 
 /// `softmax(logits)` over `mask`.
-pub fn softmax(logits: &Probs, mask: ActionSet) -> Probs {
-    let (e, sum) = shifted_exp(logits, mask);
-    normalised(e, sum).expect("a shifted exponential has an entry equal to 1")
+fn softmax(logits: &Probs, mask: ActionSet) -> Probs {
+    let (w, total) = shifted_exp(logits, mask);
+    Weights { w, total }.probs()
 }
 
-/// Boltzmann logits `Q/τ`, clamped so they stay finite.
-pub fn boltzmann_logits(q: &Probs, tau: f64) -> Probs {
-    q.map(|v| clamp_logit(v / tau))
+/// Boltzmann logits `Q/τ`, clamped so they stay finite. Computed as `Q · (1/τ)`: one
+/// division instead of four on the learner's critical path.
+fn boltzmann_logits(q: &Probs, tau: f64) -> Probs {
+    let inverse = 1.0 / tau;
+    q.map(|v| clamp_logit(v * inverse))
+}
+
+/// The Boltzmann distribution `softmax(Q/τ)` over `mask`: the weights `exp((Q_a − max Q)/τ)`
+/// (the largest is exactly 1, so the total is at least 1).
+pub fn boltzmann(q: &Probs, tau: f64, mask: ActionSet) -> Weights {
+    let (w, total) = shifted_exp(&boltzmann_logits(q, tau), mask);
+    Weights { w, total }
 }
 
 /// Uniform over `mask`.
-pub fn uniform(mask: ActionSet) -> Probs {
-    let mut out = [0.0; 4];
-    let p = 1.0 / f64::from(mask.len().max(1));
-    for (i, o) in out.iter_mut().enumerate() {
-        if has(mask, i) {
-            *o = p;
-        }
+pub fn uniform(mask: ActionSet) -> Weights {
+    Weights {
+        w: *mask_ones(mask),
+        total: f64::from(mask.len()),
     }
-    out
 }
 
-/// `base_a · w_a` renormalised over `mask`, where `w` are non-negative weights given with
-/// their logs. Computed directly when the products are well scaled, in log space otherwise;
-/// if every product is 0 the result is `base` renormalised over `mask` (design: "if every term
-/// is 0, fall back to Pr_q"), or uniform over `mask` if `base` has no mass there either.
-pub fn reweight(base: &Probs, w: &Probs, log_w: &Probs, mask: ActionSet) -> Probs {
-    let mut prod = [0.0; 4];
-    let mut sum = 0.0;
-    for (i, p) in prod.iter_mut().enumerate() {
-        if has(mask, i) {
-            *p = base[i] * w[i];
-            sum += *p;
-        }
+/// `base_a · w_a` over `mask`, where `w` are non-negative weights given with their logs.
+/// Direct products when they are well scaled; otherwise the distribution is recomputed in log
+/// space, and if every product is 0 it is `base` renormalised over `mask` (design: "if every
+/// term is 0, fall back to Pr_q"), or uniform over `mask` if `base` has no mass there either.
+#[inline]
+pub fn reweight(base: &Weights, w: &Probs, log_w: &Probs, mask: ActionSet) -> Weights {
+    let ones = mask_ones(mask);
+    let prod: Probs = std::array::from_fn(|i| base.w[i] * w[i] * ones[i]);
+    let out = Weights {
+        w: prod,
+        total: (prod[0] + prod[1]) + (prod[2] + prod[3]),
+    };
+    if out.well_scaled() {
+        out
+    } else {
+        Weights::normalised(reweight_in_log_space(&base.w, log_w, mask))
     }
-    normalised(prod, sum).unwrap_or_else(|| reweight_in_log_space(base, log_w, mask))
 }
 
+/// The log-space form of [`reweight`]; `base` need not be normalised.
 #[cold]
 fn reweight_in_log_space(base: &Probs, log_w: &Probs, mask: ActionSet) -> Probs {
     let mut logits = [f64::NEG_INFINITY; 4];
@@ -156,23 +352,19 @@ fn reweight_in_log_space(base: &Probs, log_w: &Probs, mask: ActionSet) -> Probs 
         }
     }
     if (0..4).all(|i| !has(mask, i) || logits[i] == f64::NEG_INFINITY) {
-        let mut b = [0.0; 4];
-        let mut sum = 0.0;
-        for (i, v) in b.iter_mut().enumerate() {
-            if has(mask, i) {
-                *v = base[i];
-                sum += *v;
-            }
-        }
-        return normalised(b, sum).unwrap_or_else(|| uniform(mask));
+        let ones = mask_ones(mask);
+        let b: Probs = std::array::from_fn(|i| base[i] * ones[i]);
+        let restricted = Weights {
+            w: b,
+            total: (b[0] + b[1]) + (b[2] + b[3]),
+        };
+        return if restricted.well_scaled() {
+            restricted.probs()
+        } else {
+            uniform(mask).probs()
+        };
     }
     softmax(&logits, mask)
-}
-
-/// Restrict `p` to `mask` and renormalise (uniform over the mask if `p` has no mass there).
-pub fn restrict(p: &Probs, mask: ActionSet) -> Probs {
-    let ones = [1.0; 4];
-    reweight(p, &ones, &[0.0; 4], mask)
 }
 
 #[cfg(test)]
@@ -216,7 +408,7 @@ mod tests {
         let base = [0.25, 0.25, 0.5, 0.0];
         let w = [0.0; 4];
         let lw = [f64::NEG_INFINITY; 4];
-        let p = reweight(&base, &w, &lw, ActionSet(0b0111));
+        let p = reweight(&Weights::normalised(base), &w, &lw, ActionSet(0b0111)).probs();
         assert_eq!(p, base);
     }
 
@@ -226,16 +418,68 @@ mod tests {
         let (w0, l0) = pr_c(-1_000_000, 0.9);
         let (w1, l1) = pr_c(-999_999, 0.9);
         let p = reweight(
-            &[0.5, 0.5, 0.0, 0.0],
+            &Weights::normalised([0.5, 0.5, 0.0, 0.0]),
             &[w0, w1, 0.0, 0.0],
             &[l0, l1, 0.0, 0.0],
             ActionSet(0b0011),
-        );
+        )
+        .probs();
         // One label apart, the ratio is C/(1−C) = 9 however deep in the tail.
         assert!(close(p[1], 0.9, 1e-9) && close(p[0], 0.1, 1e-9), "{p:?}");
     }
 
+    /// Distance in units in the last place between two non-negative doubles.
+    fn ulps_apart(a: f64, b: f64) -> u64 {
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    #[test]
+    fn the_exp_table_holds_powers_of_two() {
+        for (j, &bits) in EXP2_SIXTY_FOURTHS.iter().enumerate() {
+            let t = f64::from_bits(bits);
+            let reference = libm::exp2(j as f64 / 64.0);
+            assert!(
+                (t - reference).abs() <= f64::EPSILON * reference,
+                "2^({j}/64): table {t}, libm {reference}"
+            );
+        }
+    }
+
+    #[test]
+    fn exp_fast_agrees_with_libm() {
+        assert_eq!(exp_fast(0.0), 1.0);
+        let mut worst = 0;
+        let mut x = EXP_FAST_MIN;
+        while x <= 0.0 {
+            worst = worst.max(ulps_apart(exp_fast(x), libm::exp(x)));
+            x += 0.000_731;
+        }
+        assert!(worst <= 1, "{worst} ulp from libm");
+    }
+
+    #[test]
+    fn softmax_hands_tiny_weights_to_libm() {
+        // Gaps past −708 (τ tiny): the small weights come from `libm`, down to subnormals and 0.
+        for gap in [707.9, 708.5, 740.0, 746.0, 1e6] {
+            let p = softmax(&[0.0, -gap, f64::NEG_INFINITY, 5.0], ActionSet(0b1011));
+            assert_eq!(p[2], 0.0);
+            let expected = libm::exp(-gap - 5.0) / (1.0 + libm::exp(-5.0) + libm::exp(-gap - 5.0));
+            assert!(
+                ulps_apart(p[1], expected) <= 2,
+                "gap {gap}: {} vs {expected}",
+                p[1]
+            );
+            assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        }
+    }
+
     proptest! {
+        #[test]
+        fn exp_fast_is_within_one_ulp_of_libm(x in -708.0f64..=0.0) {
+            prop_assert!(ulps_apart(exp_fast(x), libm::exp(x)) <= 1);
+        }
+
+
         #[test]
         fn probabilities_are_finite_and_sum_to_one(
             q in prop::array::uniform4(-1e6f64..1e6),
@@ -245,13 +489,14 @@ mod tests {
             mask in 1u8..16,
         ) {
             let mask = ActionSet(mask);
-            let pq = softmax(&boltzmann_logits(&q, tau), mask);
+            let boltzmann = boltzmann(&q, tau, mask);
+            let pq = boltzmann.probs();
             let mut w = [0.0; 4];
             let mut lw = [0.0; 4];
             for i in 0..4 {
                 (w[i], lw[i]) = pr_c(delta[i], c);
             }
-            let p = reweight(&pq, &w, &lw, mask);
+            let p = reweight(&boltzmann, &w, &lw, mask).probs();
             for probs in [pq, p] {
                 prop_assert!(probs.iter().all(|v| v.is_finite() && *v >= 0.0));
                 prop_assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-9);

@@ -368,10 +368,11 @@ impl Session {
         self.pending = false;
         let d = &self.outcome.decision;
         let (cell, action, attending) = (d.cell, d.chosen, d.attending);
-        let next = self
-            .grid
-            .next(cell, action)
-            .expect("decisions choose available actions");
+        debug_assert!(
+            d.available.contains(action),
+            "decisions choose available actions"
+        );
+        let next = cell.moved(action);
         let reward = self.grid.reward(next);
         let (q_before, q_after) = self.learner.update(cell, action, next, reward);
 

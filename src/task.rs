@@ -17,6 +17,16 @@ impl Cell {
         Self { row, col }
     }
 
+    /// The neighbour in direction `a`, for a push known to stay on the grid (the caller has
+    /// checked [`Grid::available`]): no bounds test on the learner's hot path.
+    pub const fn moved(self, a: Action) -> Cell {
+        let (dr, dc) = a.delta();
+        Cell::new(
+            self.row.wrapping_add_signed(dr as i16),
+            self.col.wrapping_add_signed(dc as i16),
+        )
+    }
+
     /// Manhattan distance to another cell.
     pub fn manhattan(self, other: Cell) -> u32 {
         u32::from(self.row.abs_diff(other.row)) + u32::from(self.col.abs_diff(other.col))
@@ -207,14 +217,7 @@ impl Grid {
 
     /// Where the cup ends up; `None` if the push would leave the grid.
     pub fn next(self, c: Cell, a: Action) -> Option<Cell> {
-        if !self.available(c).contains(a) {
-            return None;
-        }
-        let (dr, dc) = a.delta();
-        Some(Cell::new(
-            (i32::from(c.row) + dr) as u16,
-            (i32::from(c.col) + dc) as u16,
-        ))
+        self.available(c).contains(a).then(|| c.moved(a))
     }
 
     /// Reward for entering `c`.
