@@ -643,6 +643,27 @@ mod tests {
     }
 
     #[test]
+    fn a_scanning_rule_keeps_its_scan_sets_whatever_the_profile_is_called() {
+        // The `paper` profile with only the Best Action rule switched to the published scan.
+        let profile = Profile {
+            best_action: BestActionRule::FirstPositiveCell,
+            ..Profile::paper()
+        };
+        let mut l = learner(profile, Algorithm::BestAction);
+        l.memory_mut()
+            .record(Cell::new(2, 2), Action::Down, LabelValue::Good);
+        let mut rng = RunStreams::new(4, 0);
+        let b = l
+            .decide(0, 0, Cell::new(4, 4), false, 0.5, &mut rng)
+            .boost
+            .expect("the scan finds the labelled cell");
+        assert_eq!(
+            (b.action, b.from_cell),
+            (Action::Down, Some(Cell::new(2, 2)))
+        );
+    }
+
+    #[test]
     fn argmax_breaks_exact_ties_uniformly() {
         let mut rng = crate::rng::StreamRng::new(5, 0, crate::rng::Stream::Policy);
         let p = [0.25; 4];

@@ -63,23 +63,26 @@ fn has(mask: ActionSet, i: usize) -> bool {
     mask.0 >> i & 1 == 1
 }
 
-/// `1.0` on the actions of each mask, `0.0` elsewhere: multiplying by a row applies a mask
-/// without a branch per action.
-const MASK_ONES: [[f64; 4]; 16] = {
-    let mut t = [[0.0; 4]; 16];
+/// For every 4-bit mask, `inside` on its actions and `outside` elsewhere: applying a mask by
+/// arithmetic with a row instead of a branch per action.
+const fn mask_table(inside: f64, outside: f64) -> [[f64; 4]; 16] {
+    let mut t = [[outside; 4]; 16];
     let mut m = 0;
     while m < 16 {
         let mut i = 0;
         while i < 4 {
             if m >> i & 1 == 1 {
-                t[m][i] = 1.0;
+                t[m][i] = inside;
             }
             i += 1;
         }
         m += 1;
     }
     t
-};
+}
+
+/// Multiplied by a row, it zeroes the actions outside the mask.
+const MASK_ONES: [[f64; 4]; 16] = mask_table(1.0, 0.0);
 
 /// `1.0`/`0.0` per action of `mask`.
 #[inline]
@@ -132,23 +135,8 @@ fn masked_values(values: &Probs, mask: ActionSet) -> Probs {
     std::array::from_fn(|i| values[i] + excluded[i])
 }
 
-/// `0` on the actions of each mask, `−∞` elsewhere: added to logits, it removes the others
-/// from a maximum.
-const MASK_EXCLUDED: [[f64; 4]; 16] = {
-    let mut t = [[f64::NEG_INFINITY; 4]; 16];
-    let mut m = 0;
-    while m < 16 {
-        let mut i = 0;
-        while i < 4 {
-            if m >> i & 1 == 1 {
-                t[m][i] = 0.0;
-            }
-            i += 1;
-        }
-        m += 1;
-    }
-    t
-};
+/// Added to a row, it removes the actions outside the mask from a maximum.
+const MASK_EXCLUDED: [[f64; 4]; 16] = mask_table(0.0, f64::NEG_INFINITY);
 
 /// `2^(j/64)` for `j` in `0..64`, correctly rounded (checked against `libm::exp2` in the tests).
 const EXP2_SIXTY_FOURTHS: [u64; 64] = [
