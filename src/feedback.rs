@@ -300,7 +300,11 @@ impl FeedbackMemory {
     }
     /// Everything recorded about `cell`.
     pub fn cell(&self, cell: Cell) -> &CellFeedback {
-        &self.cells[self.grid.index(cell)]
+        self.cell_at(self.grid.index(cell))
+    }
+    /// [`FeedbackMemory::cell`] by row-major index, for a caller that has it already.
+    pub fn cell_at(&self, index: usize) -> &CellFeedback {
+        &self.cells[index]
     }
     /// Labels with a verdict (+1 or −1) recorded so far.
     pub fn labels(&self) -> u64 {

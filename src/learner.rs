@@ -135,7 +135,14 @@ pub struct Boost {
 }
 
 /// Everything that went into one choice of action.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+///
+/// The three distributions (Pr_q, shaped, final) are accessors: they are formed from the
+/// step's inputs, kept here, when someone looks (the console, a recording, a verification)
+/// and during the step only when the choice needs them. A restriction that leaves one action
+/// decides by itself, and in the paper's runs AMPS restricts to one action on about two steps
+/// in five. Formed later or now, they are the same bits: the same functions of the same inputs.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(from = "DecisionRecord", into = "DecisionRecord")]
 pub struct Decision {
     /// 0-based episode.
     pub episode: u32,
@@ -145,38 +152,251 @@ pub struct Decision {
     pub attending: bool,
     pub available: ActionSet,
     pub tau: f64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub explore: Option<ExploreBranch>,
-    /// The base distribution: Boltzmann (or the ε-mix).
-    #[serde(with = "as_probs")]
-    pub pr_q: Weights,
     /// The policy-shaping factor, when it is applied.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pr_c: Option<Probs>,
-    /// `Pr_q · Pr_c` (equal to `pr_q` when shaping is off).
-    #[serde(with = "as_probs")]
-    pub shaped: Weights,
     pub rule: Rule,
     /// Actions the AMPS restriction removed.
     pub masked: ActionSet,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub boost: Option<Boost>,
-    /// The distribution the action came from (argmax profiles: the largest entry).
-    #[serde(with = "as_probs")]
-    pub final_probs: Weights,
     pub chosen: Action,
+    basis: Basis,
 }
 
-/// Distributions are recorded as probabilities; read back, they are already normalised.
-mod as_probs {
-    use crate::policy::{Probs, Weights};
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+/// What a decision's distributions are formed from.
+#[derive(Debug, Clone, Copy)]
+enum Basis {
+    /// Decided by this build's learner: its inputs as they were at the step.
+    Inputs(StepInputs),
+    /// Read from a recording: the distributions as written.
+    Recorded {
+        pr_q: Probs,
+        shaped: Probs,
+        final_probs: Probs,
+    },
+}
 
-    pub fn serialize<S: Serializer>(w: &Weights, s: S) -> Result<S::Ok, S::Error> {
-        w.probs().serialize(s)
+impl Default for Basis {
+    fn default() -> Self {
+        Basis::Recorded {
+            pr_q: [0.0; 4],
+            shaped: [0.0; 4],
+            final_probs: [0.0; 4],
+        }
     }
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Weights, D::Error> {
-        Probs::deserialize(d).map(Weights::normalised)
+}
+
+/// The learner state a decision's distributions depend on, copied at the step (Q and the
+/// feedback change after it).
+#[derive(Debug, Clone, Copy)]
+struct StepInputs {
+    /// The cell's Q row.
+    q: Probs,
+    /// `ln Pr_c`, for the log-space fallback of shaping.
+    log_pr_c: Probs,
+    /// Pr_c reweights Pr_q: shaping is on and the cell has labels (with none, every Pr_c is
+    /// ½ and shaping changes nothing).
+    shapes: bool,
+    /// The actions the final distribution is over: the restriction's, plus a revived boost.
+    support: ActionSet,
+}
+
+/// A decision's distributions, as weights.
+#[derive(Debug, Clone, Copy)]
+struct Distributions {
+    pr_q: Weights,
+    shaped: Weights,
+    final_probs: Weights,
+}
+
+impl Decision {
+    /// The base distribution: Boltzmann (or the ε-mix).
+    pub fn pr_q(&self) -> Probs {
+        self.distributions().pr_q.probs()
+    }
+
+    /// `Pr_q · Pr_c` (equal to Pr_q when shaping is off).
+    pub fn shaped(&self) -> Probs {
+        self.distributions().shaped.probs()
+    }
+
+    /// The distribution the action came from (argmax profiles: the largest entry).
+    pub fn final_probs(&self) -> Probs {
+        self.distributions().final_probs.probs()
+    }
+
+    fn distributions(&self) -> Distributions {
+        match &self.basis {
+            Basis::Inputs(inputs) => form_distributions(
+                &inputs.q,
+                self.tau,
+                self.available,
+                self.explore,
+                match &self.pr_c {
+                    Some(pr_c) if inputs.shapes => Some((pr_c, &inputs.log_pr_c)),
+                    _ => None,
+                },
+                inputs.support,
+                self.boost.as_ref(),
+            ),
+            Basis::Recorded {
+                pr_q,
+                shaped,
+                final_probs,
+            } => Distributions {
+                pr_q: Weights::normalised(*pr_q),
+                shaped: Weights::normalised(*shaped),
+                final_probs: Weights::normalised(*final_probs),
+            },
+        }
+    }
+}
+
+/// A step's distributions, each from the one before: Boltzmann or uniform over `available`,
+/// then shaping by Pr_c (given with ln Pr_c, when it applies), then the restriction to
+/// `support` and the boost.
+#[inline]
+fn form_distributions(
+    q: &Probs,
+    tau: f64,
+    available: ActionSet,
+    explore: Option<ExploreBranch>,
+    shaping: Option<(&Probs, &Probs)>,
+    support: ActionSet,
+    boost: Option<&Boost>,
+) -> Distributions {
+    let pr_q = base_distribution(q, tau, available, explore);
+    let shaped = shape(&pr_q, shaping, available);
+    let final_probs = restrict_and_boost(&shaped, support, available, boost);
+    Distributions {
+        pr_q,
+        shaped,
+        final_probs,
+    }
+}
+
+/// Pr_q: Boltzmann over the available actions, or uniform on the ε-mix's uniform branch.
+#[inline]
+fn base_distribution(
+    q: &Probs,
+    tau: f64,
+    available: ActionSet,
+    explore: Option<ExploreBranch>,
+) -> Weights {
+    match explore {
+        Some(ExploreBranch::Uniform) => uniform(available),
+        _ => boltzmann(q, tau, available),
+    }
+}
+
+/// Pr_q · Pr_c, when shaping applies (given as Pr_c and ln Pr_c).
+#[inline]
+fn shape(pr_q: &Weights, shaping: Option<(&Probs, &Probs)>, available: ActionSet) -> Weights {
+    match shaping {
+        Some((pr_c, log_pr_c)) => reweight(pr_q, pr_c, log_pr_c, available),
+        None => *pr_q,
+    }
+}
+
+/// The shaped distribution restricted to `support`, with the boost applied.
+#[inline]
+fn restrict_and_boost(
+    shaped: &Weights,
+    support: ActionSet,
+    available: ActionSet,
+    boost: Option<&Boost>,
+) -> Weights {
+    match boost {
+        None if support == available => *shaped,
+        None => reweight(shaped, &[1.0; 4], &[0.0; 4], support),
+        Some(b) => {
+            let mut weights = [1.0; 4];
+            let mut log_weights = [0.0; 4];
+            weights[b.action.index()] = b.factor;
+            log_weights[b.action.index()] = libm::log(b.factor);
+            reweight(shaped, &weights, &log_weights, support)
+        }
+    }
+}
+
+/// A decision as recorded: the distributions as probabilities. Two decisions are equal when
+/// their records are, so a decision read back equals the one it was written from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct DecisionRecord {
+    episode: u32,
+    step: u32,
+    cell: Cell,
+    attending: bool,
+    available: ActionSet,
+    tau: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    explore: Option<ExploreBranch>,
+    pr_q: Probs,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pr_c: Option<Probs>,
+    shaped: Probs,
+    rule: Rule,
+    masked: ActionSet,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    boost: Option<Boost>,
+    final_probs: Probs,
+    chosen: Action,
+}
+
+impl From<Decision> for DecisionRecord {
+    fn from(d: Decision) -> Self {
+        let Distributions {
+            pr_q,
+            shaped,
+            final_probs,
+        } = d.distributions();
+        DecisionRecord {
+            episode: d.episode,
+            step: d.step,
+            cell: d.cell,
+            attending: d.attending,
+            available: d.available,
+            tau: d.tau,
+            explore: d.explore,
+            pr_q: pr_q.probs(),
+            pr_c: d.pr_c,
+            shaped: shaped.probs(),
+            rule: d.rule,
+            masked: d.masked,
+            boost: d.boost,
+            final_probs: final_probs.probs(),
+            chosen: d.chosen,
+        }
+    }
+}
+
+impl From<DecisionRecord> for Decision {
+    fn from(r: DecisionRecord) -> Self {
+        Decision {
+            episode: r.episode,
+            step: r.step,
+            cell: r.cell,
+            attending: r.attending,
+            available: r.available,
+            tau: r.tau,
+            explore: r.explore,
+            pr_c: r.pr_c,
+            rule: r.rule,
+            masked: r.masked,
+            boost: r.boost,
+            chosen: r.chosen,
+            basis: Basis::Recorded {
+                pr_q: r.pr_q,
+                shaped: r.shaped,
+                final_probs: r.final_probs,
+            },
+        }
+    }
+}
+
+impl PartialEq for Decision {
+    fn eq(&self, other: &Self) -> bool {
+        DecisionRecord::from(*self) == DecisionRecord::from(*other)
     }
 }
 
@@ -191,8 +411,13 @@ pub struct Learner {
     /// The available actions per cell, looked up rather than recomputed on the hot path.
     available: Vec<ActionSet>,
     memory: FeedbackMemory,
-    /// `ln(boost)`, for the log-space fallback of a boosted step.
-    log_boost: f64,
+    /// What the algorithm does, settled once rather than matched every step: labels reweight
+    /// the Boltzmann distribution; attention restricts the actions; unexplored cells boost.
+    shaping: bool,
+    restricts: bool,
+    boosts: bool,
+    /// The Q target maximises over all four entries (the published code).
+    target_over_all_entries: bool,
 }
 
 impl Learner {
@@ -215,7 +440,10 @@ impl Learner {
                 .map(|i| grid.available(grid.cell(i)))
                 .collect(),
             memory,
-            log_boost: libm::log(profile.boost),
+            shaping: profile.shaping && algorithm.uses_labels(),
+            restricts: algorithm.uses_attention(),
+            boosts: matches!(algorithm, Algorithm::BestAction | Algorithm::Similarity),
+            target_over_all_entries: profile.q_target == QTarget::AllEntries,
             profile,
         }
     }
@@ -284,30 +512,19 @@ impl Learner {
         let ci = self.grid.index(cell);
         let available = self.available[ci];
         let q = &self.q[ci];
-
-        let (pr_q, explore) = match p.exploration {
-            Exploration::Boltzmann => (boltzmann(q, tau, available), None),
-            Exploration::EpsilonSoftmax { epsilon } => {
-                if rng.explore.uniform() < epsilon {
-                    (uniform(available), Some(ExploreBranch::Uniform))
-                } else {
-                    (boltzmann(q, tau, available), Some(ExploreBranch::Softmax))
-                }
-            }
+        let explore = match p.exploration {
+            Exploration::Boltzmann => None,
+            Exploration::EpsilonSoftmax { epsilon } => Some(if rng.explore.uniform() < epsilon {
+                ExploreBranch::Uniform
+            } else {
+                ExploreBranch::Softmax
+            }),
         };
 
-        let feedback = self.memory.cell(cell);
+        let feedback = self.memory.cell_at(ci);
         let seen = feedback.seen.intersect(available);
-        let shaping = p.shaping && self.algorithm.uses_labels();
-        // With no labels in the cell every Pr_c is ½ and shaping changes nothing.
-        let shaped = if shaping && !seen.is_empty() {
-            reweight(&pr_q, &feedback.pr_c, &feedback.log_pr_c, available)
-        } else {
-            pr_q
-        };
-
         let good = feedback.good;
-        let (rule, allowed) = if !self.algorithm.uses_attention() {
+        let (rule, allowed) = if !self.restricts {
             (Rule::Plain, available)
         } else if attending {
             if rng.coin.coin() {
@@ -333,40 +550,54 @@ impl Learner {
             )
         };
 
-        let boost = if attending {
+        let mut support = allowed;
+        let boost = if attending || !self.boosts {
             None
         } else {
             self.boost_target(cell, available, seen, good)
-        };
-        let revive = p.boost_apply == BoostApply::ReviveFromUnmasked;
-        let mut support = allowed;
-        let mut weights = [1.0; 4];
-        let mut log_weights = [0.0; 4];
-        let boost = boost.map(|mut b| {
-            if revive {
+        }
+        .map(|mut b| {
+            if p.boost_apply == BoostApply::ReviveFromUnmasked {
                 support = support.with(b.action);
             }
             b.effective = support.contains(b.action);
-            weights[b.action.index()] = b.factor;
-            log_weights[b.action.index()] = self.log_boost;
             b
         });
-        let final_probs = if support == available && boost.is_none() {
-            shaped
-        } else {
-            reweight(&shaped, &weights, &log_weights, support)
-        };
 
-        // From the weights themselves: no normalisation on the step's critical path.
-        let chosen = match p.selection {
-            Selection::Sample => sample(
-                &final_probs.w,
+        let shapes = self.shaping && !seen.is_empty();
+        // On the learner's own rows rather than the copies the decision keeps, so the choice
+        // never waits for a copy to land.
+        let final_weights = || {
+            let pr_q = base_distribution(q, tau, available, explore);
+            let shaping = shapes.then_some((&feedback.pr_c, &feedback.log_pr_c));
+            restrict_and_boost(
+                &shape(&pr_q, shaping, available),
                 support,
-                rng.policy.uniform() * final_probs.total,
-            ),
-            Selection::Argmax => argmax_random_ties(&final_probs.w, support, &mut rng.policy),
+                available,
+                boost.as_ref(),
+            )
+        };
+        let chosen = match (support.only(), p.selection) {
+            // One action left: the distribution is all on it. The draw is spent all the same,
+            // so the stream stays in step with a run that formed the distribution.
+            (Some(only), Selection::Sample) => {
+                rng.policy.uniform();
+                only
+            }
+            // Argmax draws only to break ties, and one action has none.
+            (Some(only), Selection::Argmax) => only,
+            // From the weights themselves: no normalisation on the step's critical path.
+            (None, Selection::Sample) => {
+                let f = final_weights();
+                sample(&f.w, support, rng.policy.uniform() * f.total)
+            }
+            (None, Selection::Argmax) => {
+                argmax_random_ties(&final_weights().w, support, &mut rng.policy)
+            }
         };
 
+        // Field by field into the step loop's own slot: building a whole `Decision` and
+        // moving it in costs a copy of every byte.
         out.episode = episode;
         out.step = step;
         out.cell = cell;
@@ -374,14 +605,21 @@ impl Learner {
         out.available = available;
         out.tau = tau;
         out.explore = explore;
-        out.pr_q = pr_q;
-        out.pr_c = shaping.then_some(feedback.pr_c);
-        out.shaped = shaped;
+        out.pr_c = if self.shaping {
+            Some(feedback.pr_c)
+        } else {
+            None
+        };
         out.rule = rule;
         out.masked = available.minus(allowed);
         out.boost = boost;
-        out.final_probs = final_probs;
         out.chosen = chosen;
+        out.basis = Basis::Inputs(StepInputs {
+            q: *q,
+            log_pr_c: feedback.log_pr_c,
+            shapes,
+            support,
+        });
     }
 
     fn boost_target(
@@ -437,9 +675,10 @@ impl Learner {
             let ni = self.grid.index(next);
             let best = max_over(&self.q[ni], self.available[ni]);
             // The published code maximises over all four entries: the unavailable ones are 0.
-            let best = match self.profile.q_target {
-                QTarget::AllEntries if self.available[ni] != ActionSet::ALL => best.max(0.0),
-                _ => best,
+            let best = if self.target_over_all_entries && self.available[ni] != ActionSet::ALL {
+                best.max(0.0)
+            } else {
+                best
             };
             reward + self.profile.gamma * best
         };
@@ -560,7 +799,7 @@ mod tests {
                 }
                 r => panic!("unexpected rule {r:?}"),
             }
-            assert!((d.final_probs.probs().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!((d.final_probs().iter().sum::<f64>() - 1.0).abs() < 1e-12);
         }
         assert!(
             explore > 60 && exploit > 60,
@@ -569,6 +808,44 @@ mod tests {
         // Unattended: only good actions.
         let d = l.decide(0, 0, s, false, 0.5, &mut rng);
         assert_eq!((d.rule, d.chosen), (Rule::GoodOnly, Action::Down));
+    }
+
+    #[test]
+    fn a_restriction_to_one_action_spends_the_policy_draw_all_the_same() {
+        let mut l = learner(Profile::paper(), Algorithm::Amps);
+        let s = Cell::new(3, 3);
+        l.memory_mut().record(s, Action::Down, LabelValue::Good);
+        let mut rng = RunStreams::new(11, 0);
+        let mut untouched = RunStreams::new(11, 0);
+        let d = l.decide(0, 0, s, false, 0.5, &mut rng);
+        assert_eq!((d.rule, d.chosen), (Rule::GoodOnly, Action::Down));
+        // Formed on demand, the distribution is all on the one action left.
+        assert_eq!(d.final_probs(), [0.0, 1.0, 0.0, 0.0]);
+        assert!((d.pr_q().iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        // One draw spent, as a run that sampled from the distribution would have.
+        untouched.policy.uniform();
+        assert_eq!(rng.policy.next_u64(), untouched.policy.next_u64());
+    }
+
+    #[test]
+    fn a_decision_read_back_equals_the_one_recorded() {
+        let mut l = learner(Profile::paper(), Algorithm::Similarity);
+        l.memory_mut()
+            .record(Cell::new(1, 1), Action::Right, LabelValue::Good);
+        l.memory_mut()
+            .record(Cell::new(4, 4), Action::Up, LabelValue::Bad);
+        let mut rng = RunStreams::new(3, 0);
+        for cell in [Cell::new(4, 4), Cell::new(2, 5), Cell::new(0, 0)] {
+            let d = l.decide(1, 2, cell, false, 0.3, &mut rng);
+            let json = serde_json::to_string(&d).unwrap();
+            let back: Decision = serde_json::from_str(&json).unwrap();
+            assert_eq!(back, d);
+            assert_eq!(
+                (back.pr_q(), back.shaped(), back.final_probs()),
+                (d.pr_q(), d.shaped(), d.final_probs())
+            );
+            assert_eq!(serde_json::to_string(&back).unwrap(), json);
+        }
     }
 
     #[test]
@@ -584,8 +861,8 @@ mod tests {
             (BoostSource::BestAction, Action::Right, 1)
         );
         // Q all zero: uniform 1/4, Right scaled by 1.5 → 1.5/4.5.
-        assert!((d.final_probs.probs()[Action::Right.index()] - 1.5 / 4.5).abs() < 1e-12);
-        assert!((d.final_probs.probs()[Action::Up.index()] - 1.0 / 4.5).abs() < 1e-12);
+        assert!((d.final_probs()[Action::Right.index()] - 1.5 / 4.5).abs() < 1e-12);
+        assert!((d.final_probs()[Action::Up.index()] - 1.0 / 4.5).abs() < 1e-12);
         // Attending: no boost. An explored cell (has A_good): no boost.
         assert!(
             l.decide(0, 0, Cell::new(4, 4), true, 0.5, &mut rng)

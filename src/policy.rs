@@ -290,10 +290,21 @@ fn softmax(logits: &Probs, mask: ActionSet) -> Probs {
 }
 
 /// Boltzmann logits `Q/τ`, clamped so they stay finite. Computed as `Q · (1/τ)`: one
-/// division instead of four on the learner's critical path.
+/// division instead of four on the learner's critical path. Clamping is a no-op for any
+/// logit in range, so it is done only when one is not: a test instead of two operations on
+/// the path.
+#[inline]
 fn boltzmann_logits(q: &Probs, tau: f64) -> Probs {
     let inverse = 1.0 / tau;
-    q.map(|v| clamp_logit(v * inverse))
+    let logits = q.map(|v| v * inverse);
+    let in_range = logits
+        .iter()
+        .fold(true, |all, v| all & (v.abs() <= LOGIT_LIMIT));
+    if in_range {
+        logits
+    } else {
+        logits.map(clamp_logit)
+    }
 }
 
 /// The Boltzmann distribution `softmax(Q/τ)` over `mask`: the weights `exp((Q_a − max Q)/τ)`
@@ -318,7 +329,9 @@ pub fn uniform(mask: ActionSet) -> Weights {
 #[inline]
 pub fn reweight(base: &Weights, w: &Probs, log_w: &Probs, mask: ActionSet) -> Weights {
     let ones = mask_ones(mask);
-    let prod: Probs = std::array::from_fn(|i| base.w[i] * w[i] * ones[i]);
+    // `w` is masked before it meets `base`: the same products (the mask is 0 or 1 and every
+    // factor is finite and non-negative), with one multiplication on the step's path, not two.
+    let prod: Probs = std::array::from_fn(|i| base.w[i] * (w[i] * ones[i]));
     let out = Weights {
         w: prod,
         total: (prod[0] + prod[1]) + (prod[2] + prod[3]),

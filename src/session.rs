@@ -223,7 +223,12 @@ pub struct Session {
     attending_now: bool,
     /// Whether `outcome.decision` holds a decision not yet committed.
     pending: bool,
-    last: Option<StepRef>,
+    /// The schedule's attention for this episode, looked up once per episode.
+    episode_attention: bool,
+    /// The per-step attention probability, if the schedule is per step.
+    per_step_attention: Option<f64>,
+    /// The last committed step's cell and action (its index is `index − 1`).
+    last_pair: (Cell, Action),
     /// The step being decided and then committed, in place: the hot loop copies nothing. Its
     /// fields other than the decision are the last committed step's until the next commit.
     outcome: StepOutcome,
@@ -260,7 +265,9 @@ impl Session {
             attention_override,
             attending_now: false,
             pending: false,
-            last: None,
+            episode_attention: config.attention.attends_episode(0),
+            per_step_attention: config.attention.per_step(),
+            last_pair: (grid.start(), Action::Up),
             outcome: StepOutcome::default(),
             index: 0,
             acc_return: 0.0,
@@ -269,7 +276,7 @@ impl Session {
             summaries: Vec::with_capacity(config.episodes.min(1024) as usize),
             config,
         };
-        s.attending_now = s.scheduled_attention();
+        s.attending_now = s.episode_attention;
         Ok(s)
     }
 
@@ -311,7 +318,12 @@ impl Session {
         self.pending.then_some(&self.outcome.decision)
     }
     pub fn last_step(&self) -> Option<StepRef> {
-        self.last
+        let (cell, action) = self.last_pair;
+        self.index.checked_sub(1).map(|index| StepRef {
+            index,
+            cell,
+            action,
+        })
     }
     pub fn summaries(&self) -> &[EpisodeSummary] {
         &self.summaries
@@ -319,19 +331,15 @@ impl Session {
     /// Whether the teacher is attending now (for the next step). Per-step schedules decide at
     /// each step; between steps this shows the last step's draw.
     pub fn attending(&self) -> bool {
-        match (self.attention_override, self.config.attention.per_step()) {
+        match (self.attention_override, self.per_step_attention) {
             (Some(on), _) => on,
             (None, Some(_)) => self.attending_now,
-            (None, None) => self.config.attention.attends_episode(self.episode),
+            (None, None) => self.episode_attention,
         }
     }
     /// Verdict labels given so far.
     pub fn labels_given(&self) -> u64 {
         self.learner.memory().labels()
-    }
-
-    fn scheduled_attention(&self) -> bool {
-        self.config.attention.attends_episode(self.episode)
     }
 
     /// Choose the next action (idempotent until [`Session::commit`]): a driver with an arm
@@ -341,10 +349,10 @@ impl Session {
             return None;
         }
         if !self.pending {
-            let attending = match (self.attention_override, self.config.attention.per_step()) {
+            let attending = match (self.attention_override, self.per_step_attention) {
                 (Some(on), _) => on,
                 (None, Some(p)) => self.streams.attention.uniform() < p,
-                (None, None) => self.scheduled_attention(),
+                (None, None) => self.episode_attention,
             };
             self.attending_now = attending;
             self.learner.decide_into(
@@ -399,21 +407,22 @@ impl Session {
 
         let index = self.index;
         self.index += 1;
-        self.last = Some(StepRef {
-            index,
-            cell,
-            action,
-        });
+        self.last_pair = (cell, action);
         self.acc_return += reward;
         self.acc_attended += u32::from(attending);
         self.step += 1;
         self.cell = next;
         let reached = next == self.grid.goal();
-        let episode_end =
-            (reached || self.step >= self.config.max_steps).then(|| self.end_episode(reached));
-        let label_source = (!labels.is_empty())
-            .then(|| self.teacher.source())
-            .flatten();
+        // Written only when an episode ends: most steps store just "none".
+        self.outcome.episode_end = None;
+        if reached || self.step >= self.config.max_steps {
+            self.outcome.episode_end = Some(self.end_episode(reached));
+        }
+        let label_source = if labels.is_empty() {
+            None
+        } else {
+            self.teacher.source()
+        };
         let o = &mut self.outcome;
         o.index = index;
         o.next = next;
@@ -422,7 +431,6 @@ impl Session {
         o.q_after = q_after;
         o.label_source = label_source;
         o.labels = labels;
-        o.episode_end = episode_end;
         Some(&self.outcome)
     }
 
@@ -455,6 +463,7 @@ impl Session {
         };
         self.summaries.push(summary);
         self.episode += 1;
+        self.episode_attention = self.config.attention.attends_episode(self.episode);
         self.tau = (self.tau * p.tau_decay).max(p.tau_min);
         self.reset_episode_state();
         if self.config.attention_control == AttentionControl::Schedule {
@@ -490,7 +499,7 @@ impl Session {
                 if source != LabelSource::Key {
                     return Err(InputError::NotAnInputSource(LabelSourceName(source)));
                 }
-                let target = self.last.ok_or(InputError::NothingToLabel)?;
+                let target = self.last_step().ok_or(InputError::NothingToLabel)?;
                 if !self.attending() {
                     self.attention_override = Some(true);
                     applied.attention_turned_on = true;

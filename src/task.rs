@@ -144,6 +144,15 @@ impl ActionSet {
     pub const fn is_superset(self, other: ActionSet) -> bool {
         other.0 & !self.0 == 0
     }
+    /// The action, when the set holds exactly one.
+    pub const fn only(self) -> Option<Action> {
+        // A mask with one bit: nonzero, and clearing its lowest bit leaves nothing.
+        if self.0 != 0 && self.0 & self.0.wrapping_sub(1) == 0 {
+            Some(Action::from_index(self.0.trailing_zeros() as usize))
+        } else {
+            None
+        }
+    }
     /// The actions in index order.
     pub fn iter(self) -> impl Iterator<Item = Action> {
         Action::ALL.into_iter().filter(move |a| self.contains(*a))

@@ -75,7 +75,7 @@ pub enum EndReason {
     Finished,
     /// The operator quit.
     Quit,
-    /// Ctrl-C or SIGTERM.
+    /// Ctrl-C, SIGTERM, a hang-up, or a terminal that stopped answering.
     Interrupted,
 }
 

@@ -265,7 +265,9 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
         },
         &stop,
     );
-    let recording = app.finish(stop.load(Ordering::Relaxed));
+    // A terminal that failed or went away ends the session as an interruption too: its
+    // read error can arrive before the hang-up signal does, and the operator did not quit.
+    let recording = app.finish(stop.load(Ordering::Relaxed) || result.is_err());
     let s = app.driver().session();
     tracing::info!(
         episodes = s.summaries().len(),

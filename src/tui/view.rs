@@ -382,11 +382,11 @@ pub(crate) fn decision_panel(
             ),
             _ => ("—".to_string(), t.dim),
         };
-        let p = d.final_probs.probs()[i];
+        let p = d.final_probs()[i];
         lines.push(Line::from(vec![
             mark,
             name,
-            Span::styled(format!("{:>6.3}", d.pr_q.probs()[i]), t.text),
+            Span::styled(format!("{:>6.3}", d.pr_q()[i]), t.text),
             Span::styled(format!("{pr_c:>6}"), t.text),
             Span::styled(format!(" {amps:<6}"), amps_style),
             Span::styled(format!("{boost:>7}"), boost_style),
