@@ -228,16 +228,16 @@ impl FeedbackMemory {
         let ci = self.grid.index(cell);
         let i = ci * 4 + action.index();
         let before = self.delta_at(i);
-        match value {
-            LabelValue::Good => {
-                self.positive[i] += 1;
-                self.cells[ci].good = self.cells[ci].good.with(action);
-                self.positive_by_action[action.index()] += 1;
-                self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] += 1;
-            }
-            LabelValue::Bad => self.negative[i] += 1,
-            LabelValue::Seen => {}
-        }
+        // Counted without a branch on the verdict: a teacher's verdicts are as unpredictable
+        // as the actions they judge.
+        let good = value == LabelValue::Good;
+        let bad = value == LabelValue::Bad;
+        self.positive[i] += u32::from(good);
+        self.negative[i] += u32::from(bad);
+        self.cells[ci].good.0 |= u8::from(good) << action.index();
+        self.positive_by_action[action.index()] += u64::from(good);
+        self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] +=
+            u64::from(good);
         self.cells[ci].seen = self.cells[ci].seen.with(action);
         self.labels += u64::from(value != LabelValue::Seen);
         let after = self.delta_at(i);

@@ -153,52 +153,42 @@ pub struct Decision {
     pub available: ActionSet,
     pub tau: f64,
     pub explore: Option<ExploreBranch>,
-    /// The policy-shaping factor, when it is applied.
-    pub pr_c: Option<Probs>,
     pub rule: Rule,
     /// Actions the AMPS restriction removed.
     pub masked: ActionSet,
     pub boost: Option<Boost>,
     pub chosen: Action,
-    basis: Basis,
-}
-
-/// What a decision's distributions are formed from.
-#[derive(Debug, Clone, Copy)]
-enum Basis {
-    /// Decided by this build's learner: its inputs as they were at the step.
-    Inputs(StepInputs),
-    /// Read from a recording: the distributions as written.
-    Recorded {
-        pr_q: Probs,
-        shaped: Probs,
-        final_probs: Probs,
-    },
-}
-
-impl Default for Basis {
-    fn default() -> Self {
-        Basis::Recorded {
-            pr_q: [0.0; 4],
-            shaped: [0.0; 4],
-            final_probs: [0.0; 4],
-        }
-    }
+    /// What the distributions are formed from. Plain fields, written in place by the step.
+    inputs: StepInputs,
+    /// A decision read from a recording: its distributions as written (the inputs then
+    /// hold only Pr_c).
+    recorded: Option<RecordedDistributions>,
 }
 
 /// The learner state a decision's distributions depend on, copied at the step (Q and the
 /// feedback change after it).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct StepInputs {
     /// The cell's Q row.
     q: Probs,
-    /// `ln Pr_c`, for the log-space fallback of shaping.
+    /// `Pr_c` and its log (the log for the log-space fallback of shaping).
+    pr_c: Probs,
     log_pr_c: Probs,
-    /// Pr_c reweights Pr_q: shaping is on and the cell has labels (with none, every Pr_c is
-    /// ½ and shaping changes nothing).
+    /// The algorithm shapes by labels: Pr_c is part of the decision.
+    shaping: bool,
+    /// Pr_c reweights Pr_q: shaping, and the cell has labels (with none, every Pr_c is ½ and
+    /// shaping changes nothing).
     shapes: bool,
     /// The actions the final distribution is over: the restriction's, plus a revived boost.
     support: ActionSet,
+}
+
+/// Distributions as a recording holds them.
+#[derive(Debug, Clone, Copy)]
+struct RecordedDistributions {
+    pr_q: Probs,
+    shaped: Probs,
+    final_probs: Probs,
 }
 
 /// A decision's distributions, as weights.
@@ -210,6 +200,11 @@ struct Distributions {
 }
 
 impl Decision {
+    /// The policy-shaping factor, when it is applied.
+    pub fn pr_c(&self) -> Option<Probs> {
+        self.inputs.shaping.then_some(self.inputs.pr_c)
+    }
+
     /// The base distribution: Boltzmann (or the ε-mix).
     pub fn pr_q(&self) -> Probs {
         self.distributions().pr_q.probs()
@@ -226,29 +221,23 @@ impl Decision {
     }
 
     fn distributions(&self) -> Distributions {
-        match &self.basis {
-            Basis::Inputs(inputs) => form_distributions(
-                &inputs.q,
-                self.tau,
-                self.available,
-                self.explore,
-                match &self.pr_c {
-                    Some(pr_c) if inputs.shapes => Some((pr_c, &inputs.log_pr_c)),
-                    _ => None,
-                },
-                inputs.support,
-                self.boost.as_ref(),
-            ),
-            Basis::Recorded {
-                pr_q,
-                shaped,
-                final_probs,
-            } => Distributions {
-                pr_q: Weights::normalised(*pr_q),
-                shaped: Weights::normalised(*shaped),
-                final_probs: Weights::normalised(*final_probs),
-            },
+        if let Some(r) = &self.recorded {
+            return Distributions {
+                pr_q: Weights::normalised(r.pr_q),
+                shaped: Weights::normalised(r.shaped),
+                final_probs: Weights::normalised(r.final_probs),
+            };
         }
+        let i = &self.inputs;
+        form_distributions(
+            &i.q,
+            self.tau,
+            self.available,
+            self.explore,
+            i.shapes.then_some((&i.pr_c, &i.log_pr_c)),
+            i.support,
+            self.boost.as_ref(),
+        )
     }
 }
 
@@ -359,7 +348,7 @@ impl From<Decision> for DecisionRecord {
             tau: d.tau,
             explore: d.explore,
             pr_q: pr_q.probs(),
-            pr_c: d.pr_c,
+            pr_c: d.pr_c(),
             shaped: shaped.probs(),
             rule: d.rule,
             masked: d.masked,
@@ -380,16 +369,20 @@ impl From<DecisionRecord> for Decision {
             available: r.available,
             tau: r.tau,
             explore: r.explore,
-            pr_c: r.pr_c,
             rule: r.rule,
             masked: r.masked,
             boost: r.boost,
             chosen: r.chosen,
-            basis: Basis::Recorded {
+            inputs: StepInputs {
+                pr_c: r.pr_c.unwrap_or_default(),
+                shaping: r.pr_c.is_some(),
+                ..StepInputs::default()
+            },
+            recorded: Some(RecordedDistributions {
                 pr_q: r.pr_q,
                 shaped: r.shaped,
                 final_probs: r.final_probs,
-            },
+            }),
         }
     }
 }
@@ -551,48 +544,45 @@ impl Learner {
         };
 
         let mut support = allowed;
-        let boost = if attending || !self.boosts {
-            None
-        } else {
-            self.boost_target(cell, available, seen, good)
+        out.boost = None;
+        if !attending && self.boosts {
+            out.boost = self.boost_target(cell, available, seen, good).map(|mut b| {
+                if p.boost_apply == BoostApply::ReviveFromUnmasked {
+                    support = support.with(b.action);
+                }
+                b.effective = support.contains(b.action);
+                b
+            });
         }
-        .map(|mut b| {
-            if p.boost_apply == BoostApply::ReviveFromUnmasked {
-                support = support.with(b.action);
-            }
-            b.effective = support.contains(b.action);
-            b
-        });
+        let boost = out.boost.as_ref();
 
         let shapes = self.shaping && !seen.is_empty();
-        // On the learner's own rows rather than the copies the decision keeps, so the choice
-        // never waits for a copy to land.
-        let final_weights = || {
-            let pr_q = base_distribution(q, tau, available, explore);
-            let shaping = shapes.then_some((&feedback.pr_c, &feedback.log_pr_c));
-            restrict_and_boost(
-                &shape(&pr_q, shaping, available),
-                support,
-                available,
-                boost.as_ref(),
-            )
-        };
-        let chosen = match (support.only(), p.selection) {
-            // One action left: the distribution is all on it. The draw is spent all the same,
-            // so the stream stays in step with a run that formed the distribution.
-            (Some(only), Selection::Sample) => {
-                rng.policy.uniform();
+        let chosen = match support.only() {
+            // One action left: the distribution is all on it. Sampling spends its draw all
+            // the same, so the stream stays in step with a run that formed the distribution;
+            // argmax draws only to break ties, and one action has none.
+            Some(only) => {
+                if p.selection == Selection::Sample {
+                    rng.policy.uniform();
+                }
                 only
             }
-            // Argmax draws only to break ties, and one action has none.
-            (Some(only), Selection::Argmax) => only,
-            // From the weights themselves: no normalisation on the step's critical path.
-            (None, Selection::Sample) => {
-                let f = final_weights();
-                sample(&f.w, support, rng.policy.uniform() * f.total)
-            }
-            (None, Selection::Argmax) => {
-                argmax_random_ties(&final_weights().w, support, &mut rng.policy)
+            None => {
+                // On the learner's own rows rather than the copies the decision keeps, so the
+                // choice never waits for a copy to land.
+                let pr_q = base_distribution(q, tau, available, explore);
+                let shaping = shapes.then_some((&feedback.pr_c, &feedback.log_pr_c));
+                let f = restrict_and_boost(
+                    &shape(&pr_q, shaping, available),
+                    support,
+                    available,
+                    boost,
+                );
+                match p.selection {
+                    // From the weights themselves: no normalisation on the critical path.
+                    Selection::Sample => sample(&f.w, support, rng.policy.uniform() * f.total),
+                    Selection::Argmax => argmax_random_ties(&f.w, support, &mut rng.policy),
+                }
             }
         };
 
@@ -605,21 +595,17 @@ impl Learner {
         out.available = available;
         out.tau = tau;
         out.explore = explore;
-        out.pr_c = if self.shaping {
-            Some(feedback.pr_c)
-        } else {
-            None
-        };
         out.rule = rule;
         out.masked = available.minus(allowed);
-        out.boost = boost;
         out.chosen = chosen;
-        out.basis = Basis::Inputs(StepInputs {
-            q: *q,
-            log_pr_c: feedback.log_pr_c,
-            shapes,
-            support,
-        });
+        let inputs = &mut out.inputs;
+        inputs.q = *q;
+        inputs.pr_c = feedback.pr_c;
+        inputs.log_pr_c = feedback.log_pr_c;
+        inputs.shaping = self.shaping;
+        inputs.shapes = shapes;
+        inputs.support = support;
+        out.recorded = None;
     }
 
     fn boost_target(

@@ -366,7 +366,7 @@ pub(crate) fn decision_panel(
             continue;
         }
         let pr_c = d
-            .pr_c
+            .pr_c()
             .map_or_else(|| "—".to_string(), |p| format!("{:.3}", p[i]));
         let (amps, amps_style) = if d.masked.contains(a) {
             ("masked", t.bad)
