@@ -600,8 +600,11 @@ impl Learner {
         out.chosen = chosen;
         let inputs = &mut out.inputs;
         inputs.q = *q;
-        inputs.pr_c = feedback.pr_c;
-        inputs.log_pr_c = feedback.log_pr_c;
+        // Read only when shaping: otherwise they are never looked at.
+        if self.shaping {
+            inputs.pr_c = feedback.pr_c;
+            inputs.log_pr_c = feedback.log_pr_c;
+        }
         inputs.shaping = self.shaping;
         inputs.shapes = shapes;
         inputs.support = support;

@@ -345,6 +345,8 @@ pub(crate) fn decision_panel(
         ),
         t.dim,
     )];
+    // Formed from the decision's inputs: once per frame, not once per row.
+    let (pr_q, pr_c, final_probs) = (d.pr_q(), d.pr_c(), d.final_probs());
     for a in Action::ALL {
         let i = a.index();
         let chosen = a == d.chosen;
@@ -365,9 +367,7 @@ pub(crate) fn decision_panel(
             ]));
             continue;
         }
-        let pr_c = d
-            .pr_c()
-            .map_or_else(|| "—".to_string(), |p| format!("{:.3}", p[i]));
+        let pr_c = pr_c.map_or_else(|| "—".to_string(), |p| format!("{:.3}", p[i]));
         let (amps, amps_style) = if d.masked.contains(a) {
             ("masked", t.bad)
         } else if d.rule == Rule::Plain {
@@ -382,11 +382,11 @@ pub(crate) fn decision_panel(
             ),
             _ => ("—".to_string(), t.dim),
         };
-        let p = d.final_probs()[i];
+        let p = final_probs[i];
         lines.push(Line::from(vec![
             mark,
             name,
-            Span::styled(format!("{:>6.3}", d.pr_q()[i]), t.text),
+            Span::styled(format!("{:>6.3}", pr_q[i]), t.text),
             Span::styled(format!("{pr_c:>6}"), t.text),
             Span::styled(format!(" {amps:<6}"), amps_style),
             Span::styled(format!("{boost:>7}"), boost_style),
