@@ -569,7 +569,9 @@ impl Learner {
             }
             None => {
                 // On the learner's own rows rather than the copies the decision keeps, so the
-                // choice never waits for a copy to land.
+                // choice never waits for a copy to land; and the pieces of
+                // `form_distributions` rather than the whole, so only the final weights are
+                // formed.
                 let pr_q = base_distribution(q, tau, available, explore);
                 let shaping = shapes.then_some((&feedback.pr_c, &feedback.log_pr_c));
                 let f = restrict_and_boost(

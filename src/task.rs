@@ -280,6 +280,16 @@ mod tests {
     }
 
     #[test]
+    fn only_names_the_action_of_a_one_action_set() {
+        for a in Action::ALL {
+            assert_eq!(ActionSet::EMPTY.with(a).only(), Some(a));
+        }
+        assert_eq!(ActionSet::EMPTY.only(), None);
+        assert_eq!(ActionSet(0b0110).only(), None);
+        assert_eq!(ActionSet::ALL.only(), None);
+    }
+
+    #[test]
     fn grid_size_is_validated() {
         assert!(Grid::new(1).is_err());
         assert!(Grid::new(2).is_ok());
