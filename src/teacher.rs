@@ -215,6 +215,18 @@ mod tests {
     use crate::profile::{Features, SimilarityRule};
     use crate::rng::Stream;
 
+    /// An empty feedback memory for the paper's C = 0.9.
+    fn memory(grid: Grid) -> FeedbackMemory {
+        FeedbackMemory::new(
+            grid,
+            0.9,
+            Features::Walls,
+            SimilarityRule::Hamming,
+            1,
+            false,
+        )
+    }
+
     fn view(cell: Cell, action: Action, q_before: f64, q_after: f64) -> StepView {
         let grid = Grid::new(7).unwrap();
         StepView {
@@ -229,14 +241,7 @@ mod tests {
     #[test]
     fn the_oracle_rewards_moves_towards_the_goal() {
         let grid = Grid::new(7).unwrap();
-        let m = FeedbackMemory::new(
-            grid,
-            0.9,
-            Features::Walls,
-            SimilarityRule::Hamming,
-            1,
-            false,
-        );
+        let m = memory(grid);
         let rng = StreamRng::new(0, 0, Stream::Teacher);
         let judge = |a| {
             Teacher::Oracle.judge(
@@ -267,14 +272,7 @@ mod tests {
     #[test]
     fn the_noisy_oracle_is_wrong_about_as_often_as_it_should_be() {
         let grid = Grid::new(7).unwrap();
-        let m = FeedbackMemory::new(
-            grid,
-            0.9,
-            Features::Walls,
-            SimilarityRule::Hamming,
-            1,
-            false,
-        );
+        let m = memory(grid);
         let mut rng = StreamRng::new(1, 0, Stream::Teacher);
         let t = Teacher::NoisyOracle { correctness: 0.8 };
         let v = view(Cell::new(3, 3), Action::Down, 0.0, 0.0);
@@ -287,14 +285,7 @@ mod tests {
     #[test]
     fn the_seed_rule_follows_the_published_code() {
         let grid = Grid::new(7).unwrap();
-        let mut m = FeedbackMemory::new(
-            grid,
-            0.9,
-            Features::Walls,
-            SimilarityRule::Hamming,
-            1,
-            false,
-        );
+        let mut m = memory(grid);
         let mut rng = StreamRng::new(0, 0, Stream::Teacher);
         let s = Cell::new(1, 1);
         let labels = |m: &FeedbackMemory, qb, qa, rng: &mut StreamRng| {
