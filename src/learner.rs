@@ -664,14 +664,14 @@ impl Learner {
             reward
         } else {
             let ni = self.grid.index(next);
-            let best = max_over(&self.q[ni], self.available[ni]);
-            // The published code maximises over all four entries: the unavailable ones are 0.
-            let best = if self.target_over_all_entries && self.available[ni] != ActionSet::ALL {
-                best.max(0.0)
+            // The published code maximises over all four entries, the unavailable ones
+            // holding their initial 0. A choice of mask, not a branch on the cell's edges.
+            let over = if self.target_over_all_entries {
+                ActionSet::ALL
             } else {
-                best
+                self.available[ni]
             };
-            reward + self.profile.gamma * best
+            reward + self.profile.gamma * max_over(&self.q[ni], over)
         };
         let entry = &mut self.q[self.grid.index(cell)][action.index()];
         let before = *entry;

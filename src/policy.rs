@@ -65,7 +65,7 @@ fn has(mask: ActionSet, i: usize) -> bool {
 
 /// For every 4-bit mask, `inside` on its actions and `outside` elsewhere: applying a mask by
 /// arithmetic with a row instead of a branch per action.
-const fn mask_table(inside: f64, outside: f64) -> [[f64; 4]; 16] {
+const fn mask_table<T: Copy>(inside: T, outside: T) -> [[T; 4]; 16] {
     let mut t = [[outside; 4]; 16];
     let mut m = 0;
     while m < 16 {
@@ -107,18 +107,37 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         // Every logit is −∞: no information, so uniform over the mask.
         return (*mask_ones(mask), f64::from(mask.len()));
     }
-    let mut out = [0.0; 4];
-    for (o, &x) in out.iter_mut().zip(&masked) {
-        let d = x - m;
-        // exp(0) = 1 exactly, and the actions outside the mask are 0: neither needs a call.
-        if d >= EXP_FAST_MIN {
-            *o = if d == 0.0 { 1.0 } else { exp_fast(d) };
-        } else if d > f64::NEG_INFINITY {
-            *o = libm::exp(d);
-        }
+    let d = masked.map(|x| x - m);
+    // All four lanes, the lanes outside the mask (−∞ there, so NaN) then cleared by their
+    // bits. Which action holds the maximum is random, so a branch per action (skip the
+    // maximum's `exp(0)`, skip the masked ones) mispredicts: it cost a sixth of the step.
+    let e = exp_fast_lanes(d);
+    let keep = &MASK_BITS[usize::from(mask.0 & 15)];
+    let mut out: Probs = std::array::from_fn(|i| f64::from_bits(e[i].to_bits() & keep[i]));
+    // Cleared the same way, the lanes outside the mask read +0 and pass.
+    let in_range = (0..4).fold(true, |all, i| {
+        all & (f64::from_bits(d[i].to_bits() & keep[i]) >= EXP_FAST_MIN)
+    });
+    if !in_range {
+        weights_from_libm(&mut out, &d, mask);
     }
     (out, (out[0] + out[1]) + (out[2] + out[3]))
 }
+
+/// The weights [`exp_fast_lanes`] cannot give, from `libm`: below [`EXP_FAST_MIN`] (τ tiny),
+/// and −∞ (a weight of 0 in log space).
+#[cold]
+fn weights_from_libm(out: &mut Probs, d: &Probs, mask: ActionSet) {
+    for (i, (o, &x)) in out.iter_mut().zip(d).enumerate() {
+        if has(mask, i) && x < EXP_FAST_MIN {
+            *o = libm::exp(x);
+        }
+    }
+}
+
+/// All-ones bits on the mask's actions, zero elsewhere: `and`-ed with a weight's bits it
+/// clears the weight whatever it held (NaN included).
+const MASK_BITS: [[u64; 4]; 16] = mask_table(u64::MAX, 0);
 
 /// The largest of `values` over `mask` (`−∞` for an empty mask); the values must not be NaN.
 #[inline]
@@ -209,35 +228,46 @@ const EXP2_SIXTY_FOURTHS: [u64; 64] = [
 /// Below this `e^x` nears the subnormal range, where [`exp_fast`]'s scaling does not hold.
 const EXP_FAST_MIN: f64 = -708.0;
 
-/// `e^x` for `x` in `[−708, 0]` (the shifted logits of a softmax), within 1 ulp of
-/// `libm::exp`.
+/// `e^x` lane by lane for `x` in `[−708, 0]` (the shifted logits of a softmax), within 1 ulp
+/// of `libm::exp`; other lanes hold garbage (NaN for −∞) for the caller to replace.
 ///
 /// The Boltzmann step is the learner's critical path, and `libm::exp` spends a division and a
 /// five-deep polynomial on it. This is a reduction by `ln 2 / 64`, a table of `2^(j/64)` and a
 /// degree-5 polynomial in Estrin form: half the latency, no division, no branch. Like `libm`
 /// it is plain IEEE arithmetic, so it gives the same bits on every machine. Below −708 the
 /// result nears the subnormal range, where its scaling does not hold: callers use `libm`.
-#[inline]
-fn exp_fast(x: f64) -> f64 {
+/// `exp(0)` is exactly 1, so the softmax's maximum needs no special case.
+#[inline(always)]
+fn exp_fast_lanes(x: Probs) -> Probs {
     // Adding 1.5 · 2⁵² rounds to the nearest integer and leaves it in the low mantissa bits.
     const ROUND: f64 = 6_755_399_441_055_744.0;
     const SIXTY_FOUR_OVER_LN2: f64 = 92.332_482_616_893_66;
     // ln 2 / 64 split so that `k · HI` is exact for every |k| < 2¹⁷.
     const LN2_OVER_64_HI: f64 = f64::from_bits(0x3f86_2e42_fe00_0000);
     const LN2_OVER_64_LO: f64 = f64::from_bits(0x3dbf_473d_e6af_278f);
-    let shifted = x * SIXTY_FOUR_OVER_LN2 + ROUND;
-    let k_float = shifted - ROUND;
-    let k = shifted.to_bits() as i32;
+    let shifted = x.map(|v| v * SIXTY_FOUR_OVER_LN2 + ROUND);
+    let k_float = shifted.map(|s| s - ROUND);
+    let k_bits = shifted.map(f64::to_bits);
     // |r| ≤ ln 2 / 128, where the degree-5 Taylor polynomial is exact to 4e-17.
-    let r = (x - k_float * LN2_OVER_64_HI) - k_float * LN2_OVER_64_LO;
-    let r2 = r * r;
+    let r: Probs =
+        std::array::from_fn(|i| (x[i] - k_float[i] * LN2_OVER_64_HI) - k_float[i] * LN2_OVER_64_LO);
     // e^r − 1: kept apart from the 1 so its rounding errors stay relative to a small number.
-    let expm1 = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 + r * (1.0 / 120.0)));
-    let t = f64::from_bits(EXP2_SIXTY_FOURTHS[(k & 63) as usize]);
-    let mantissa = t + t * expm1;
-    // Multiply by 2^(k div 64) by adding to the exponent field (the result stays normal).
-    let scale = (i64::from(k >> 6) as u64) << 52;
-    f64::from_bits(mantissa.to_bits().wrapping_add(scale))
+    let expm1 = r.map(|r| {
+        let r2 = r * r;
+        r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 + r * (1.0 / 120.0)))
+    });
+    std::array::from_fn(|i| {
+        let t = f64::from_bits(EXP2_SIXTY_FOURTHS[(k_bits[i] & 63) as usize]);
+        let mantissa = t + t * expm1[i];
+        // Multiply by 2^(k div 64) by adding to the exponent field (the result stays normal):
+        // bits 6.. of k are bits 6.. of the shifted value, so a 64-bit shift pair extracts them.
+        f64::from_bits(mantissa.to_bits().wrapping_add((k_bits[i] >> 6) << 52))
+    })
+}
+
+#[cfg(test)]
+fn exp_fast(x: f64) -> f64 {
+    exp_fast_lanes([x; 4])[0]
 }
 
 /// A distribution before normalisation: non-negative weights (0 outside the actions it is
@@ -456,6 +486,20 @@ mod tests {
             x += 0.000_731;
         }
         assert!(worst <= 1, "{worst} ulp from libm");
+    }
+
+    #[test]
+    fn a_minus_infinite_logit_inside_the_mask_has_no_weight() {
+        // The log-space path meets these: a base weight of 0 has log −∞.
+        let p = softmax(
+            &[f64::NEG_INFINITY, 0.0, f64::NEG_INFINITY, 0.0],
+            ActionSet(0b0111),
+        );
+        assert_eq!(p, [0.0, 1.0, 0.0, 0.0]);
+        let p = softmax(&[1.0, f64::NEG_INFINITY, 1.0, 5.0], ActionSet(0b0111));
+        assert_eq!((p[1], p[3]), (0.0, 0.0));
+        assert_eq!(p[0], p[2]);
+        assert_eq!(p[0], 0.5);
     }
 
     #[test]

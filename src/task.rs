@@ -4,15 +4,26 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// A grid cell, `(row, col)`, both 0-based. Row 0 is the top of the screen.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
-)]
+#[derive(Debug, Clone, Copy, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
 pub struct Cell {
     pub row: u16,
     pub col: u16,
 }
 
+/// Both coordinates in one comparison. The derived `row == row && col == col` branches on
+/// the row, and a wandering cup shares the goal's row often enough, at random, to make that
+/// branch the step's most mispredicted one.
+impl PartialEq for Cell {
+    fn eq(&self, other: &Self) -> bool {
+        self.packed() == other.packed()
+    }
+}
+
 impl Cell {
+    const fn packed(self) -> u32 {
+        (self.row as u32) << 16 | self.col as u32
+    }
+
     pub const fn new(row: u16, col: u16) -> Self {
         Self { row, col }
     }
@@ -254,6 +265,17 @@ pub enum TaskError {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cells_are_equal_exactly_when_both_coordinates_are() {
+        let coords = [0u16, 1, 6, 255, 256, 65_535];
+        for (r1, c1) in coords.iter().flat_map(|&r| coords.map(|c| (r, c))) {
+            for (r2, c2) in coords.iter().flat_map(|&r| coords.map(|c| (r, c))) {
+                let same = r1 == r2 && c1 == c2;
+                assert_eq!(Cell::new(r1, c1) == Cell::new(r2, c2), same);
+            }
+        }
+    }
 
     #[test]
     fn corners_and_edges_lose_the_pushes_that_leave_the_grid() {
