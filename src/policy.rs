@@ -108,6 +108,16 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         return (*mask_ones(mask), f64::from(mask.len()));
     }
     let d = masked.map(|x| x - m);
+    // τ at its floor puts every gap but the maximum's past the underflow: all the weight is
+    // on the maximum, with no exponential to wait for. Runs settle there and stay, so the
+    // branch predicts well.
+    let one_hot = d
+        .iter()
+        .fold(true, |all, &x| all & ((x == 0.0) | (x < EXP_UNDERFLOW)));
+    if one_hot {
+        let out = d.map(|x| if x == 0.0 { 1.0 } else { 0.0 });
+        return (out, (out[0] + out[1]) + (out[2] + out[3]));
+    }
     // All four lanes, the lanes outside the mask (−∞ there, so NaN) then cleared by their
     // bits. Which action holds the maximum is random, so a branch per action (skip the
     // maximum's `exp(0)`, skip the masked ones) mispredicts: it cost a sixth of the step.
@@ -119,18 +129,19 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         all & (f64::from_bits(d[i].to_bits() & keep[i]) >= EXP_FAST_MIN)
     });
     if !in_range {
-        weights_from_libm(&mut out, &d, mask);
+        weights_past_exp_fast(&mut out, &d, mask);
     }
     (out, (out[0] + out[1]) + (out[2] + out[3]))
 }
 
-/// The weights [`exp_fast_lanes`] cannot give, from `libm`: below [`EXP_FAST_MIN`] (τ tiny),
-/// and −∞ (a weight of 0 in log space).
+/// The weights [`exp_fast_lanes`] cannot give: below [`EXP_FAST_MIN`] (τ tiny), and −∞ (a
+/// weight of 0 in log space). `libm` gives the subnormal ones; past [`EXP_UNDERFLOW`] its
+/// answer is 0, written here without the call.
 #[cold]
-fn weights_from_libm(out: &mut Probs, d: &Probs, mask: ActionSet) {
+fn weights_past_exp_fast(out: &mut Probs, d: &Probs, mask: ActionSet) {
     for (i, (o, &x)) in out.iter_mut().zip(d).enumerate() {
         if has(mask, i) && x < EXP_FAST_MIN {
-            *o = libm::exp(x);
+            *o = if x < EXP_UNDERFLOW { 0.0 } else { libm::exp(x) };
         }
     }
 }
@@ -227,6 +238,9 @@ const EXP2_SIXTY_FOURTHS: [u64; 64] = [
 
 /// Below this `e^x` nears the subnormal range, where [`exp_fast`]'s scaling does not hold.
 const EXP_FAST_MIN: f64 = -708.0;
+/// Below this `libm::exp` is exactly 0 (its threshold is −745.13…), so the softmax clears
+/// these weights itself: with τ at its floor most gaps are far past it.
+const EXP_UNDERFLOW: f64 = -746.0;
 
 /// `e^x` lane by lane for `x` in `[−708, 0]` (the shifted logits of a softmax), within 1 ulp
 /// of `libm::exp`; other lanes hold garbage (NaN for −∞) for the caller to replace.
@@ -500,6 +514,27 @@ mod tests {
         assert_eq!((p[1], p[3]), (0.0, 0.0));
         assert_eq!(p[0], p[2]);
         assert_eq!(p[0], 0.5);
+    }
+
+    #[test]
+    fn libm_underflows_to_zero_where_the_softmax_stops_asking() {
+        // The softmax writes 0 below EXP_UNDERFLOW instead of calling libm: the same bits.
+        assert!(libm::exp(-745.0) > 0.0);
+        let mut x = EXP_UNDERFLOW;
+        while x > -1e7 {
+            assert_eq!(libm::exp(x).to_bits(), 0, "e^{x}");
+            x = x * 1.01 - 0.013;
+        }
+        assert_eq!(libm::exp(f64::MIN).to_bits(), 0);
+    }
+
+    #[test]
+    fn gaps_past_the_underflow_leave_all_the_weight_on_the_maximum() {
+        let p = softmax(&[0.0, -800.0, -1e9, 0.0], ActionSet(0b1111));
+        assert_eq!(p, [0.5, 0.0, 0.0, 0.5]);
+        // One gap in the subnormal band: not one-hot any more, and libm gives that weight.
+        let (w, _) = shifted_exp(&[0.0, -740.0, -1e9, 0.0], ActionSet(0b1111));
+        assert_eq!(w, [1.0, libm::exp(-740.0), 0.0, 1.0]);
     }
 
     #[test]
