@@ -1,8 +1,8 @@
 //! The probability arithmetic: Boltzmann exploration, the policy-shaping factor and their
 //! combination, all numerically stable (no NaN, no 0/0) for any finite Q, any δ and τ > 0.
 //!
-//! `libm` and this module's own `exp_fast` are used rather than the platform's `exp`/`ln`, so
-//! results are bit-identical on every machine.
+//! `libm` and this module's own `exp_fast_lanes` are used rather than the platform's
+//! `exp`/`ln`, so results are bit-identical on every machine.
 
 use crate::task::ActionSet;
 
@@ -236,7 +236,8 @@ const EXP2_SIXTY_FOURTHS: [u64; 64] = [
     0x3fffa7c1819e90d8,
 ];
 
-/// Below this `e^x` nears the subnormal range, where [`exp_fast`]'s scaling does not hold.
+/// Below this `e^x` nears the subnormal range, where the scaling in [`exp_fast_lanes`] does
+/// not hold.
 const EXP_FAST_MIN: f64 = -708.0;
 /// Below this `libm::exp` is exactly 0 (its threshold is −745.13…), so the softmax clears
 /// these weights itself: with τ at its floor most gaps are far past it.
@@ -279,6 +280,7 @@ fn exp_fast_lanes(x: Probs) -> Probs {
     })
 }
 
+/// One lane of [`exp_fast_lanes`], for the tests.
 #[cfg(test)]
 fn exp_fast(x: f64) -> f64 {
     exp_fast_lanes([x; 4])[0]
