@@ -114,14 +114,22 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
     let one_hot = d
         .iter()
         .fold(true, |all, &x| all & ((x == 0.0) | (x < EXP_UNDERFLOW)));
-    if one_hot {
-        let out = d.map(|x| if x == 0.0 { 1.0 } else { 0.0 });
-        return (out, (out[0] + out[1]) + (out[2] + out[3]));
-    }
-    // All four lanes, the lanes outside the mask (−∞ there, so NaN) then cleared by their
-    // bits. Which action holds the maximum is random, so a branch per action (skip the
-    // maximum's `exp(0)`, skip the masked ones) mispredicts: it cost a sixth of the step.
-    let e = exp_fast_lanes(d);
+    let out = if one_hot {
+        d.map(|x| if x == 0.0 { 1.0 } else { 0.0 })
+    } else {
+        exp_of_gaps(&d, mask)
+    };
+    (out, (out[0] + out[1]) + (out[2] + out[3]))
+}
+
+/// `e^d` over `mask`, 0 elsewhere, for gaps `d ≤ 0` that are −∞ outside the mask.
+///
+/// All four lanes, the lanes outside the mask (−∞ there, so NaN) then cleared by their bits.
+/// Which action holds the maximum is random, so a branch per action (skip the maximum's
+/// `exp(0)`, skip the masked ones) mispredicts: it cost a sixth of the step.
+#[inline(always)]
+fn exp_of_gaps(d: &Probs, mask: ActionSet) -> Probs {
+    let e = exp_fast_lanes(*d);
     let keep = &MASK_BITS[usize::from(mask.0 & 15)];
     let mut out: Probs = std::array::from_fn(|i| f64::from_bits(e[i].to_bits() & keep[i]));
     // Cleared the same way, the lanes outside the mask read +0 and pass.
@@ -129,9 +137,9 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         all & (f64::from_bits(d[i].to_bits() & keep[i]) >= EXP_FAST_MIN)
     });
     if !in_range {
-        weights_past_exp_fast(&mut out, &d, mask);
+        weights_past_exp_fast(&mut out, d, mask);
     }
-    (out, (out[0] + out[1]) + (out[2] + out[3]))
+    out
 }
 
 /// The weights [`exp_fast_lanes`] cannot give: below [`EXP_FAST_MIN`] (τ tiny), and −∞ (a
@@ -513,9 +521,12 @@ mod tests {
         );
         assert_eq!(p, [0.0, 1.0, 0.0, 0.0]);
         let p = softmax(&[1.0, f64::NEG_INFINITY, 1.0, 5.0], ActionSet(0b0111));
+        assert_eq!(p, [0.5, 0.0, 0.5, 0.0]);
+        // Not one-hot: the −∞ meets the exponential, whose NaN must not leak.
+        let p = softmax(&[0.0, f64::NEG_INFINITY, -1.0, 5.0], ActionSet(0b0111));
+        let e = libm::exp(-1.0);
+        assert!(close(p[0], 1.0 / (1.0 + e), 1e-15) && close(p[2], e / (1.0 + e), 1e-15));
         assert_eq!((p[1], p[3]), (0.0, 0.0));
-        assert_eq!(p[0], p[2]);
-        assert_eq!(p[0], 0.5);
     }
 
     #[test]
