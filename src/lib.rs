@@ -13,6 +13,7 @@ pub mod feedback;
 pub mod kortex;
 pub mod learner;
 pub mod live;
+pub mod paper_results;
 pub mod policy;
 pub mod profile;
 pub mod record;

@@ -1,12 +1,12 @@
-//! The paper's statistics (algorithms.md §8) recomputed from its raw results.
+//! The paper's statistics recomputed from its raw results (shipped in `src/paper_results/`),
+//! against the values the paper's R script printed.
 
-use amps_lab::stats::{Analysis, Comparison, Group, analyze, read_groups};
-use std::path::{Path, PathBuf};
+use amps_lab::paper_results::{self, PaperFile};
+use amps_lab::stats::{Analysis, Comparison, Group, analyze, read_groups_from};
+use std::path::Path;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/paper-results");
-
-fn data(file: &str) -> PathBuf {
-    Path::new(DATA).join(file)
+fn groups(file: PaperFile, group: &str, value: &str) -> Vec<Group> {
+    read_groups_from(file.text.as_bytes(), Path::new(file.name), group, value).expect(file.name)
 }
 
 /// `got` agrees with the reference `want` to `digits` significant digits: within half a unit
@@ -29,8 +29,7 @@ fn assert_row(row: &Comparison, a: &str, b: &str, want: [f64; 4], digits: i32) {
 }
 
 fn episode_analysis() -> Analysis {
-    let groups = read_groups(&data("experiment_results.csv"), "Experiment_Name", "Reward")
-        .expect("the paper's run-averaged results");
+    let groups = groups(paper_results::EXPERIMENT, "Experiment_Name", "Reward");
     analyze(&groups).expect("analysis of the paper's results")
 }
 
@@ -92,8 +91,9 @@ fn episode_level_welch_and_levene_match_the_paper() {
 }
 
 /// One score per run: the mean of its 50 episodes.
-fn per_run(file: &str, name: &str) -> Group {
-    let runs = read_groups(&data(file), "Experiment_Number", "Reward").expect(file);
+fn per_run(paper: PaperFile, name: &str) -> Group {
+    let file = paper.name;
+    let runs = groups(paper, "Experiment_Number", "Reward");
     assert_eq!(runs.len(), 15, "{file}: 15 runs");
     let scores = runs
         .iter()
@@ -106,11 +106,11 @@ fn per_run(file: &str, name: &str) -> Group {
 }
 
 #[test]
-fn per_run_analysis_matches_algorithms_md() {
+fn per_run_analysis_matches_the_reference_values() {
     let groups = [
-        per_run("AMPS_results.csv", "AMPS"),
-        per_run("Best_Actions_Results.csv", "Best Action"),
-        per_run("Similarity_Results.csv", "Similarity"),
+        per_run(paper_results::AMPS, "AMPS"),
+        per_run(paper_results::BEST_ACTION, "Best Action"),
+        per_run(paper_results::SIMILARITY, "Similarity"),
     ];
     let a = analyze(&groups).expect("per-run analysis");
     for (g, (mean, sd)) in a
