@@ -27,7 +27,7 @@ fn record(dir: &Path) -> PathBuf {
         "autoplay",
         c.clone(),
         ArmInfo {
-            kind: "none".into(),
+            kind: amps_lab::arm::ArmKind::None,
             address: None,
             calibration: None,
         },

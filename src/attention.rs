@@ -1,6 +1,11 @@
 //! When the teacher is watching. Schedules are per episode (ranges of 0-based episodes), or a
 //! per-step probability drawn from the run's own `attention` stream. In live teaching the
 //! operator toggles attention and the schedule only sets the initial state.
+//!
+//! People type and read episodes from 1 (docs/conventions.md): the text form — `FromStr`, as
+//! the `--attention` flag takes it, and `Display` — is 1-based, while the stored ranges (and
+//! their serde form in profiles and session headers) are 0-based. This is the one place that
+//! converts between the two.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -55,6 +60,19 @@ impl AttentionSchedule {
         }
     }
 
+    /// The first episode (1-based, as people count) that a range names beyond a session of
+    /// `episodes` episodes: such a range never attends, so it is almost certainly a typo.
+    pub fn beyond(&self, episodes: u32) -> Option<u64> {
+        match self {
+            AttentionSchedule::Episodes { ranges } => ranges
+                .iter()
+                .filter(|&&(a, b)| b != u32::MAX && b >= episodes || a >= episodes)
+                .map(|&(a, b)| u64::from(if a >= episodes { a } else { b }) + 1)
+                .min(),
+            AttentionSchedule::PerStep { .. } => None,
+        }
+    }
+
     pub fn validate(&self) -> Result<(), &'static str> {
         match self {
             AttentionSchedule::Episodes { ranges } => {
@@ -75,8 +93,8 @@ impl AttentionSchedule {
 impl FromStr for AttentionSchedule {
     type Err = String;
 
-    /// `paper`, `seed-code`, `always`, `never`, `p=0.3` (per step), or ranges of 0-based
-    /// episodes like `0-4,20-25` or `3`.
+    /// `paper`, `seed-code`, `always`, `never`, `p=0.3` (per step), or ranges of episodes
+    /// counted from 1, like `1-5,21-26` (the paper's batches) or `3`.
     fn from_str(s: &str) -> Result<Self, String> {
         let s = s.trim();
         match s {
@@ -99,13 +117,15 @@ impl FromStr for AttentionSchedule {
         let mut ranges = Vec::new();
         for part in s.split(',') {
             let part = part.trim();
-            let parse = |t: &str| {
-                t.trim().parse::<u32>().map_err(|_| {
-                    format!(
-                        "attention '{s}': '{t}' is not an episode number \
-                         (expected paper, seed-code, always, never, p=PROB or ranges like 0-4,20-25)"
-                    )
-                })
+            let parse = |t: &str| match t.trim().parse::<u32>() {
+                Ok(0) => Err(format!(
+                    "attention '{s}': episodes count from 1 (the first episode is 1)"
+                )),
+                Ok(e) => Ok(e - 1),
+                Err(_) => Err(format!(
+                    "attention '{s}': '{t}' is not an episode number \
+                     (expected paper, seed-code, always, never, p=PROB or ranges like 1-5,21-26)"
+                )),
             };
             let (a, b) = match part.split_once('-') {
                 Some((a, b)) => (parse(a)?, parse(b)?),
@@ -115,7 +135,7 @@ impl FromStr for AttentionSchedule {
                 }
             };
             if a > b {
-                return Err(format!("attention '{s}': range {a}-{b} runs backwards"));
+                return Err(format!("attention '{s}': range {part} runs backwards"));
             }
             ranges.push((a, b));
         }
@@ -132,9 +152,10 @@ impl fmt::Display for AttentionSchedule {
                 let parts: Vec<String> = ranges
                     .iter()
                     .map(|&(a, b)| match (a, b) {
-                        (a, u32::MAX) => format!("{a}-"),
-                        (a, b) if a == b => a.to_string(),
-                        (a, b) => format!("{a}-{b}"),
+                        (0, u32::MAX) => "always".to_string(),
+                        (a, u32::MAX) => format!("{}-", u64::from(a) + 1),
+                        (a, b) if a == b => (u64::from(a) + 1).to_string(),
+                        (a, b) => format!("{}-{}", u64::from(a) + 1, u64::from(b) + 1),
                     })
                     .collect();
                 f.write_str(&parts.join(","))
@@ -159,17 +180,35 @@ mod tests {
     #[test]
     fn schedules_parse_and_reject_nonsense() {
         assert_eq!(
-            "0-4,20-25".parse::<AttentionSchedule>().unwrap(),
+            "1-5,21-26".parse::<AttentionSchedule>().unwrap(),
             AttentionSchedule::paper()
         );
+        assert_eq!(AttentionSchedule::paper().to_string(), "1-5,21-26");
+        assert_eq!(AttentionSchedule::always().to_string(), "always");
+        let e = "0-4".parse::<AttentionSchedule>().unwrap_err();
+        assert!(e.contains("count from 1"), "{e}");
         assert_eq!(
             "p=0.25".parse::<AttentionSchedule>().unwrap().per_step(),
             Some(0.25)
         );
-        assert!("7".parse::<AttentionSchedule>().unwrap().attends_episode(7));
+        // Episode 7 as people count it is index 6.
+        let seventh = "7".parse::<AttentionSchedule>().unwrap();
+        assert!(seventh.attends_episode(6) && !seventh.attends_episode(7));
         assert!("5-2".parse::<AttentionSchedule>().is_err());
         assert!("p=2".parse::<AttentionSchedule>().is_err());
         let err = "sometimes".parse::<AttentionSchedule>().unwrap_err();
         assert!(err.contains("sometimes"), "{err}");
+    }
+
+    #[test]
+    fn ranges_past_the_last_episode_are_named() {
+        let s: AttentionSchedule = "1-5,60-70".parse().unwrap();
+        assert_eq!(s.beyond(50), Some(60));
+        let s: AttentionSchedule = "1-5,45-55".parse().unwrap();
+        assert_eq!(s.beyond(50), Some(55));
+        assert_eq!(AttentionSchedule::paper().beyond(50), None);
+        assert_eq!(AttentionSchedule::always().beyond(1), None);
+        assert_eq!(AttentionSchedule::paper().beyond(26), None);
+        assert_eq!(AttentionSchedule::paper().beyond(25), Some(26));
     }
 }

@@ -6,7 +6,7 @@
 //!
 //! No terminal types and no clock: the caller passes the elapsed time.
 
-use crate::arm::{Arm, ArmFault, ArmState, ArmStatus, Progress, RoutineStep};
+use crate::arm::{Arm, ArmFault, ArmKind, ArmState, ArmStatus, Progress, RoutineStep};
 use crate::learner::Decision;
 use crate::record::writer::{Recorder, RecorderStatus};
 use crate::record::{ArmFaultRecord, ArmRecord, EndReason, EndRecord, Event, StepFailed};
@@ -69,9 +69,12 @@ pub struct Driver {
     current: Option<(RoutineStep, Purpose)>,
     phase: Phase,
     last: Option<StepOutcome>,
-    trail: Vec<Cell>,
     arm_time: ArmTime,
     auto_recover: bool,
+    /// Failed moves since the last committed step.
+    failures_in_row: u32,
+    /// Failed moves in the whole session.
+    failures: u64,
     ended: bool,
 }
 
@@ -85,13 +88,23 @@ impl std::fmt::Debug for Driver {
     }
 }
 
+/// Failed moves in a row after which automatic recovery gives up: a fault that repeats this
+/// often without one step getting through will not clear by itself (a gripper that cannot
+/// grip, a target it cannot reach).
+pub const MAX_AUTO_RECOVERIES: u32 = 10;
+
 /// A generous virtual time slice that completes any simulated move.
 const INSTANT: Duration = Duration::from_secs(3600);
 
 impl Driver {
     /// Attach an arm (or none) and a recorder (or none). With an arm, the run starts with the
     /// cup routine's first steps: Home, then grip the cup at the start cell.
-    pub fn new(session: Session, arm: Option<Box<dyn Arm>>, recorder: Option<Recorder>) -> Driver {
+    pub fn new(
+        mut session: Session,
+        arm: Option<Box<dyn Arm>>,
+        recorder: Option<Recorder>,
+    ) -> Driver {
+        session.track_trail();
         let start = session.grid().start();
         let routine = if arm.is_some() {
             VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }])
@@ -107,9 +120,10 @@ impl Driver {
             current: None,
             phase: Phase::Ready,
             last: None,
-            trail: vec![start],
             arm_time: ArmTime::Scaled(1.0),
             auto_recover: false,
+            failures_in_row: 0,
+            failures: 0,
             ended: false,
         }
     }
@@ -130,13 +144,13 @@ impl Driver {
     }
     /// The cells of the current episode so far.
     pub fn trail(&self) -> &[Cell] {
-        &self.trail
+        self.session.trail()
     }
     pub fn arm_state(&self) -> Option<ArmState> {
         self.arm.as_ref().map(|a| a.state())
     }
-    pub fn arm_kind(&self) -> &'static str {
-        self.arm.as_ref().map_or("none", |a| a.kind())
+    pub fn arm_kind(&self) -> ArmKind {
+        self.arm.as_ref().map_or(ArmKind::None, |a| a.kind())
     }
     pub fn recorder_status(&self) -> Option<RecorderStatus> {
         self.recorder.as_ref().map(Recorder::status)
@@ -148,9 +162,21 @@ impl Driver {
     pub fn set_arm_time(&mut self, t: ArmTime) {
         self.arm_time = t;
     }
-    /// Let faults clear themselves (autoplay on a simulated arm with fault injection).
+    /// Let faults clear themselves (autoplay on a simulated arm with fault injection), up to
+    /// [`MAX_AUTO_RECOVERIES`] failures in a row.
     pub fn set_auto_recover(&mut self, on: bool) {
         self.auto_recover = on;
+    }
+    /// Automatic recovery gave up: the same trouble failed every move
+    /// [`MAX_AUTO_RECOVERIES`] times in a row.
+    pub fn gave_up(&self) -> bool {
+        self.auto_recover
+            && self.failures_in_row >= MAX_AUTO_RECOVERIES
+            && matches!(self.phase, Phase::Faulted { .. })
+    }
+    /// Moves that failed so far (each one abandoned its step or interrupted the cup routine).
+    pub fn failures(&self) -> u64 {
+        self.failures
     }
 
     /// Queue an operator input; it is applied at the next point between steps.
@@ -218,7 +244,9 @@ impl Driver {
                 continue;
             }
             if matches!(self.phase, Phase::Faulted { .. })
-                && (!self.auto_recover || self.recover().is_err())
+                && (!self.auto_recover
+                    || self.failures_in_row >= MAX_AUTO_RECOVERIES
+                    || self.recover().is_err())
             {
                 return report;
             }
@@ -307,6 +335,8 @@ impl Driver {
             }),
         };
         self.record(&event);
+        self.failures_in_row += 1;
+        self.failures += 1;
         tracing::warn!(%fault, "arm move failed");
         self.routine.clear();
         self.phase = Phase::Faulted { fault };
@@ -316,6 +346,7 @@ impl Driver {
         let Some(&out) = self.session.commit() else {
             return;
         };
+        self.failures_in_row = 0;
         if let Some(r) = self.recorder.as_mut() {
             r.write_step(&out);
         }
@@ -326,29 +357,26 @@ impl Driver {
             }));
         }
         report.steps += 1;
-        self.trail.push(out.next);
-        if out.episode_end.is_some() {
-            self.trail = vec![self.session.grid().start()];
-            if self.arm.is_some() {
-                let start = self.session.grid().start();
-                let reached = out.episode_end.is_some_and(|e| e.reached);
-                if self.session.is_finished() {
-                    if reached {
-                        self.routine
-                            .push_back(RoutineStep::Release { cell: out.next });
-                    }
-                    self.routine.push_back(RoutineStep::Home);
-                } else if reached {
-                    self.routine.extend([
-                        RoutineStep::Release { cell: out.next },
-                        RoutineStep::Grip { cell: start },
-                    ]);
-                } else {
-                    self.routine.push_back(RoutineStep::CarryBack {
-                        from: out.next,
-                        to: start,
-                    });
+        if let Some(end) = out.episode_end
+            && self.arm.is_some()
+        {
+            let start = self.session.grid().start();
+            if self.session.is_finished() {
+                if end.reached {
+                    self.routine
+                        .push_back(RoutineStep::Release { cell: out.next });
                 }
+                self.routine.push_back(RoutineStep::Home);
+            } else if end.reached {
+                self.routine.extend([
+                    RoutineStep::Release { cell: out.next },
+                    RoutineStep::Grip { cell: start },
+                ]);
+            } else {
+                self.routine.push_back(RoutineStep::CarryBack {
+                    from: out.next,
+                    to: start,
+                });
             }
         }
         self.last = Some(out);
@@ -358,9 +386,6 @@ impl Driver {
         while let Some(input) = self.queue.pop_front() {
             match self.session.apply(input) {
                 Ok(applied) => {
-                    if matches!(input, Input::RestartEpisode) {
-                        self.trail = vec![self.session.grid().start()];
-                    }
                     self.record(&Event::Input(applied));
                     report.applied.push(applied);
                 }

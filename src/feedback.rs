@@ -21,6 +21,11 @@ pub enum LabelValue {
 }
 
 impl LabelValue {
+    /// Whether the label carries a verdict (good or bad) — what "labels given" counts.
+    pub const fn is_verdict(self) -> bool {
+        !matches!(self, LabelValue::Seen)
+    }
+
     pub const fn delta(self) -> i64 {
         match self {
             LabelValue::Good => 1,
@@ -239,7 +244,7 @@ impl FeedbackMemory {
         self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] +=
             u64::from(good);
         self.cells[ci].seen = self.cells[ci].seen.with(action);
-        self.labels += u64::from(value != LabelValue::Seen);
+        self.labels += u64::from(value.is_verdict());
         let after = self.delta_at(i);
         if before != after {
             let (p, lp) = self.pr_c_of(after);

@@ -22,6 +22,13 @@ pub enum AttentionControl {
     Operator,
 }
 
+/// The paper's grid side: 7 × 7.
+pub const DEFAULT_GRID: u16 = 7;
+/// The paper's run length: 50 episodes.
+pub const DEFAULT_EPISODES: u32 = 50;
+/// The paper's episode length: at most 40 steps.
+pub const DEFAULT_MAX_STEPS: u32 = 40;
+
 /// Everything that determines a run. Recorded in session headers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -48,9 +55,9 @@ impl SessionConfig {
             attention: profile.attention.clone(),
             profile,
             algorithm,
-            grid: 7,
-            episodes: 50,
-            max_steps: 40,
+            grid: DEFAULT_GRID,
+            episodes: DEFAULT_EPISODES,
+            max_steps: DEFAULT_MAX_STEPS,
             teacher,
             attention_control: AttentionControl::Schedule,
             seed: 0,
@@ -70,6 +77,7 @@ impl SessionConfig {
         self.attention
             .validate()
             .map_err(|why| ConfigError::Invalid(format!("attention {why}")))?;
+
         self.teacher.validate().map_err(ConfigError::Invalid)?;
         Ok(())
     }
@@ -118,6 +126,52 @@ pub struct Applied {
     /// The label switched attention on.
     #[serde(default)]
     pub attention_turned_on: bool,
+}
+
+impl Applied {
+    /// A good or bad label (what "labels given" counts).
+    pub fn is_verdict_label(&self) -> bool {
+        matches!(self.input, Input::Label { value, .. } if value.is_verdict())
+    }
+}
+
+/// The cells of the current episode, start first: what the grid draws as the trail. Kept by
+/// the session, and rebuilt the same way from a recording by the replay index.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Trail {
+    start: Cell,
+    cells: Vec<Cell>,
+}
+
+impl Trail {
+    pub fn new(start: Cell) -> Self {
+        Trail {
+            start,
+            cells: vec![start],
+        }
+    }
+    pub fn cells(&self) -> &[Cell] {
+        &self.cells
+    }
+    /// A committed step: its cell joins the trail, and an episode's last step starts the next
+    /// episode's trail.
+    pub fn step(&mut self, out: &StepOutcome) {
+        if out.episode_end.is_some() {
+            self.restart();
+        } else {
+            self.cells.push(out.next);
+        }
+    }
+    /// An applied input: a restart puts the cup back at the start.
+    pub fn input(&mut self, applied: &Applied) {
+        if matches!(applied.input, Input::RestartEpisode) {
+            self.restart();
+        }
+    }
+    fn restart(&mut self) {
+        self.cells.clear();
+        self.cells.push(self.start);
+    }
 }
 
 /// A committed step a label can refer to.
@@ -237,6 +291,8 @@ pub struct Session {
     acc_attended: u32,
     acc_labels: u32,
     summaries: Vec<EpisodeSummary>,
+    /// Kept only for live sessions (`track_trail`): batch runs have no one to show it to.
+    trail: Option<Trail>,
 }
 
 impl Session {
@@ -274,6 +330,7 @@ impl Session {
             acc_attended: 0,
             acc_labels: 0,
             summaries: Vec::with_capacity(config.episodes.min(1024) as usize),
+            trail: None,
             config,
         };
         s.attending_now = s.episode_attention;
@@ -327,6 +384,19 @@ impl Session {
     }
     pub fn summaries(&self) -> &[EpisodeSummary] {
         &self.summaries
+    }
+    /// Keep the current episode's trail from now on (live sessions show it).
+    pub fn track_trail(&mut self) {
+        let mut trail = Trail::new(self.grid.start());
+        // Mid-episode (a resumed session) the trail starts at the cup's cell.
+        if self.cell != self.grid.start() {
+            trail.cells.push(self.cell);
+        }
+        self.trail = Some(trail);
+    }
+    /// The current episode's cells, start first, if [`Session::track_trail`] was called.
+    pub fn trail(&self) -> &[Cell] {
+        self.trail.as_ref().map_or(&[], Trail::cells)
     }
     /// Whether the teacher is attending now (for the next step). Per-step schedules decide at
     /// each step; between steps this shows the last step's draw.
@@ -401,7 +471,7 @@ impl Session {
             );
             for v in labels.iter() {
                 self.learner.memory_mut().record(cell, action, v);
-                self.acc_labels += u32::from(v != LabelValue::Seen);
+                self.acc_labels += u32::from(v.is_verdict());
             }
         }
 
@@ -431,6 +501,9 @@ impl Session {
         o.q_after = q_after;
         o.label_source = label_source;
         o.labels = labels;
+        if let Some(trail) = self.trail.as_mut() {
+            trail.step(o);
+        }
         Some(&self.outcome)
     }
 
@@ -507,7 +580,7 @@ impl Session {
                 self.learner
                     .memory_mut()
                     .record(target.cell, target.action, value);
-                self.acc_labels += u32::from(value != LabelValue::Seen);
+                self.acc_labels += u32::from(value.is_verdict());
                 applied.target = Some(target);
             }
             Input::Attention { on } => self.attention_override = Some(on),
@@ -521,6 +594,9 @@ impl Session {
         }
         applied.attending = self.attending();
         self.attending_now = applied.attending;
+        if let Some(trail) = self.trail.as_mut() {
+            trail.input(&applied);
+        }
         Ok(applied)
     }
 

@@ -1,10 +1,10 @@
 //! `amps-lab arm`: the functions the subcommand calls, and (once wired) the binary itself.
 
-use amps_lab::arm::cli::{
+use amps_lab::cmd::UsageError;
+use amps_lab::cmd::arm::{
     CalibrationArgs, calibration_from_args, cell_report, fk_report, grid_report, parse_cell,
     parse_joints_deg, render_text,
 };
-use amps_lab::cli::UsageError;
 use amps_lab::task::Cell;
 
 fn flags(

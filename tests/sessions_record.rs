@@ -28,7 +28,7 @@ fn header(c: &SessionConfig) -> Header {
         "autoplay",
         c.clone(),
         ArmInfo {
-            kind: "none".into(),
+            kind: amps_lab::arm::ArmKind::None,
             address: None,
             calibration: None,
         },

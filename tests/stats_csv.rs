@@ -1,6 +1,6 @@
 //! Reading groups from CSV files, and the `stats` command's error classes.
 
-use amps_lab::cli::UsageError;
+use amps_lab::cmd::UsageError;
 use amps_lab::stats::{ColumnsError, StatsArgs, read_groups, read_groups_from, run};
 use std::path::{Path, PathBuf};
 

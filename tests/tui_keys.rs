@@ -365,7 +365,7 @@ fn a_recording_that_fails_is_shown_on_screen_and_the_session_goes_on() {
         "teach",
         config.clone(),
         ArmInfo {
-            kind: "none".into(),
+            kind: amps_lab::arm::ArmKind::None,
             address: None,
             calibration: None,
         },

@@ -100,10 +100,38 @@ pub enum ArmError {
     Fault(#[from] ArmFault),
 }
 
+/// Which arm a session drives, as session headers record it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmKind {
+    /// No arm: the learner steps on its own.
+    None,
+    /// The simulated Gen3.
+    Sim,
+    /// A Gen3 over the Kortex protocol (a real one, or `gen3-serve`).
+    Kortex,
+}
+
+impl ArmKind {
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            ArmKind::None => "none",
+            ArmKind::Sim => "sim",
+            ArmKind::Kortex => "kortex",
+        }
+    }
+}
+
+impl std::fmt::Display for ArmKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 /// Any arm the step loop can drive.
 pub trait Arm: Send {
-    /// `"sim"` or `"kortex"`: recorded in session headers.
-    fn kind(&self) -> &'static str;
+    /// Recorded in session headers.
+    fn kind(&self) -> ArmKind;
     /// Start a routine step. Fails with [`ArmError::Busy`] while another step runs.
     fn begin(&mut self, step: RoutineStep) -> Result<(), ArmError>;
     /// Advance by `elapsed` wall time since the last poll and report progress. The simulator
@@ -119,6 +147,5 @@ pub trait Arm: Send {
 }
 
 pub mod calibration;
-pub mod cli;
 pub mod kinematics;
 pub mod sim;

@@ -16,7 +16,9 @@ use crate::arm::kinematics::{
     self, Joints, MAX_VELOCITIES, TABLE_SEED, angle_from_down, forward, joints_to_deg,
     pose_from_isometry, tool_down, unwrap_near,
 };
-use crate::arm::{Arm, ArmError, ArmFault, ArmState, ArmStatus, Pose, Progress, RoutineStep};
+use crate::arm::{
+    Arm, ArmError, ArmFault, ArmKind, ArmState, ArmStatus, Pose, Progress, RoutineStep,
+};
 use crate::task::Cell;
 use nalgebra::{Isometry3, Translation3, Vector3};
 use rand::{Rng, SeedableRng};
@@ -823,8 +825,8 @@ impl SimArm {
 }
 
 impl Arm for SimArm {
-    fn kind(&self) -> &'static str {
-        "sim"
+    fn kind(&self) -> ArmKind {
+        ArmKind::Sim
     }
 
     fn begin(&mut self, step: RoutineStep) -> Result<(), ArmError> {

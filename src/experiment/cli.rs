@@ -4,7 +4,7 @@ use super::output::{Statistics, Summary, render_table, table, write_curves};
 use super::plot::render_svg;
 use super::{AlgorithmSummary, ExperimentSpec, run_all, summarise};
 use crate::attention::AttentionSchedule;
-use crate::cli::UsageError;
+use crate::cmd::UsageError;
 use crate::learner::Algorithm;
 use crate::profile::Profile;
 use crate::stats::{Group, analyze};

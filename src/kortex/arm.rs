@@ -19,7 +19,9 @@ use super::messages::{
 };
 use crate::arm::calibration::Calibration;
 use crate::arm::kinematics::{self, HOME};
-use crate::arm::{Arm, ArmError, ArmFault, ArmState, ArmStatus, Pose, Progress, RoutineStep};
+use crate::arm::{
+    Arm, ArmError, ArmFault, ArmKind, ArmState, ArmStatus, Pose, Progress, RoutineStep,
+};
 use crate::task::{Cell, Grid};
 use std::fmt;
 use std::str::FromStr;
@@ -515,8 +517,8 @@ impl KortexArm {
 }
 
 impl Arm for KortexArm {
-    fn kind(&self) -> &'static str {
-        "kortex"
+    fn kind(&self) -> ArmKind {
+        ArmKind::Kortex
     }
 
     fn begin(&mut self, step: RoutineStep) -> Result<(), ArmError> {

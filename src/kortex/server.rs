@@ -84,10 +84,10 @@ pub struct ServeArgs {
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let calibration =
         crate::arm::calibration::Calibration::centred_with(args.grid, args.cell_length, 0.05)
-            .map_err(|e| crate::cli::UsageError::new(format!("--grid/--cell-length: {e}")))?;
+            .map_err(|e| crate::cmd::UsageError::new(format!("--grid/--cell-length: {e}")))?;
     let mut sim = SimConfig::new(calibration);
     if !(args.speed.is_finite() && args.speed > 0.0) {
-        return Err(crate::cli::UsageError::new(format!(
+        return Err(crate::cmd::UsageError::new(format!(
             "--speed {} must be a positive number",
             args.speed
         ))

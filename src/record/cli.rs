@@ -7,25 +7,9 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Play a recorded session back in the console, or verify it headlessly.
-#[derive(Debug, clap::Args)]
-pub struct ReplayArgs {
-    /// The session file (JSON Lines).
-    pub file: PathBuf,
-    /// Re-run the learner on the recorded inputs and compare every decision; no terminal.
-    #[arg(long)]
-    pub verify: bool,
-    /// Steps per second when playing.
-    #[arg(long, default_value_t = 4.0)]
-    pub speed: f64,
-    /// Colour theme: a name from themes/ or a TOML file.
-    #[arg(long, default_value = "default")]
-    pub theme: String,
-}
-
 /// Verify and print a one-line summary; a mismatch is an error (exit 1) naming the step.
-pub fn run_verify(args: &ReplayArgs) -> anyhow::Result<()> {
-    let report = verify(&args.file)?;
+pub fn run_verify(file: &Path) -> anyhow::Result<()> {
+    let report = verify(file)?;
     let mut note = String::new();
     if let Some(line) = report.truncated_line {
         note.push_str(&format!(
@@ -37,7 +21,7 @@ pub fn run_verify(args: &ReplayArgs) -> anyhow::Result<()> {
     }
     println!(
         "verified {}: {} steps, {} episodes, {} inputs, {} failed steps — identical{note}",
-        args.file.display(),
+        file.display(),
         report.steps,
         report.episodes,
         report.inputs,
@@ -88,7 +72,7 @@ fn row(path: &Path) -> SessionRow {
             mode: idx.header.mode.clone(),
             profile: idx.header.config.profile.name.clone(),
             algorithm: idx.header.config.algorithm.to_string(),
-            arm: idx.header.arm.kind.clone(),
+            arm: idx.header.arm.kind.to_string(),
             steps: idx.steps(),
             episodes: idx.finished_episodes().count(),
             labels: idx.labels(),

@@ -43,14 +43,24 @@ pub struct Header {
 /// The arm a session ran on. Never holds a credential.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArmInfo {
-    /// `none`, `sim`, or `kortex`.
-    pub kind: String,
+    pub kind: crate::arm::ArmKind,
     /// Host and port for a real arm (no user, no password).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub address: Option<String>,
     /// The grid's placement on the table, as the arm driver describes it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration: Option<serde_json::Value>,
+}
+
+impl ArmInfo {
+    /// An arm of this kind, with no address and no calibration yet.
+    pub fn new(kind: crate::arm::ArmKind) -> Self {
+        ArmInfo {
+            kind,
+            address: None,
+            calibration: None,
+        }
+    }
 }
 
 impl Header {

@@ -1,7 +1,7 @@
 //! The `stats` subcommand: the tests of [`super::analyze`] on two columns of any CSV file.
 
 use super::{ColumnsError, StatsError, analyze, read_groups};
-use crate::cli::UsageError;
+use crate::cmd::UsageError;
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -10,115 +10,55 @@ mod replay_view;
 pub mod theme;
 pub mod view;
 
-use crate::cli::UsageError;
-use crate::live::LiveArgs;
-use crate::record::cli::ReplayArgs;
-use anyhow::Context;
+use crate::driver::Driver;
+use crate::record::writer::RecorderStatus;
 use app::{App, AppOptions, Mode};
-use clap::Parser;
 use crossterm::event::{self, Event, KeyEvent, KeyEventKind};
 use replay::Replay;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 use theme::Theme;
 
-/// How the console looks and runs (the session's own options are [`LiveArgs`]).
-#[derive(Debug, Clone, clap::Args)]
-pub struct ConsoleArgs {
-    /// Steps per second, or `max` (default: 1 when teaching, 8 in autoplay).
-    #[arg(long, value_parser = parse_speed)]
-    pub speed: Option<f64>,
+/// How a console looks and runs.
+#[derive(Debug, Clone)]
+pub struct ConsoleOptions {
+    /// Steps per second (`f64::INFINITY` for top speed).
+    pub speed: f64,
     /// Start paused.
-    #[arg(long)]
     pub paused: bool,
-    /// Colour theme: default, light, high-contrast, colour-blind, monochrome, or a .toml
-    /// path. `NO_COLOR` forces monochrome.
-    #[arg(long)]
-    pub theme: Option<String>,
-    /// Log file (default `$XDG_STATE_HOME/amps-lab/amps-lab.log`).
-    #[arg(long)]
+    pub theme: Theme,
+    /// The log file (default `$XDG_STATE_HOME/amps-lab/amps-lab.log`).
     pub log: Option<PathBuf>,
 }
 
-/// `amps-lab teach`: live keyboard teaching.
-#[derive(Debug, Clone, clap::Args)]
-pub struct TeachArgs {
-    #[command(flatten)]
-    pub live: LiveArgs,
-    #[command(flatten)]
-    pub console: ConsoleArgs,
+/// Why a console ended other than by the operator's choice.
+#[derive(Debug, thiserror::Error)]
+pub enum ConsoleError {
+    #[error("the terminal stopped answering: {0}")]
+    Terminal(#[from] std::io::Error),
+    #[error("the terminal went away")]
+    Gone,
 }
 
-#[derive(Parser)]
-struct DefaultTeach {
-    #[command(flatten)]
-    args: TeachArgs,
-}
-
-impl Default for TeachArgs {
-    /// What `amps-lab` with no subcommand runs: every flag at its default.
-    fn default() -> Self {
-        DefaultTeach::parse_from(["amps-lab"]).args
-    }
-}
-
-fn parse_speed(s: &str) -> Result<f64, String> {
-    if s == "max" {
-        return Ok(f64::INFINITY);
-    }
-    match s.parse::<f64>() {
-        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
-        _ => Err(format!(
-            "'{s}' is not a speed (steps per second > 0, or max)"
-        )),
-    }
-}
-
-/// Build the console for a mode without touching the terminal: the driver (session, arm,
-/// recorder) from [`LiveArgs`], and the theme.
-pub fn build_app(
-    mode: Mode,
-    live: &LiveArgs,
-    console: &ConsoleArgs,
-    no_color: bool,
-) -> Result<App, anyhow::Error> {
-    let theme = Theme::select(console.theme.as_deref(), no_color)
-        .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
-    let driver = live.driver(mode, || crate::live::prompt_password(&live.arm))?;
-    let default_speed = match mode {
-        Mode::Teach => 1.0,
-        Mode::Autoplay => 8.0,
-    };
-    Ok(App::new(
+/// The console for a mode around a built driver, without touching the terminal.
+pub fn build_app(mode: Mode, driver: Driver, console: &ConsoleOptions) -> App {
+    App::new(
         mode,
         driver,
         AppOptions {
-            speed: console.speed.unwrap_or(default_speed),
+            speed: console.speed,
             paused: console.paused,
-            theme,
+            theme: console.theme.clone(),
         },
-    ))
+    )
 }
 
-fn no_color() -> bool {
-    std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty())
-}
-
-/// `amps-lab teach` (and `amps-lab` with no subcommand), or `amps-lab autoplay`.
-pub fn run(mode: Mode, live: &LiveArgs, console: &ConsoleArgs) -> anyhow::Result<()> {
-    let app = build_app(mode, live, console, no_color())?;
-    run_console(app, console)
-}
-
-/// `amps-lab replay FILE`: index the file and play it back. A file that cannot be read is
-/// reported before the screen changes.
-pub fn run_replay(args: &ReplayArgs) -> anyhow::Result<()> {
-    let mut replay = Replay::open(args, no_color())?;
-    let log = init_logging(None);
-    tracing::info!(file = %args.file.display(), steps = replay.steps(), log = ?log, "replay starting");
+/// `amps-lab replay FILE` on screen, until the operator quits or a signal arrives.
+pub fn run_replay(mut replay: Replay, console: &ConsoleOptions) -> Result<(), ConsoleError> {
+    let log = init_logging(console.log.as_deref());
+    tracing::info!(file = %replay.path().display(), steps = replay.steps(), log = ?log, "replay starting");
     let stop = stop_flag()?;
     let result = in_terminal(&mut replay, &stop);
     tracing::info!(step = replay.step, "replay closed");
@@ -160,22 +100,21 @@ const FRAME: Duration = Duration::from_nanos(33_333_333);
 
 /// A flag that SIGTERM, SIGINT and SIGHUP raise, so every console ends through its own
 /// clean-up.
-fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
+fn stop_flag() -> std::io::Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     for sig in [
         signal_hook::consts::SIGTERM,
         signal_hook::consts::SIGINT,
         signal_hook::consts::SIGHUP,
     ] {
-        signal_hook::flag::register(sig, Arc::clone(&stop))
-            .context("installing the signal handlers")?;
+        signal_hook::flag::register(sig, Arc::clone(&stop))?;
     }
     Ok(stop)
 }
 
 /// Run a screen on the alternate screen until it quits or `stop` is raised; the terminal is
 /// restored however the loop ends.
-fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()> {
+fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> Result<(), ConsoleError> {
     // Other hooks first, then ratatui's: it restores the terminal on panic.
     let mut terminal = ratatui::init();
     let result = event_loop(&mut terminal, screen, stop);
@@ -254,20 +193,32 @@ impl Screen for Replay {
     }
 }
 
-fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
+/// A live console on screen until the operator quits, the session ends or a signal arrives;
+/// the session is finalised however it ends. Returns the recording's final state beside how
+/// the console ended.
+pub fn run_live(
+    mut app: App,
+    console: &ConsoleOptions,
+) -> (Option<RecorderStatus>, Result<(), ConsoleError>) {
     let log = init_logging(console.log.as_deref());
     tracing::info!(mode = app.mode.name(), log = ?log, "console starting");
-    let stop = stop_flag()?;
-    let result = in_terminal(
-        &mut Live {
-            app: &mut app,
-            episodes_logged: 0,
-        },
-        &stop,
-    );
-    // A terminal that failed or went away ends the session as an interruption too: its
-    // read error can arrive before the hang-up signal does, and the operator did not quit.
-    let recording = app.finish(stop.load(Ordering::Relaxed) || result.is_err());
+    let mut interrupted = true;
+    let result = stop_flag().map_err(ConsoleError::from).and_then(|stop| {
+        let r = in_terminal(
+            &mut Live {
+                app: &mut app,
+                episodes_logged: 0,
+            },
+            &stop,
+        );
+        // A terminal that failed or went away ends the session as an interruption too:
+        // its read error can arrive before the hang-up signal does, and the operator
+        // did not quit.
+        interrupted = stop.load(Ordering::Relaxed) || r.is_err();
+        r
+    });
+    app.finish(interrupted);
+    let recording = app.recording();
     let s = app.driver().session();
     tracing::info!(
         episodes = s.summaries().len(),
@@ -275,15 +226,7 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
         labels = s.labels_given(),
         "console closed"
     );
-    if let Some(r) = recording {
-        // The terminal may be gone (a hang-up): never panic on a closed stderr.
-        let mut err = std::io::stderr();
-        let _ = match r.error {
-            None => writeln!(err, "session recorded to {}", r.path.display()),
-            Some(e) => writeln!(err, "session file {}: {e}", r.path.display()),
-        };
-    }
-    result
+    (recording, result)
 }
 
 /// Terminal events, read on their own thread: crossterm's reader can spin without returning
@@ -312,7 +255,7 @@ fn event_loop(
     terminal: &mut ratatui::DefaultTerminal,
     screen: &mut impl Screen,
     stop: &AtomicBool,
-) -> anyhow::Result<()> {
+) -> Result<(), ConsoleError> {
     let events = terminal_events();
     let mut last_tick = Instant::now();
     let mut next_tick = last_tick + FRAME;
@@ -325,12 +268,8 @@ fn event_loop(
                     screen.handle_key(key)
                 }
                 Ok(Ok(_)) | Err(mpsc::RecvTimeoutError::Timeout) => {}
-                Ok(Err(e)) => {
-                    return Err(anyhow::Error::new(e).context("the terminal stopped answering"));
-                }
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    anyhow::bail!("the terminal went away")
-                }
+                Ok(Err(e)) => return Err(ConsoleError::Terminal(e)),
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Err(ConsoleError::Gone),
             }
             if stop.load(Ordering::Relaxed) || screen.should_quit() {
                 return Ok(());

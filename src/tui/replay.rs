@@ -3,16 +3,16 @@
 //! by intents and by elapsed time passed in; `replay_view.rs` draws it. Seeking anywhere reads
 //! at most one episode of the file, through the index built on open.
 
+use super::ConsoleOptions;
 use super::app::{MAX_CHUNK, SPEEDS, speed_index};
 use super::keys::{self, Console, Intent};
 use super::theme::Theme;
-use crate::cli::UsageError;
-use crate::record::cli::ReplayArgs;
 use crate::record::index::{ReplayFrame, SessionIndex};
 use crate::record::reader::ReadError;
 use crate::session::EpisodeSummary;
 use crate::task::Grid;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::path::Path;
 use std::time::Duration;
 
 /// How long a notice stays, in ticks (~3 s at 30 fps).
@@ -57,19 +57,14 @@ pub enum ReplayError {
 }
 
 impl Replay {
-    /// `amps-lab replay FILE`: check the options, index the file, read its first step.
-    pub fn open(args: &ReplayArgs, no_color: bool) -> anyhow::Result<Replay> {
-        let theme = Theme::select(Some(&args.theme), no_color)
-            .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
-        if args.speed.is_nan() || args.speed <= 0.0 {
-            return Err(UsageError::new(format!(
-                "--speed: '{}' is not a speed (steps per second > 0)",
-                args.speed
-            ))
-            .into());
+    /// `amps-lab replay FILE`: index the file and read its first step.
+    pub fn open(path: &Path, console: &ConsoleOptions) -> Result<Replay, ReplayError> {
+        let index = SessionIndex::build(path)?;
+        let mut replay = Replay::new(index, console.speed, console.theme.clone())?;
+        if console.paused {
+            replay.playing = false;
         }
-        let index = SessionIndex::build(&args.file)?;
-        Ok(Replay::new(index, args.speed, theme)?)
+        Ok(replay)
     }
 
     /// A replay of an indexed file, at its first step, playing at `speed` steps per second.
@@ -121,6 +116,10 @@ impl Replay {
         self.frame.as_ref()
     }
     /// Steps in the file.
+    /// The file being replayed.
+    pub fn path(&self) -> &Path {
+        &self.index.path
+    }
     pub fn steps(&self) -> u64 {
         self.index.steps()
     }

@@ -55,7 +55,7 @@ impl Widget for &Replay {
         arm_panel(
             t,
             &ArmView {
-                kind: &header.arm.kind,
+                kind: header.arm.kind.as_str(),
                 state: frame.and_then(|f| f.arm.as_ref()),
                 phase: &Phase::Ready,
             },

@@ -109,7 +109,7 @@ impl Widget for &App {
         decision_panel(t, decision, &[&first, then], a.decision, buf);
         let state = e.arm_state();
         let arm = ArmView {
-            kind: e.arm_kind(),
+            kind: e.arm_kind().as_str(),
             state: state.as_ref(),
             phase: e.phase(),
         };

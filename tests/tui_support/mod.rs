@@ -2,67 +2,69 @@
 //! presses, and rendering into a TestBackend.
 #![allow(dead_code)]
 
-use amps_lab::arm::{Arm, ArmError, ArmFault, ArmState, ArmStatus, Pose, Progress, RoutineStep};
+use amps_lab::arm::{
+    Arm, ArmError, ArmFault, ArmKind, ArmState, ArmStatus, Pose, Progress, RoutineStep,
+};
+use amps_lab::cmd::config::UserConfig;
+use amps_lab::cmd::{Cli, Command};
 use amps_lab::driver::Driver;
-use amps_lab::live::LiveArgs;
 use amps_lab::tui::app::{App, AppOptions, Mode};
 use amps_lab::tui::theme::Theme;
-use amps_lab::tui::{self, ConsoleArgs, TeachArgs};
+use amps_lab::tui::{self, ConsoleOptions};
 use clap::Parser;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use std::time::Duration;
 
-#[derive(Parser)]
-struct Cli {
-    #[command(subcommand)]
-    cmd: Cmd,
-}
-
-/// `autoplay` as the binary takes it, less `--headless`.
-#[derive(clap::Args)]
-struct AutoplayArgs {
-    #[command(flatten)]
-    live: LiveArgs,
-    #[command(flatten)]
-    console: ConsoleArgs,
-}
-
-#[derive(clap::Subcommand)]
-enum Cmd {
-    Teach(TeachArgs),
-    Autoplay(AutoplayArgs),
-}
-
-/// A console as `amps-lab teach ARGS…` would build it (learner only).
+/// A console as `amps-lab teach ARGS…` would build it (learner only), from the real command
+/// line parser.
 pub fn teach(args: &[&str]) -> App {
-    let Cmd::Teach(a) = parse("teach", args) else {
+    let Command::Teach(a) = parse("teach", args) else {
         unreachable!()
     };
-    tui::build_app(Mode::Teach, &a.live, &a.console, false).unwrap()
+    a.app(&UserConfig::default()).unwrap()
 }
 
 /// A console as `amps-lab autoplay ARGS…` would build it (learner only).
 pub fn autoplay(args: &[&str]) -> App {
-    let Cmd::Autoplay(a) = parse("autoplay", args) else {
+    let Command::Autoplay(a) = parse("autoplay", args) else {
         unreachable!()
     };
-    tui::build_app(Mode::Autoplay, &a.live, &a.console, false).unwrap()
+    let console = a
+        .console
+        .options(
+            &UserConfig::default(),
+            amps_lab::cmd::autoplay::DEFAULT_SPEED,
+        )
+        .unwrap();
+    tui::build_app(
+        Mode::Autoplay,
+        a.driver(&UserConfig::default()).unwrap(),
+        &console,
+    )
 }
 
-fn parse(cmd: &str, args: &[&str]) -> Cmd {
+fn parse(cmd: &str, args: &[&str]) -> Command {
     let mut argv = vec!["amps-lab", cmd, "--arm", "none", "--no-record"];
     argv.extend_from_slice(args);
-    Cli::parse_from(argv).cmd
+    Cli::parse_from(argv).command.expect("a subcommand")
 }
 
 /// A teach console driving [`ScriptedArm`].
 pub fn teach_with_arm(args: &[&str]) -> App {
-    let Cmd::Teach(a) = parse("teach", args) else {
+    let Command::Teach(a) = parse("teach", args) else {
         unreachable!()
     };
-    let session = amps_lab::session::Session::new(a.live.config(Mode::Teach).unwrap()).unwrap();
+    let config = a
+        .run
+        .config(
+            a.algorithm,
+            amps_lab::session::AttentionControl::Operator,
+            Some(amps_lab::teacher::Teacher::Human),
+        )
+        .unwrap();
+    let session = amps_lab::session::Session::new(config).unwrap();
     App::new(
         Mode::Teach,
         Driver::new(session, Some(Box::new(ScriptedArm::default())), None),
@@ -74,8 +76,11 @@ pub fn teach_with_arm(args: &[&str]) -> App {
     )
 }
 
-pub fn console_defaults() -> ConsoleArgs {
-    TeachArgs::default().console
+/// The console options `amps-lab teach` starts with when no flag is given.
+pub fn console_defaults() -> ConsoleOptions {
+    amps_lab::cmd::args::ConsoleArgs::default()
+        .options(&UserConfig::default(), amps_lab::cmd::teach::DEFAULT_SPEED)
+        .unwrap()
 }
 
 pub fn key(c: char) -> KeyEvent {
@@ -121,8 +126,8 @@ const FROM: [f64; 6] = [0.0, 15.0, -130.0, 0.0, 55.0, 90.0];
 const TO: [f64; 6] = [20.0, 40.0, -100.0, 0.0, 60.0, 90.0];
 
 impl Arm for ScriptedArm {
-    fn kind(&self) -> &'static str {
-        "sim"
+    fn kind(&self) -> ArmKind {
+        ArmKind::Sim
     }
     fn begin(&mut self, step: RoutineStep) -> Result<(), ArmError> {
         if self.moving.is_some() {

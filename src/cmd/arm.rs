@@ -7,7 +7,7 @@ use crate::arm::calibration::{
 };
 use crate::arm::kinematics::{self, TABLE_SEED};
 use crate::arm::{ArmError, Pose};
-use crate::cli::UsageError;
+use crate::cmd::UsageError;
 use crate::task::{Cell, Grid};
 use serde::Serialize;
 

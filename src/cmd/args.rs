@@ -1,0 +1,300 @@
+//! The flags several commands share, declared and resolved once (docs/conventions.md): run
+//! arguments for every command that makes sessions, live arguments for the commands that drive
+//! an arm and record, console arguments for the commands with a screen.
+
+use super::UsageError;
+use super::config::UserConfig;
+use crate::arm::calibration::DEFAULT_CELL_LENGTH;
+use crate::arm::sim::FaultRates;
+use crate::attention::AttentionSchedule;
+use crate::learner::Algorithm;
+use crate::live::{ArmSpec, LiveOptions, Recording};
+use crate::profile::Profile;
+use crate::session::{
+    AttentionControl, DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, SessionConfig,
+};
+use crate::teacher::Teacher;
+use std::path::PathBuf;
+
+/// What the learner does: the profile and the task.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// `paper`, `seed-code`, or a TOML profile file (see README).
+    #[arg(long, default_value = "paper")]
+    pub profile: String,
+    /// The run's seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Grid side length (an N×N grid).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_GRID)]
+    pub grid: u16,
+    /// Episodes in the run.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_EPISODES)]
+    pub episodes: u32,
+    /// Steps at most per episode.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    pub max_steps: u32,
+    /// Who labels automatically: oracle, noisy-oracle[:C], seed-rule, none (default: the
+    /// profile's). In `teach` the teacher is you.
+    #[arg(long, value_name = "T")]
+    pub teacher: Option<Teacher>,
+    /// paper, seed-code, always, never, p=PROB (per step), or episode ranges counted from 1,
+    /// like 1-5,21-26 (default: the profile's). In `teach` it only sets whether attention
+    /// starts on.
+    #[arg(long, value_name = "S")]
+    pub attention: Option<AttentionSchedule>,
+}
+
+impl RunArgs {
+    /// The profile the flags name.
+    pub fn profile(&self) -> Result<Profile, UsageError> {
+        Profile::load(&self.profile).map_err(|e| UsageError::new(e.to_string()))
+    }
+
+    /// The session these flags describe, for one algorithm; `teacher` overrides the flag and
+    /// the profile (the human in `teach`).
+    pub fn config(
+        &self,
+        algorithm: Algorithm,
+        control: AttentionControl,
+        teacher: Option<Teacher>,
+    ) -> Result<SessionConfig, UsageError> {
+        let profile = self.profile()?;
+        // A profile's schedule may outlast a shorter run; a range typed here is meant for it.
+        if let Some(e) = self
+            .attention
+            .as_ref()
+            .and_then(|a| a.beyond(self.episodes))
+        {
+            return Err(UsageError::new(format!(
+                "--attention names episode {e}, but the run has {} episodes",
+                self.episodes
+            )));
+        }
+        let config = SessionConfig {
+            attention: self
+                .attention
+                .clone()
+                .unwrap_or_else(|| profile.attention.clone()),
+            attention_control: control,
+            algorithm,
+            grid: self.grid,
+            episodes: self.episodes,
+            max_steps: self.max_steps,
+            teacher: teacher.or(self.teacher).unwrap_or(profile.teacher),
+            seed: self.seed,
+            run: 0,
+            profile,
+        };
+        config
+            .validate()
+            .map_err(|e| UsageError::new(e.to_string()))?;
+        Ok(config)
+    }
+}
+
+/// How a live session meets the world: the arm and the recording.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LiveArgs {
+    /// `sim` (the simulated Gen3), `none`, or `kortex://[USER@]HOST[:PORT]` for a real Gen3
+    /// (password from KORTEX_PASSWORD or a prompt) [default: sim, or the config file's `arm`].
+    #[arg(long, value_name = "A")]
+    pub arm: Option<String>,
+    /// Cell length on the table, metres [default: 0.03].
+    #[arg(long, value_name = "M")]
+    pub cell_length: Option<f64>,
+    /// Real Gen3: take the tool's current position as cell (0,0).
+    #[arg(long)]
+    pub calibrate_here: bool,
+    /// Simulated faults: the probabilities of a missed grip and of an aborted move, each
+    /// at least 0 and below 1, e.g. 0.05,0.02.
+    #[arg(long, value_name = "MISS,ABORT", value_parser = parse_fault_rates)]
+    pub sim_faults: Option<FaultRates>,
+    /// Session file to record into (default: a new, dated file in --sessions-dir).
+    #[arg(long, value_name = "PATH", conflicts_with = "no_record")]
+    pub record: Option<PathBuf>,
+    /// Do not record.
+    #[arg(long)]
+    pub no_record: bool,
+    /// Where recordings go by default [default: sessions, or the config file's
+    /// `sessions-dir`].
+    #[arg(long, value_name = "DIR")]
+    pub sessions_dir: Option<PathBuf>,
+}
+
+fn parse_fault_rates(s: &str) -> Result<FaultRates, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [miss, abort] = parts.as_slice() else {
+        return Err(format!(
+            "'{s}' is not MISS,ABORT (two probabilities, e.g. 0.05,0.02)"
+        ));
+    };
+    let p = |t: &str| match t.parse::<f64>() {
+        Ok(v) if (0.0..1.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "'{t}' is not a probability at least 0 and below 1 (at 1 every attempt fails)"
+        )),
+    };
+    Ok(FaultRates {
+        missed_grip: p(miss)?,
+        abort: p(abort)?,
+    })
+}
+
+impl LiveArgs {
+    /// The live options, with the user's config file filling what the flags leave unset.
+    pub fn options(&self, config: &UserConfig) -> Result<LiveOptions, UsageError> {
+        let arm_text = self
+            .arm
+            .clone()
+            .or_else(|| config.arm.clone())
+            .unwrap_or_else(|| "sim".into());
+        let arm: ArmSpec = arm_text.parse().map_err(|e| {
+            UsageError::new(format!(
+                "--arm {arm_text}: {e} (expected sim, none, or kortex://[USER@]HOST[:PORT])"
+            ))
+        })?;
+        if self.calibrate_here && !matches!(arm, ArmSpec::Kortex(_)) {
+            return Err(UsageError::new(
+                "--calibrate-here calibrates a real arm: it needs --arm kortex://HOST",
+            ));
+        }
+        if self.cell_length.is_some() && arm == ArmSpec::None {
+            return Err(UsageError::new(
+                "--cell-length places the grid for an arm; with --arm none there is none",
+            ));
+        }
+        if self.sim_faults.is_some() && arm != ArmSpec::Sim {
+            return Err(UsageError::new(
+                "--sim-faults injects faults into the simulated arm: it needs --arm sim",
+            ));
+        }
+        let recording = match (&self.record, self.no_record) {
+            (_, true) => Recording::Off,
+            (Some(path), false) => Recording::File(path.clone()),
+            (None, false) => Recording::In(
+                self.sessions_dir
+                    .clone()
+                    .or_else(|| config.sessions_dir.clone())
+                    .unwrap_or_else(|| PathBuf::from("sessions")),
+            ),
+        };
+        Ok(LiveOptions {
+            arm,
+            cell_length: self.cell_length.unwrap_or(DEFAULT_CELL_LENGTH),
+            calibrate_here: self.calibrate_here,
+            sim_faults: self.sim_faults.unwrap_or_default(),
+            recording,
+        })
+    }
+}
+
+/// How a console looks and runs.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct ConsoleArgs {
+    /// Steps per second, or `max` [default: 1 when teaching, 8 in autoplay, 4 in replay, or
+    /// the config file's `speed`].
+    #[arg(long, value_name = "N|max", value_parser = parse_speed)]
+    pub speed: Option<f64>,
+    /// Start paused.
+    #[arg(long)]
+    pub paused: bool,
+    /// Colour theme: default, light, high-contrast, colour-blind, monochrome, or a .toml
+    /// path [default: default, or the config file's `theme`]. `NO_COLOR` forces monochrome.
+    #[arg(long, value_name = "NAME|PATH")]
+    pub theme: Option<String>,
+    /// Log file (default `$XDG_STATE_HOME/amps-lab/amps-lab.log`).
+    #[arg(long, value_name = "PATH")]
+    pub log: Option<PathBuf>,
+}
+
+/// A speed in steps per second, or `max` (infinity).
+pub fn parse_speed(s: &str) -> Result<f64, String> {
+    if s == "max" {
+        return Ok(f64::INFINITY);
+    }
+    match s.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!(
+            "'{s}' is not a speed (steps per second > 0, or max)"
+        )),
+    }
+}
+
+impl ConsoleArgs {
+    /// The console flags given, by name: where there is no screen they are usage errors, not
+    /// silently ignored.
+    pub fn given(&self) -> Vec<&'static str> {
+        let mut given = Vec::new();
+        if self.speed.is_some() {
+            given.push("--speed");
+        }
+        if self.paused {
+            given.push("--paused");
+        }
+        if self.theme.is_some() {
+            given.push("--theme");
+        }
+        if self.log.is_some() {
+            given.push("--log");
+        }
+        given
+    }
+
+    /// Refuse console flags in a mode with no screen (`why` says which).
+    pub fn refuse(&self, why: &str) -> Result<(), UsageError> {
+        match self.given().as_slice() {
+            [] => Ok(()),
+            flags => Err(UsageError::new(format!(
+                "{} {} nothing {why}",
+                flags.join(", "),
+                if flags.len() == 1 { "does" } else { "do" }
+            ))),
+        }
+    }
+
+    /// The console's options: the flags, then the user's config file, then `default_speed`.
+    #[cfg(feature = "tui")]
+    pub fn options(
+        &self,
+        config: &UserConfig,
+        default_speed: f64,
+    ) -> Result<crate::tui::ConsoleOptions, UsageError> {
+        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+        let theme_name = self.theme.as_deref().or(config.theme.as_deref());
+        let theme = crate::tui::theme::Theme::select(theme_name, no_color)
+            .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
+        Ok(crate::tui::ConsoleOptions {
+            speed: self.speed.or(config.speed).unwrap_or(default_speed),
+            paused: self.paused,
+            theme,
+            log: self.log.clone(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fault_rates_take_the_documented_form() {
+        let f = parse_fault_rates("0.05,0.02").unwrap();
+        assert_eq!((f.missed_grip, f.abort), (0.05, 0.02));
+        for bad in ["1,0", "0,1", "0.05", "-0.1,0", "a,b", "0.1,0.1,0.1"] {
+            assert!(parse_fault_rates(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn console_flags_are_named_when_refused() {
+        let c = ConsoleArgs {
+            speed: Some(2.0),
+            paused: true,
+            ..ConsoleArgs::default()
+        };
+        let e = c.refuse("with --headless").unwrap_err().to_string();
+        assert_eq!(e, "--speed, --paused do nothing with --headless");
+        assert!(ConsoleArgs::default().refuse("here").is_ok());
+    }
+}

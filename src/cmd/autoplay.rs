@@ -1,0 +1,208 @@
+//! `amps-lab autoplay`: a scripted teacher labels on an attention schedule, in the console or
+//! `--headless`.
+
+use super::UsageError;
+use super::args::{ConsoleArgs, LiveArgs, RunArgs};
+use super::config::UserConfig;
+use crate::arm::ArmKind;
+use crate::driver::{ArmTime, Driver, MAX_AUTO_RECOVERIES, Phase};
+use crate::learner::Algorithm;
+use crate::live::{Mode, prompt_password};
+use crate::record::EndReason;
+use crate::session::{AttentionControl, Input};
+use crate::teacher::Teacher;
+use anyhow::Context as _;
+use std::io::Write;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// Watch a scripted teacher label on an attention schedule.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// q-learning, policy-shaping, amps, best-action or similarity.
+    #[arg(long, default_value = "amps")]
+    pub algorithm: Algorithm,
+    #[command(flatten)]
+    pub live: LiveArgs,
+    /// No screen: run to the end and print one line per episode as it ends (a simulated arm
+    /// runs instantly, a real one in real time).
+    #[arg(long)]
+    pub headless: bool,
+    #[command(flatten)]
+    pub console: ConsoleArgs,
+}
+
+/// The console's default speed in autoplay: fast enough to watch learning happen.
+pub const DEFAULT_SPEED: f64 = 8.0;
+
+/// Steps one headless slice takes at most, so a stop request is seen within a slice.
+const SLICE: u32 = 64;
+
+impl Args {
+    /// The driver these flags build: the session, its arm and its recording.
+    pub fn driver(&self, config: &UserConfig) -> anyhow::Result<Driver> {
+        let session = self
+            .run
+            .config(self.algorithm, AttentionControl::Schedule, None)?;
+        if session.teacher == Teacher::Human {
+            return Err(UsageError::new(
+                "autoplay needs an automatic teacher (oracle, noisy-oracle, seed-rule, none)",
+            )
+            .into());
+        }
+        let live = self.live.options(config)?;
+        super::live_driver(Mode::Autoplay, session, &live, prompt_password)
+    }
+}
+
+pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
+    if args.headless {
+        args.console
+            .refuse("with --headless (there is no screen)")?;
+        return run_headless(args.driver(config)?);
+    }
+    #[cfg(feature = "tui")]
+    {
+        super::require_terminal(
+            "autoplay",
+            "add --headless to run without a screen, one line per episode",
+        )?;
+        let console = args.console.options(config, DEFAULT_SPEED)?;
+        let app = crate::tui::build_app(Mode::Autoplay, args.driver(config)?, &console);
+        super::run_console(app, &console)
+    }
+    #[cfg(not(feature = "tui"))]
+    Err(UsageError::new(
+        "this build has no console (built without the `tui` feature); use --headless",
+    )
+    .into())
+}
+
+/// What one episode's line reports beyond its summary: the failed moves and restarts that
+/// happened in it.
+#[derive(Debug, Default)]
+struct Trouble {
+    failed_moves: u64,
+    restarts: u32,
+}
+
+/// The session with no screen: steps in slices of at most [`SLICE`], one line per episode as
+/// it ends, and SIGINT/SIGTERM end it within a slice with the file finalised as interrupted.
+pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(sig, Arc::clone(&stop))
+            .context("cannot install signal handlers")?;
+    }
+    let instant = driver.arm_kind() == ArmKind::Sim;
+    if instant {
+        driver.set_arm_time(ArmTime::Instant);
+    }
+    driver.set_auto_recover(true);
+    let mut out = std::io::stdout().lock();
+    let mut printed = 0;
+    let mut trouble = Trouble::default();
+    let mut failures_seen = 0;
+    let mut last = Instant::now();
+    // An error writing stdout (a closed pipe, a full disk) must not leave the file without its
+    // end: remember it, finish the session, then report it.
+    let mut write_error: Option<std::io::Error> = None;
+    let reason = loop {
+        if stop.load(Ordering::Relaxed) {
+            break EndReason::Interrupted;
+        }
+        let now = Instant::now();
+        let report = driver.tick(now - last, SLICE);
+        last = now;
+        trouble.restarts += report
+            .applied
+            .iter()
+            .filter(|a| matches!(a.input, Input::RestartEpisode))
+            .count() as u32;
+        trouble.failed_moves += driver.failures() - failures_seen;
+        failures_seen = driver.failures();
+        for e in &driver.session().summaries()[printed..] {
+            let mut line = format!(
+                "episode {:>3}  {}  steps {:>2}  score {:>2}  labels {:>3}{}",
+                e.episode + 1,
+                if e.reached { "reached" } else { "timeout" },
+                e.steps,
+                e.score,
+                e.labels,
+                if e.attended { "  (attended)" } else { "" }
+            );
+            if trouble.failed_moves > 0 {
+                line.push_str(&format!(
+                    "  [{} failed moves, {} restarts; steps and score count from the last restart]",
+                    trouble.failed_moves, trouble.restarts
+                ));
+            }
+            trouble = Trouble::default();
+            if let Err(e) = writeln!(out, "{line}") {
+                write_error = Some(e);
+                break;
+            }
+        }
+        printed = driver.session().summaries().len();
+        if write_error.is_some() {
+            break EndReason::Interrupted;
+        }
+        match driver.phase() {
+            Phase::Finished => break EndReason::Finished,
+            Phase::Faulted { .. } if driver.gave_up() => break EndReason::Interrupted,
+            Phase::Moving { .. } | Phase::Waiting { .. } if !instant => {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            Phase::Faulted { fault } if !instant => {
+                tracing::warn!(%fault, "waiting to recover");
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            _ => {}
+        }
+    };
+    let gave_up = match driver.phase() {
+        Phase::Faulted { fault } if driver.gave_up() => Some(fault.to_string()),
+        _ => None,
+    };
+    let status = driver.finish(reason);
+    if let Some(e) = write_error {
+        return Err(e.into());
+    }
+    let session = driver.session();
+    if let Some(fault) = gave_up {
+        anyhow::bail!(
+            "gave up in episode {}: {MAX_AUTO_RECOVERIES} moves in a row failed ({fault}); \
+             {} steps are kept{}",
+            session.episode() + 1,
+            session.steps_taken(),
+            status.map_or(String::new(), |s| format!(" in {}", s.path.display()))
+        );
+    }
+    if let Some(status) = status {
+        match status.error {
+            Some(e) => anyhow::bail!(
+                "the recording {} stopped: {e}; {} events were kept",
+                status.path.display(),
+                status.events
+            ),
+            None => writeln!(
+                out,
+                "recorded {} events to {}",
+                status.events,
+                status.path.display()
+            )?,
+        }
+    }
+    if reason == EndReason::Interrupted {
+        writeln!(
+            out,
+            "interrupted after {} of {} episodes",
+            session.summaries().len(),
+            session.config().episodes
+        )?;
+    }
+    Ok(())
+}

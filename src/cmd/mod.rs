@@ -1,0 +1,155 @@
+//! The command layer: every subcommand's flags and what it prints. One file per subcommand,
+//! holding its `Args` and its `run`; the flags several commands share are declared once in
+//! [`args`]. Below this layer the library takes typed values and returns typed errors; only
+//! here (and in `main.rs`) are there clap, anyhow and printing.
+
+pub mod args;
+pub mod arm;
+pub mod autoplay;
+pub mod completions;
+pub mod config;
+pub mod replay;
+#[cfg(feature = "tui")]
+pub mod teach;
+
+use clap::{Parser, Subcommand};
+
+/// Teach a robot arm by reinforcement learning with human feedback when the human is not
+/// always watching: AMPS, Best Action and Similarity on a Kinova Gen3 cup-pushing task.
+///
+/// With no subcommand: `teach` on the simulated Gen3 (its flags work here too).
+/// Episodes and steps are counted from 1 wherever people read or type them; files store
+/// 0-based indices (docs/conventions.md).
+#[derive(Debug, Parser)]
+#[command(
+    name = "amps-lab",
+    version,
+    about,
+    propagate_version = true,
+    args_conflicts_with_subcommands = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// `amps-lab` alone is `amps-lab teach`, with the same flags.
+    #[cfg(feature = "tui")]
+    #[command(flatten)]
+    pub teach: teach::Args,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Teach live from the keyboard (the default with no subcommand).
+    #[cfg(feature = "tui")]
+    Teach(teach::Args),
+    /// Watch a scripted teacher label on an attention schedule, at a speed you set
+    /// (or --headless).
+    Autoplay(autoplay::Args),
+    /// Run batch experiments headless: the paper's table and figure, and beyond.
+    Experiment(crate::experiment::cli::ExperimentArgs),
+    /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
+    Stats(crate::stats::StatsArgs),
+    /// Play a recorded session back in the console, or verify it with --verify.
+    Replay(replay::Args),
+    /// List the recorded sessions in a folder.
+    Sessions(crate::record::cli::SessionsArgs),
+    /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
+    Arm(arm::ArmArgs),
+    /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
+    #[command(name = "gen3-serve")]
+    Gen3Serve(crate::kortex::server::ServeArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions(completions::Args),
+}
+
+/// Run the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    let config = config::UserConfig::load()?;
+    match cli.command {
+        #[cfg(feature = "tui")]
+        None => teach::run(cli.teach, &config),
+        #[cfg(not(feature = "tui"))]
+        None => Err(UsageError::new(
+            "this build has no console (built without the `tui` feature); see --help",
+        )
+        .into()),
+        #[cfg(feature = "tui")]
+        Some(Command::Teach(a)) => teach::run(a, &config),
+        Some(Command::Autoplay(a)) => autoplay::run(a, &config),
+        Some(Command::Experiment(a)) => crate::experiment::cli::run(a),
+        Some(Command::Stats(a)) => crate::stats::run(a),
+        Some(Command::Replay(a)) => replay::run(a, &config),
+        Some(Command::Sessions(a)) => crate::record::cli::run_sessions(&a),
+        Some(Command::Arm(a)) => arm::run(a),
+        Some(Command::Gen3Serve(a)) => crate::kortex::server::run(a),
+        Some(Command::Completions(a)) => completions::run(&a),
+    }
+}
+
+/// Build a live session's driver; what the flags got wrong is a usage error.
+pub fn live_driver(
+    mode: crate::live::Mode,
+    session: crate::session::SessionConfig,
+    live: &crate::live::LiveOptions,
+    password: impl FnOnce(&str) -> std::io::Result<String>,
+) -> anyhow::Result<crate::driver::Driver> {
+    crate::live::build_driver(mode, session, live, password).map_err(|e| {
+        if e.is_usage() {
+            UsageError::new(e.to_string()).into()
+        } else {
+            anyhow::Error::new(e)
+        }
+    })
+}
+
+/// A console needs a terminal on stdin and stdout; without one (cron, `ssh host cmd`, CI) say
+/// so before anything is created, and say what to run `instead`.
+pub fn require_terminal(command: &str, instead: &str) -> anyhow::Result<()> {
+    use std::io::IsTerminal as _;
+    if std::io::stdin().is_terminal() && std::io::stdout().is_terminal() {
+        Ok(())
+    } else {
+        anyhow::bail!("{command} needs a terminal (stdin and stdout are not one); {instead}")
+    }
+}
+
+/// Run a live console to its end, then say where the session was recorded. A recording that
+/// stopped (a full disk) fails the command, saying how much was kept.
+#[cfg(feature = "tui")]
+pub fn run_console(
+    app: crate::tui::app::App,
+    console: &crate::tui::ConsoleOptions,
+) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let (recording, result) = crate::tui::run_live(app, console);
+    if let Some(r) = &recording {
+        // The terminal may be gone (a hang-up): never panic on a closed stderr.
+        if r.error.is_none() {
+            let _ = writeln!(
+                std::io::stderr(),
+                "session recorded to {}",
+                r.path.display()
+            );
+        }
+    }
+    result?;
+    match recording.and_then(|r| r.error.map(|e| (r.path, r.events, e))) {
+        Some((path, events, e)) => anyhow::bail!(
+            "the recording {} stopped: {e}; {events} events were kept",
+            path.display()
+        ),
+        None => Ok(()),
+    }
+}
+
+/// An error in how the program was invoked (a bad flag or value, an unknown name, a flag that
+/// does nothing in this mode): exit code 2. Every other failure exits with 1.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);
+
+impl UsageError {
+    pub fn new(msg: impl Into<String>) -> Self {
+        UsageError(msg.into())
+    }
+}

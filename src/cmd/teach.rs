@@ -1,0 +1,57 @@
+//! `amps-lab teach` (and `amps-lab` alone): live keyboard teaching in the console.
+
+use super::UsageError;
+use super::args::{ConsoleArgs, LiveArgs, RunArgs};
+use super::config::UserConfig;
+use crate::learner::Algorithm;
+use crate::live::{Mode, prompt_password};
+use crate::session::AttentionControl;
+use crate::teacher::Teacher;
+
+/// Teach live from the keyboard.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// q-learning, policy-shaping, amps, best-action or similarity.
+    #[arg(long, default_value = "amps")]
+    pub algorithm: Algorithm,
+    #[command(flatten)]
+    pub live: LiveArgs,
+    #[command(flatten)]
+    pub console: ConsoleArgs,
+}
+
+/// The console's default speed when teaching: one step a second, slow enough to judge each.
+pub const DEFAULT_SPEED: f64 = 1.0;
+
+impl Args {
+    /// The console as these flags build it, without touching the terminal.
+    pub fn app(&self, config: &UserConfig) -> anyhow::Result<crate::tui::app::App> {
+        if self.run.teacher.is_some() {
+            return Err(UsageError::new(
+                "--teacher: in teach the teacher is you (press o to let the oracle label for a while)",
+            )
+            .into());
+        }
+        let session = self.run.config(
+            self.algorithm,
+            AttentionControl::Operator,
+            Some(Teacher::Human),
+        )?;
+        let live = self.live.options(config)?;
+        let console = self.console.options(config, DEFAULT_SPEED)?;
+        let driver = super::live_driver(Mode::Teach, session, &live, prompt_password)?;
+        Ok(crate::tui::build_app(Mode::Teach, driver, &console))
+    }
+}
+
+pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
+    super::require_terminal(
+        "teach",
+        "for a run with no screen, use `amps-lab autoplay --headless`",
+    )?;
+    let console = args.console.options(config, DEFAULT_SPEED)?;
+    let app = args.app(config)?;
+    super::run_console(app, &console)
+}
