@@ -10,6 +10,7 @@ use crate::arm::{ArmError, Pose};
 use crate::cmd::UsageError;
 use crate::task::{Cell, Grid};
 use serde::Serialize;
+use std::io::Write as _;
 
 #[derive(Debug, clap::Args)]
 pub struct ArmArgs {
@@ -267,6 +268,6 @@ pub fn run(args: ArmArgs) -> anyhow::Result<()> {
         (true, _, all) => serde_json::to_string_pretty(all)? + "\n",
         (false, _, all) => all.iter().map(render_text).collect::<Vec<_>>().join("\n"),
     };
-    print!("{out}");
+    std::io::stdout().lock().write_all(out.as_bytes())?;
     Ok(())
 }

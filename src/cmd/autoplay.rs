@@ -66,11 +66,15 @@ pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
     }
     #[cfg(feature = "tui")]
     {
+        // Every flag is checked before the terminal is, so a usage error is named as one.
+        let console = args.console.options(config, DEFAULT_SPEED)?;
+        args.run
+            .config(args.algorithm, AttentionControl::Schedule, None)?;
+        args.live.options(config)?;
         super::require_terminal(
             "autoplay",
             "add --headless to run without a screen, one line per episode",
         )?;
-        let console = args.console.options(config, DEFAULT_SPEED)?;
         let app = crate::tui::build_app(Mode::Autoplay, args.driver(config)?, &console);
         super::run_console(app, &console)
     }

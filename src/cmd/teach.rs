@@ -25,33 +25,46 @@ pub struct Args {
 /// The console's default speed when teaching: one step a second, slow enough to judge each.
 pub const DEFAULT_SPEED: f64 = 1.0;
 
+/// What the flags resolve to, checked before anything starts.
+struct Resolved {
+    session: crate::session::SessionConfig,
+    live: crate::live::LiveOptions,
+    console: crate::tui::ConsoleOptions,
+}
+
 impl Args {
-    /// The console as these flags build it, without touching the terminal.
-    pub fn app(&self, config: &UserConfig) -> anyhow::Result<crate::tui::app::App> {
+    fn resolve(&self, config: &UserConfig) -> anyhow::Result<Resolved> {
         if self.run.teacher.is_some() {
             return Err(UsageError::new(
                 "--teacher: in teach the teacher is you (press o to let the oracle label for a while)",
             )
             .into());
         }
-        let session = self.run.config(
-            self.algorithm,
-            AttentionControl::Operator,
-            Some(Teacher::Human),
-        )?;
-        let live = self.live.options(config)?;
-        let console = self.console.options(config, DEFAULT_SPEED)?;
-        let driver = super::live_driver(Mode::Teach, session, &live, prompt_password)?;
-        Ok(crate::tui::build_app(Mode::Teach, driver, &console))
+        Ok(Resolved {
+            session: self.run.config(
+                self.algorithm,
+                AttentionControl::Operator,
+                Some(Teacher::Human),
+            )?,
+            live: self.live.options(config)?,
+            console: self.console.options(config, DEFAULT_SPEED)?,
+        })
+    }
+
+    /// The console as these flags build it, without touching the terminal.
+    pub fn app(&self, config: &UserConfig) -> anyhow::Result<crate::tui::app::App> {
+        let r = self.resolve(config)?;
+        let driver = super::live_driver(Mode::Teach, r.session, &r.live, prompt_password)?;
+        Ok(crate::tui::build_app(Mode::Teach, driver, &r.console))
     }
 }
 
 pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
+    let console = args.resolve(config)?.console;
     super::require_terminal(
         "teach",
         "for a run with no screen, use `amps-lab autoplay --headless`",
     )?;
-    let console = args.console.options(config, DEFAULT_SPEED)?;
     let app = args.app(config)?;
     super::run_console(app, &console)
 }

@@ -1,0 +1,299 @@
+//! The real binary where things go wrong around it: no terminal, a closed or full stdout,
+//! signals, faults that never clear, flags that cannot work. Each ends with one clear line and
+//! the right exit code, never a panic, and leaves no half-made file behind.
+
+use assert_cmd::Command;
+use std::io::{BufRead as _, BufReader};
+use std::process::Stdio;
+
+const BIN: &str = env!("CARGO_BIN_EXE_amps-lab");
+
+fn amps() -> Command {
+    Command::cargo_bin("amps-lab").unwrap()
+}
+
+/// The command's first line on stderr, asserting the exit code and that it did not panic.
+fn fails(cmd: &mut Command, code: i32) -> String {
+    failed(&cmd.output().unwrap(), code)
+}
+
+fn failed(out: &std::process::Output, code: i32) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr.lines().next().unwrap_or_default().to_owned()
+}
+
+fn files_in(dir: &std::path::Path) -> usize {
+    std::fs::read_dir(dir).map_or(0, |d| d.count())
+}
+
+#[test]
+fn the_consoles_need_a_terminal_and_say_what_to_run_instead() {
+    let dir = tempfile::tempdir().unwrap();
+    let sessions = dir.path().join("sessions");
+    for (args, hint) in [
+        (vec!["teach"], "autoplay --headless"),
+        (vec![], "autoplay --headless"),
+        (vec!["autoplay", "--episodes", "2"], "--headless"),
+    ] {
+        let err = fails(
+            amps()
+                .args(&args)
+                .arg("--sessions-dir")
+                .arg(&sessions)
+                .write_stdin(""),
+            1,
+        );
+        assert!(
+            err.contains("needs a terminal") && err.contains(hint),
+            "{err}"
+        );
+    }
+    assert_eq!(files_in(&sessions), 0, "no recording is started");
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sessions/example-teach-paper-amps.jsonl"
+    );
+    let err = fails(amps().args(["replay", shipped]).write_stdin(""), 1);
+    assert!(err.contains("--verify"), "{err}");
+}
+
+#[test]
+fn a_closed_pipe_ends_headless_autoplay_quietly_with_its_file_finalised() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("piped.jsonl");
+    let mut child = std::process::Command::new(BIN)
+        .args(["autoplay", "--headless", "--episodes", "5000", "--record"])
+        .arg(&file)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut first)
+        .unwrap();
+    assert!(first.starts_with("episode   1 "), "{first}");
+    // The reader goes away, as `| head -1` does.
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    let last = text.lines().last().unwrap();
+    assert!(
+        last.contains("\"end\"") && last.contains("interrupted"),
+        "{last}"
+    );
+    amps()
+        .arg("replay")
+        .arg(&file)
+        .arg("--verify")
+        .assert()
+        .success();
+}
+
+/// The command run with its stdout on `/dev/full`, as a full disk is.
+fn to_full_disk(args: &[&str]) -> std::process::Output {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    std::process::Command::new(BIN)
+        .args(args)
+        .stdout(full)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_full_stdout_is_an_error_not_a_panic() {
+    for args in [
+        &["arm", "pose", "--cell", "0,0"][..],
+        &["autoplay", "--headless", "--no-record", "--episodes", "2"],
+    ] {
+        let err = failed(&to_full_disk(args), 1);
+        assert!(err.contains("No space left"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn sigint_ends_a_headless_run_with_an_interrupted_file_that_verifies() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("interrupted.jsonl");
+    let mut child = std::process::Command::new(BIN)
+        .args(["autoplay", "--headless", "--episodes", "100000", "--record"])
+        .arg(&file)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    // Episodes are printed as they end, long before the run does.
+    assert!(lines.next().unwrap().unwrap().starts_with("episode   1 "));
+    let pid = child.id().to_string();
+    std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap();
+    let rest: Vec<String> = lines.map(Result::unwrap).collect();
+    let status = child.wait().unwrap();
+    assert!(status.success(), "{rest:?}");
+    assert!(
+        rest.last().unwrap().starts_with("interrupted after "),
+        "{rest:?}"
+    );
+    let episodes = rest.iter().filter(|l| l.starts_with("episode")).count();
+    assert!(episodes < 99_000, "stopped early: {episodes} more episodes");
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.lines().last().unwrap().contains("interrupted"));
+    amps()
+        .arg("replay")
+        .arg(&file)
+        .arg("--verify")
+        .assert()
+        .success();
+}
+
+#[test]
+fn faults_that_never_clear_end_the_run_with_the_cause() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("faulty.jsonl");
+    let err = fails(
+        amps()
+            .args([
+                "autoplay",
+                "--headless",
+                "--cell-length",
+                "1e-10",
+                "--record",
+            ])
+            .arg(&file)
+            .timeout(std::time::Duration::from_secs(60)),
+        1,
+    );
+    assert!(
+        err.contains("gave up in episode 1") && err.contains("the gripper missed the cup"),
+        "{err}"
+    );
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.lines().last().unwrap().contains("\"end\""));
+}
+
+#[test]
+fn flags_that_cannot_work_are_usage_errors_naming_the_flag() {
+    for (args, needle) in [
+        (
+            vec!["autoplay", "--headless", "--speed", "2"],
+            "--speed does nothing with --headless",
+        ),
+        (
+            vec!["autoplay", "--headless", "--theme", "light", "--paused"],
+            "--paused, --theme do nothing",
+        ),
+        (
+            vec!["autoplay", "--headless", "--sim-faults", "1,0"],
+            "below 1",
+        ),
+        (
+            vec!["autoplay", "--headless", "--sim-faults", "0.1"],
+            "MISS,ABORT",
+        ),
+        (
+            vec!["autoplay", "--headless", "--attention", "1-5,60-70"],
+            "names episode 60, but the run has 50 episodes",
+        ),
+        (
+            vec!["autoplay", "--headless", "--attention", "0-4"],
+            "count from 1",
+        ),
+        (
+            vec!["autoplay", "--headless", "--grid", "200"],
+            "--arm none",
+        ),
+        (
+            vec![
+                "autoplay",
+                "--headless",
+                "--arm",
+                "none",
+                "--cell-length",
+                "0.05",
+            ],
+            "--cell-length",
+        ),
+        (vec!["autoplay", "--headless", "--calibrate-here"], "kortex"),
+        (
+            vec!["teach", "--no-record", "--teacher", "oracle"],
+            "the teacher is you",
+        ),
+        (
+            vec!["replay", "x.jsonl", "--verify", "--speed", "max"],
+            "--speed does nothing with --verify",
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut cmd = amps();
+        cmd.args(&args).current_dir(dir.path());
+        if args[0] == "autoplay" {
+            cmd.arg("--no-record");
+        }
+        let err = fails(&mut cmd, 2);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn documented_forms_are_accepted() {
+    amps()
+        .args([
+            "autoplay",
+            "--headless",
+            "--no-record",
+            "--episodes",
+            "2",
+            "--sim-faults",
+            "0.05,0.02",
+        ])
+        .assert()
+        .success();
+    let out = amps().args(["completions", "bash"]).output().unwrap();
+    assert!(out.status.success());
+    let script = String::from_utf8(out.stdout).unwrap();
+    assert!(script.contains("amps-lab") && script.contains("autoplay"));
+}
+
+#[test]
+fn the_user_config_file_sets_defaults_and_a_broken_one_is_named() {
+    let home = tempfile::tempdir().unwrap();
+    let dir = home.path().join("amps-lab");
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = dir.join("config.toml");
+    let runs = home.path().join("runs");
+    std::fs::write(
+        &config,
+        format!("sessions-dir = \"{}\"\narm = \"none\"\n", runs.display()),
+    )
+    .unwrap();
+    amps()
+        .env("XDG_CONFIG_HOME", home.path())
+        .args(["autoplay", "--headless", "--episodes", "1"])
+        .assert()
+        .success();
+    assert_eq!(files_in(&runs), 1, "recorded where the config says");
+    let file = std::fs::read_dir(&runs).unwrap().next().unwrap().unwrap();
+    let header = std::fs::read_to_string(file.path()).unwrap();
+    assert!(header.lines().next().unwrap().contains("\"kind\":\"none\""));
+    std::fs::write(&config, "theme = \"light\"\nsped = 2\n").unwrap();
+    let err = fails(
+        amps()
+            .env("XDG_CONFIG_HOME", home.path())
+            .args(["autoplay", "--headless", "--no-record"]),
+        1,
+    );
+    assert!(err.contains("line 2, key 'sped'"), "{err}");
+}
