@@ -13,6 +13,7 @@ use crate::profile::Profile;
 use crate::session::{
     AttentionControl, DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, SessionConfig,
 };
+use crate::task::Grid;
 use crate::teacher::Teacher;
 use std::path::PathBuf;
 
@@ -26,13 +27,31 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Grid side length (an N×N grid).
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_GRID)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = DEFAULT_GRID,
+        allow_negative_numbers = true,
+        value_parser = clap::value_parser!(u16).range(i64::from(Grid::MIN_SIZE)..=i64::from(Grid::MAX_SIZE))
+    )]
     pub grid: u16,
     /// Episodes in the run.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_EPISODES)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = DEFAULT_EPISODES,
+        allow_negative_numbers = true,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
     pub episodes: u32,
     /// Steps at most per episode.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = DEFAULT_MAX_STEPS,
+        allow_negative_numbers = true,
+        value_parser = clap::value_parser!(u32).range(1..)
+    )]
     pub max_steps: u32,
     /// Who labels automatically: oracle, noisy-oracle[:C], seed-rule, none (default: the
     /// profile's). In `teach` the teacher is you.
@@ -101,7 +120,7 @@ pub struct LiveArgs {
     #[arg(long, value_name = "A")]
     pub arm: Option<String>,
     /// Cell length on the table, metres [default: 0.03].
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
     pub cell_length: Option<f64>,
     /// Real Gen3: take the tool's current position as cell (0,0).
     #[arg(long)]
