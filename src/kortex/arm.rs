@@ -12,10 +12,10 @@ use super::client::{
     DEFAULT_SESSION_INACTIVITY, KortexClient, KortexError,
 };
 use super::messages::{
-    self, Action, ActionEvent, ActionHandle, ActionParameters, ActionType, ArmState as KArmState,
-    CartesianConstraintType, CartesianSpeed, CartesianTrajectoryConstraint, ConstrainedJointAngles,
-    ConstrainedPose, Finger, Gripper, GripperCommand, GripperMode, JointAngle, JointAngles,
-    ServoingMode,
+    self, Action, ActionHandle, ActionNotification, ActionOutcome, ActionParameters, ActionType,
+    ArmState as KArmState, CartesianConstraintType, CartesianSpeed, CartesianTrajectoryConstraint,
+    ConstrainedJointAngles, ConstrainedPose, Finger, Gripper, GripperCommand, GripperMode,
+    JointAngle, JointAngles, ServoingMode,
 };
 use crate::arm::calibration::Calibration;
 use crate::arm::kinematics::{self, HOME};
@@ -458,27 +458,29 @@ impl KortexArm {
                     let mut outcome = None;
                     loop {
                         match link.actions.try_recv() {
-                            Ok(Some(n)) if n.action_event == ActionEvent::ActionEnd as i32 => {
-                                outcome = Some(Ok(()));
-                                break;
-                            }
-                            Ok(Some(n)) if n.action_event == ActionEvent::ActionAbort as i32 => {
-                                outcome = Some(Err(n.abort_details));
-                                break;
-                            }
-                            Ok(Some(_)) => {}
+                            Ok(Some(n)) => match n.action_event().outcome() {
+                                ActionOutcome::Ended => {
+                                    outcome = Some(Ok(()));
+                                    break;
+                                }
+                                ActionOutcome::Aborted => {
+                                    outcome = Some(Err(n));
+                                    break;
+                                }
+                                ActionOutcome::Pending => {}
+                            },
                             Ok(None) => break,
                             Err(e) => return self.lose(e.to_string()),
                         }
                     }
                     match outcome {
                         Some(Ok(())) => true,
-                        Some(Err(details)) => {
+                        Some(Err(n)) => {
                             self.step = None;
                             // Where did it stop? The next state() shows the pose it reached.
                             let _ = self.refresh();
                             return Progress::Failed(ArmFault::Aborted {
-                                reason: format!("the robot aborted the move (details {details})"),
+                                reason: abort_reason(&n),
                             });
                         }
                         None => false,
@@ -639,6 +641,17 @@ fn open_link(
         actions,
         home,
     })
+}
+
+/// What the operator reads when the robot aborts a move: the event and Kinova's name for the
+/// abort details.
+fn abort_reason(n: &ActionNotification) -> String {
+    let details = u32::try_from(n.abort_details).unwrap_or(0);
+    format!(
+        "the robot aborted the move ({:?}, {})",
+        n.action_event(),
+        messages::SubErrorCode::name_of(details)
+    )
 }
 
 #[allow(clippy::cast_possible_truncation)] // the wire carries f32

@@ -7,7 +7,7 @@ use super::messages::{
     Action, ActionHandle, ActionList, ActionNotification, ActionType, ArmStateInformation,
     CreateSessionInfo, Empty, Error as ErrorPayload, Feedback, Gripper, GripperCommand,
     GripperMode, GripperRequest, JointAngles, NotificationHandle, NotificationOptions, Pose,
-    RequestedActionType, ServoingMode, ServoingModeInformation,
+    RequestedActionType, ServoingMode, ServoingModeInformation, SubErrorCode,
 };
 use super::uid;
 use prost::Message;
@@ -75,7 +75,10 @@ pub enum KortexError {
         "the robot refused a session for user `{user}` (check the user name and password): {detail}"
     )]
     SessionRefused { user: String, detail: String },
-    #[error("the robot answered {function:#07x} with error {code}, sub-error {sub_code}: {text}")]
+    #[error(
+        "the robot answered {function:#07x} with error {code}, sub-error {sub_code} ({name}): {text}",
+        name = SubErrorCode::name_of(*sub_code)
+    )]
     Robot {
         function: u32,
         code: u8,
@@ -415,7 +418,10 @@ impl KortexClient {
                 return Err(KortexError::SessionRefused {
                     user: credentials.username.clone(),
                     detail: if text.is_empty() {
-                        format!("error {code}, sub-error {sub_code}")
+                        format!(
+                            "error {code}, sub-error {sub_code} ({})",
+                            SubErrorCode::name_of(sub_code)
+                        )
                     } else {
                         text
                     },

@@ -152,12 +152,14 @@ impl Packet {
         Packet { header, payload }
     }
 
-    /// The packet on the wire: magic, length, serialized `Frame`.
+    /// The serialized `Frame` alone: one UDP datagram, or the body of a TCP frame.
+    pub fn encode_frame(&self) -> Vec<u8> {
+        self.to_frame().encode_to_vec()
+    }
+
+    /// The packet on the TCP stream: magic, big-endian length, serialized `Frame`.
     pub fn encode(&self) -> Vec<u8> {
-        let frame = Frame {
-            header: Some(self.header.to_header()),
-            payload: self.payload.clone(),
-        };
+        let frame = self.to_frame();
         let len = frame.encoded_len();
         let mut out = Vec::with_capacity(PREFIX_LEN + len);
         out.extend_from_slice(&MAGIC);
@@ -165,6 +167,19 @@ impl Packet {
         out.extend_from_slice(&(len as u32).to_be_bytes());
         frame.encode(&mut out).expect("a Vec grows as needed");
         out
+    }
+
+    /// Decodes one serialized `Frame` (a UDP datagram, or a TCP frame's body). A missing header
+    /// or header word reads as 0, as proto3 says.
+    pub fn decode_frame(bytes: &[u8]) -> Result<Packet, prost::DecodeError> {
+        Frame::decode(bytes).map(Packet::from_frame)
+    }
+
+    fn to_frame(&self) -> Frame {
+        Frame {
+            header: Some(self.header.to_header()),
+            payload: self.payload.clone(),
+        }
     }
 
     fn from_frame(frame: Frame) -> Packet {
@@ -261,7 +276,7 @@ impl FrameDecoder {
     }
 
     fn finish(&mut self, on_frame: &mut impl FnMut(Result<Packet, prost::DecodeError>)) {
-        let decoded = Frame::decode(&self.buf[PREFIX_LEN..]).map(Packet::from_frame);
+        let decoded = Packet::decode_frame(&self.buf[PREFIX_LEN..]);
         self.buf.clear();
         self.body_len = None;
         if self.buf.capacity() > 4096 {

@@ -1,6 +1,9 @@
 //! The Kortex protobuf messages this crate speaks, declared by hand (no protoc) with the field
 //! numbers of Kinova's `.proto` files (gen3.md §3). proto3 omits zero fields on the wire, and
-//! prost does the same, so encodings match Kinova's byte for byte.
+//! prost does the same, so encodings match Kinova's byte for byte. The enums are in
+//! [`super::enums`] (re-exported here).
+
+pub use super::enums::*;
 
 /// The envelope of every message on the TCP stream.
 #[derive(Clone, PartialEq, prost::Message)]
@@ -27,7 +30,7 @@ pub struct Header {
 /// The payload of a frame whose header has a non-zero error code.
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct Error {
-    #[prost(int32, tag = "1")]
+    #[prost(enumeration = "ErrorCode", tag = "1")]
     pub error_code: i32,
     #[prost(uint32, tag = "2")]
     pub error_sub_code: u32,
@@ -118,15 +121,6 @@ pub struct CartesianSpeed {
     pub orientation: f32,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ActionType {
-    UnspecifiedAction = 0,
-    ReachPose = 6,
-    ReachJointAngles = 7,
-    SendGripperCommand = 33,
-}
-
 #[derive(Clone, PartialEq, prost::Message)]
 pub struct Action {
     #[prost(message, optional, tag = "1")]
@@ -202,19 +196,10 @@ pub struct ConstrainedJointAngles {
 
 #[derive(Clone, Copy, PartialEq, prost::Message)]
 pub struct JointTrajectoryConstraint {
-    #[prost(int32, tag = "1")]
+    #[prost(enumeration = "JointTrajectoryConstraintType", tag = "1")]
     pub r#type: i32,
     #[prost(float, tag = "2")]
     pub value: f32,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum GripperMode {
-    UnspecifiedGripperMode = 0,
-    GripperSpeed = 2,
-    /// Finger values 0 (open) … 1 (closed).
-    GripperPosition = 3,
 }
 
 #[derive(Clone, PartialEq, prost::Message)]
@@ -247,14 +232,6 @@ pub struct Finger {
     pub value: f32,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ServoingMode {
-    UnspecifiedServoingMode = 0,
-    SingleLevelServoing = 2,
-    LowLevelServoing = 3,
-}
-
 #[derive(Clone, Copy, PartialEq, Eq, prost::Message)]
 pub struct ServoingModeInformation {
     #[prost(enumeration = "ServoingMode", tag = "1")]
@@ -264,7 +241,7 @@ pub struct ServoingModeInformation {
 /// An empty one subscribes with the robot's defaults.
 #[derive(Clone, Copy, PartialEq, prost::Message)]
 pub struct NotificationOptions {
-    #[prost(int32, tag = "1")]
+    #[prost(enumeration = "NotificationType", tag = "1")]
     pub r#type: i32,
     #[prost(uint32, tag = "2")]
     pub rate_m_sec: u32,
@@ -278,36 +255,15 @@ pub struct NotificationHandle {
     pub identifier: u32,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ActionEvent {
-    ActionEnd = 1,
-    ActionAbort = 2,
-    ActionPause = 3,
-    ActionStart = 4,
-    ActionFeedback = 5,
-    ActionStartSubsequence = 6,
-}
-
 #[derive(Clone, Copy, PartialEq, Eq, prost::Message)]
 pub struct ActionNotification {
     #[prost(enumeration = "ActionEvent", tag = "1")]
     pub action_event: i32,
     #[prost(message, optional, tag = "2")]
     pub handle: Option<ActionHandle>,
-    /// A Kortex `SubErrorCodes` value saying why an action aborted.
-    #[prost(int32, tag = "5")]
+    /// Why an action aborted.
+    #[prost(enumeration = "SubErrorCode", tag = "5")]
     pub abort_details: i32,
-}
-
-/// Arm states as `GetArmState` and the cyclic feedback report them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, prost::Enumeration)]
-#[repr(i32)]
-pub enum ArmState {
-    Unspecified = 0,
-    Idle = 2,
-    InFault = 4,
-    ServoingReady = 7,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, prost::Message)]

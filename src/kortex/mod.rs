@@ -5,6 +5,7 @@
 
 pub mod arm;
 pub mod client;
+pub mod enums;
 pub mod frame;
 pub mod messages;
 pub mod server;

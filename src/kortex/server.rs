@@ -12,9 +12,9 @@ use super::frame::{FrameDecoder, FrameError, FrameType, HeaderFields, Packet};
 use super::messages::{
     Action, ActionEvent, ActionHandle, ActionList, ActionNotification, ActionParameters,
     ActionType, ActuatorFeedback, ArmState, ArmStateInformation, BaseFeedback,
-    ConstrainedJointAngles, CreateSessionInfo, Error as ErrorPayload, Feedback, Finger, Gripper,
-    GripperCommand, GripperMode, JointAngle, JointAngles, NotificationHandle, RequestedActionType,
-    ServoingModeInformation,
+    ConstrainedJointAngles, CreateSessionInfo, Error as ErrorPayload, ErrorCode, Feedback, Finger,
+    Gripper, GripperCommand, GripperMode, JointAngle, JointAngles, NotificationHandle,
+    RequestedActionType, ServoingModeInformation, SubErrorCode,
 };
 use super::uid;
 use crate::arm::calibration::Calibration;
@@ -30,18 +30,11 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
-/// Kortex error codes this server sends (`frame_info` bits 15:12).
-const ERROR_PROTOCOL_CLIENT: u8 = 2;
-const ERROR_DEVICE: u8 = 3;
-/// Sub-error codes (bits 11:0 and `Error.error_sub_code`).
-const SUB_UNSUPPORTED_METHOD: u16 = 4;
-const SUB_FRAME_DECODING: u16 = 7;
-const SUB_WRONG_CREDENTIALS: u16 = 18;
-const SUB_INVALID_PARAMETER: u16 = 2;
-/// `ActionNotification.abort_details` for a motion stopped by Stop or a lost connection.
-const ABORT_STOPPED: i32 = 1;
+/// `ActionNotification.abort_details` for a motion stopped by Stop, a newer action or a lost
+/// connection.
+const ABORT_STOPPED: SubErrorCode = SubErrorCode::ControlManualStop;
 /// `ActionNotification.abort_details` for a motion the arm itself gave up on.
-const ABORT_FAULT: i32 = 3;
+const ABORT_FAULT: SubErrorCode = SubErrorCode::RobotInFault;
 /// The identifier of the stored `Home` action.
 const HOME_ACTION_ID: u32 = 1;
 /// How often the ticker advances the simulated arm.
@@ -194,12 +187,12 @@ impl Robot {
         &self,
         event: ActionEvent,
         handle: ActionHandle,
-        abort_details: i32,
+        abort_details: SubErrorCode,
     ) -> Vec<(Arc<Conn>, Packet)> {
         let payload = ActionNotification {
             action_event: event as i32,
             handle: Some(handle),
-            abort_details,
+            abort_details: abort_details as i32,
         }
         .encode_to_vec();
         self.subscriptions
@@ -372,7 +365,7 @@ fn tick_loop(shared: &Shared) {
             match (robot.running, ended) {
                 (Some(r), Some(Ok(()))) => {
                     robot.running = None;
-                    robot.notify(ActionEvent::ActionEnd, r.handle, 0)
+                    robot.notify(ActionEvent::ActionEnd, r.handle, SubErrorCode::SubErrorNone)
                 }
                 (Some(r), Some(Err(reason))) => {
                     tracing::info!("action {} aborted: {reason}", r.handle.identifier);
@@ -492,22 +485,22 @@ fn response(request: &HeaderFields, session: u16, payload: Vec<u8>) -> Packet {
 fn error_response(
     request: &HeaderFields,
     session: u16,
-    code: u8,
-    sub_code: u16,
+    code: ErrorCode,
+    sub_code: SubErrorCode,
     text: &str,
 ) -> Packet {
     let mut p = response(
         request,
         session,
         ErrorPayload {
-            error_code: i32::from(code),
-            error_sub_code: u32::from(sub_code),
+            error_code: code as i32,
+            error_sub_code: u32::from(sub_code.header_bits()),
             error_sub_string: text.to_owned(),
         }
         .encode_to_vec(),
     );
-    p.header.error_code = code;
-    p.header.error_sub_code = sub_code;
+    p.header.error_code = code.header_bits();
+    p.header.error_sub_code = sub_code.header_bits();
     p
 }
 
@@ -532,8 +525,8 @@ fn handle(
         error_response(
             h,
             sid,
-            ERROR_PROTOCOL_CLIENT,
-            SUB_FRAME_DECODING,
+            ErrorCode::ErrorProtocolClient,
+            SubErrorCode::PayloadDecodingErr,
             &e.to_string(),
         )
     };
@@ -573,8 +566,8 @@ fn handle(
             Ok(handle) => Some(error_response(
                 h,
                 sid,
-                ERROR_DEVICE,
-                SUB_INVALID_PARAMETER,
+                ErrorCode::ErrorDevice,
+                SubErrorCode::InvalidParam,
                 &format!("no stored action {}", handle.identifier),
             )),
             Err(e) => Some(decode_error(e)),
@@ -601,8 +594,8 @@ fn handle(
                     Err(why) => Some(error_response(
                         h,
                         sid,
-                        ERROR_DEVICE,
-                        SUB_INVALID_PARAMETER,
+                        ErrorCode::ErrorDevice,
+                        SubErrorCode::InvalidParam,
                         &why,
                     )),
                 }
@@ -667,16 +660,16 @@ fn handle(
             Err(e) => Some(error_response(
                 h,
                 sid,
-                ERROR_DEVICE,
-                SUB_INVALID_PARAMETER,
+                ErrorCode::ErrorDevice,
+                SubErrorCode::InvalidParam,
                 &e.to_string(),
             )),
         },
         other => Some(error_response(
             h,
             sid,
-            ERROR_PROTOCOL_CLIENT,
-            SUB_UNSUPPORTED_METHOD,
+            ErrorCode::ErrorProtocolClient,
+            SubErrorCode::UnsupportedMethod,
             &format!("function {other:#x} is not simulated"),
         )),
     }
@@ -696,8 +689,8 @@ fn create_session(
             return error_response(
                 h,
                 current,
-                ERROR_PROTOCOL_CLIENT,
-                SUB_FRAME_DECODING,
+                ErrorCode::ErrorProtocolClient,
+                SubErrorCode::PayloadDecodingErr,
                 &e.to_string(),
             );
         }
@@ -707,8 +700,8 @@ fn create_session(
         return error_response(
             h,
             current,
-            ERROR_DEVICE,
-            SUB_WRONG_CREDENTIALS,
+            ErrorCode::ErrorDevice,
+            SubErrorCode::InvalidPassword,
             "wrong user name or password",
         );
     }
@@ -770,8 +763,8 @@ fn start(
         return Some(error_response(
             h,
             sid,
-            ERROR_DEVICE,
-            SUB_INVALID_PARAMETER,
+            ErrorCode::ErrorDevice,
+            SubErrorCode::InvalidParam,
             &why,
         ));
     }
@@ -796,7 +789,7 @@ fn start(
         session: sid,
     });
     robot.executed.push(action);
-    later.extend(robot.notify(ActionEvent::ActionStart, handle, 0));
+    later.extend(robot.notify(ActionEvent::ActionStart, handle, SubErrorCode::SubErrorNone));
     Some(response(h, sid, Vec::new()))
 }
 
