@@ -13,34 +13,30 @@
 
 use crate::arm::calibration::{Calibration, CalibrationError};
 use crate::arm::kinematics::{
-    self, Joints, MAX_VELOCITIES, TABLE_SEED, angle_from_down, forward, joints_to_deg,
-    pose_from_isometry, tool_down, unwrap_near,
+    self, Joints, TABLE_SEED, forward, joints_to_deg, pose_from_isometry, tool_down,
 };
 use crate::arm::{
     Arm, ArmError, ArmFault, ArmKind, ArmState, ArmStatus, Pose, Progress, RoutineStep,
 };
 use crate::task::Cell;
-use nalgebra::{Isometry3, Translation3, Vector3};
+use nalgebra::Isometry3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
+
+mod commands;
+mod motion;
+use motion::{GripEffect, Motion, Planner, Segment};
 
 /// The Gen3's Cartesian twist limits (gen3.md §1).
 pub const MAX_LINEAR_SPEED: f64 = 0.5;
 pub const MAX_ANGULAR_SPEED_DEG: f64 = 99.7;
 /// Where the 2F-85's fingers stop on the cup; closing further means nothing is between them.
 pub const CUP_CLOSURE: f64 = 0.6;
-/// Peak of the quintic time law's velocity, relative to the average: ds/dτ at τ = ½.
-const QUINTIC_PEAK: f64 = 1.875;
-/// Straight lines are sampled at least this finely.
-const LINE_STEP_M: f64 = 0.002;
-const LINE_STEP_RAD: f64 = 0.0175;
-/// A joint jumping this far between two close samples means the line crosses a singularity.
-const LINE_MAX_JOINT_JUMP: f64 = 0.15;
 /// The tool is "at" a pose within this distance and angle.
-const AT_POSITION: f64 = 1e-3;
-const AT_ANGLE: f64 = 0.01;
+pub(super) const AT_POSITION: f64 = 1e-3;
+pub(super) const AT_ANGLE: f64 = 0.01;
 
 /// Probabilities of the injected faults, each in 0…1.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -133,241 +129,6 @@ pub struct Cup {
     pub y: f64,
     pub z: f64,
     pub gripped: bool,
-}
-
-/// What a gripper segment does to the cup.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum GripEffect {
-    None,
-    /// Let go as the fingers start to open.
-    Release,
-    /// Hold the cup once closed (if it is under the tool; otherwise the grip misses).
-    Grab,
-    /// The injected fault: the fingers close on nothing.
-    Miss,
-}
-
-#[derive(Debug, Clone)]
-enum Segment {
-    Joint {
-        from: Joints,
-        to: Joints,
-        duration: f64,
-    },
-    /// Joint samples evenly spaced along a straight tool line.
-    Line { samples: Vec<Joints>, duration: f64 },
-    Gripper {
-        from: f64,
-        to: f64,
-        duration: f64,
-        effect: GripEffect,
-    },
-}
-
-/// Quintic time law: position and velocity (per unit τ) of s(τ) = 10τ³ − 15τ⁴ + 6τ⁵.
-fn quintic(tau: f64) -> (f64, f64) {
-    let t = tau.clamp(0.0, 1.0);
-    let t2 = t * t;
-    (
-        t2 * t * (10.0 - 15.0 * t + 6.0 * t2),
-        30.0 * t2 * (1.0 - 2.0 * t + t2),
-    )
-}
-
-impl Segment {
-    fn duration(&self) -> f64 {
-        match self {
-            Segment::Joint { duration, .. }
-            | Segment::Line { duration, .. }
-            | Segment::Gripper { duration, .. } => *duration,
-        }
-    }
-
-    /// Joints, joint velocities (rad/s) and gripper at `t` seconds into the segment.
-    fn sample(&self, t: f64, gripper: f64) -> (Option<(Joints, Joints)>, f64) {
-        let d = self.duration();
-        let (s, ds) = quintic(t / d);
-        let rate = ds / d;
-        match self {
-            Segment::Joint { from, to, .. } => {
-                let mut q = *from;
-                let mut v = [0.0; 6];
-                for i in 0..6 {
-                    q[i] = from[i] + (to[i] - from[i]) * s;
-                    v[i] = (to[i] - from[i]) * rate;
-                }
-                (Some((q, v)), gripper)
-            }
-            Segment::Line { samples, .. } => {
-                let n = samples.len() - 1;
-                let x = s * n as f64;
-                let k = (x.floor() as usize).min(n - 1);
-                let f = x - k as f64;
-                let (a, b) = (&samples[k], &samples[k + 1]);
-                let mut q = *a;
-                let mut v = [0.0; 6];
-                for i in 0..6 {
-                    q[i] = a[i] + (b[i] - a[i]) * f;
-                    v[i] = (b[i] - a[i]) * n as f64 * rate;
-                }
-                (Some((q, v)), gripper)
-            }
-            Segment::Gripper { from, to, .. } => (None, from + (to - from) * s),
-        }
-    }
-}
-
-/// Builds the segments of one move, tracking where the arm will be after each.
-#[derive(Debug)]
-struct Planner<'a> {
-    cfg: &'a SimConfig,
-    q: Joints,
-    gripper: f64,
-    segments: Vec<Segment>,
-}
-
-impl Planner<'_> {
-    fn tool(&self) -> Isometry3<f64> {
-        forward(&self.q).tool
-    }
-
-    fn joint_caps(&self, cap_deg_s: f64) -> Joints {
-        MAX_VELOCITIES.map(|m| m.min(cap_deg_s.to_radians()))
-    }
-
-    /// A free move in joint space, the continuous joints taking the short way round.
-    fn joints(&mut self, to: &Joints, cap_deg_s: f64) {
-        let to = unwrap_near(to, &self.q);
-        let caps = self.joint_caps(cap_deg_s);
-        let duration = (0..6)
-            .map(|i| QUINTIC_PEAK * (to[i] - self.q[i]).abs() / caps[i])
-            .fold(0.0, f64::max);
-        if duration > 0.0 {
-            self.segments.push(Segment::Joint {
-                from: self.q,
-                to,
-                duration,
-            });
-        }
-        self.q = to;
-    }
-
-    /// A straight tool line (position lerp, orientation slerp) to `target`.
-    fn line(&mut self, target: &Isometry3<f64>, speed: CartesianSpeed) -> Result<(), ArmError> {
-        let start = self.tool();
-        let length = (target.translation.vector - start.translation.vector).norm();
-        let angle = start.rotation.angle_to(&target.rotation);
-        let n = ((length / LINE_STEP_M).max(angle / LINE_STEP_RAD).ceil() as usize).max(1);
-        if length < 1e-9 && angle < 1e-9 {
-            return Ok(());
-        }
-        let caps = self.joint_caps(self.cfg.joint_speed_cap_deg_s);
-        let mut samples = Vec::with_capacity(n + 1);
-        samples.push(self.q);
-        let mut joint_time: f64 = 0.0;
-        for k in 1..=n {
-            let s = k as f64 / n as f64;
-            let pose = Isometry3::from_parts(
-                Translation3::from(start.translation.vector.lerp(&target.translation.vector, s)),
-                start.rotation.slerp(&target.rotation, s),
-            );
-            let prev = samples[k - 1];
-            let q = unwrap_near(&kinematics::inverse(&pose, &prev)?, &prev);
-            for i in 0..6 {
-                let jump = (q[i] - prev[i]).abs();
-                if jump > LINE_MAX_JOINT_JUMP {
-                    let p = target.translation.vector;
-                    return Err(kinematics::KinematicsError::Singular {
-                        x: p.x,
-                        y: p.y,
-                        z: p.z,
-                    }
-                    .into());
-                }
-                // Peak joint speed on this piece: Δq · n · QUINTIC_PEAK / T ≤ cap.
-                joint_time = joint_time.max(jump * n as f64 / caps[i]);
-            }
-            samples.push(q);
-        }
-        let duration = QUINTIC_PEAK
-            * (length / speed.translation)
-                .max(angle / speed.orientation.to_radians())
-                .max(joint_time);
-        self.q = samples[n];
-        self.segments.push(Segment::Line { samples, duration });
-        Ok(())
-    }
-
-    fn gripper(&mut self, to: f64, effect: GripEffect) {
-        let duration = (to - self.gripper).abs() * self.cfg.gripper_stroke_s;
-        if duration > 0.0 || effect != GripEffect::None {
-            self.segments.push(Segment::Gripper {
-                from: self.gripper,
-                to,
-                duration,
-                effect,
-            });
-        }
-        self.gripper = to;
-    }
-
-    fn push_speed(&self) -> CartesianSpeed {
-        CartesianSpeed {
-            translation: self.cfg.push_speed,
-            orientation: 30.0,
-        }
-    }
-
-    /// Tool down and low over the table: lift straight up before a free move, so the
-    /// gripper (and a cup in it) does not sweep across the table.
-    fn lift_if_low(&mut self) -> Result<(), ArmError> {
-        let tool = self.tool();
-        let p = tool.translation.vector;
-        let travel = self.cfg.calibration.tool_height + self.cfg.lift;
-        if angle_from_down(&tool) < 0.05 && p.z < travel - AT_POSITION {
-            self.line(
-                &tool_down(Vector3::new(p.x, p.y, travel)),
-                self.push_speed(),
-            )?;
-        }
-        Ok(())
-    }
-
-    fn at(&self, target: &Isometry3<f64>) -> bool {
-        let tool = self.tool();
-        (tool.translation.vector - target.translation.vector).norm() < AT_POSITION
-            && tool.rotation.angle_to(&target.rotation) < AT_ANGLE
-    }
-
-    /// Tool down at the gripping height over `cell`: lift, travel above it, descend.
-    fn go_to_cell(&mut self, cell: Cell) -> Result<(), ArmError> {
-        let cal = &self.cfg.calibration;
-        let grip = tool_down(cal.tool_position(cell, 0.0)?);
-        if self.at(&grip) {
-            return Ok(());
-        }
-        let above = cal.tool_position(cell, self.cfg.lift)?;
-        self.lift_if_low()?;
-        let q_above = kinematics::inverse_down(above, &TABLE_SEED)
-            .map_err(|e| ArmError::Unreachable(format!("above cell {cell}: {e}")))?;
-        self.joints(&q_above, self.cfg.joint_speed_cap_deg_s);
-        self.line(&grip, self.push_speed())
-    }
-}
-
-/// A move in progress.
-#[derive(Debug, Clone)]
-struct Motion {
-    segments: Vec<Segment>,
-    index: usize,
-    /// Seconds into `segments[index]`.
-    local: f64,
-    /// Whether `segments[index]`'s start effect has been applied.
-    started: bool,
-    elapsed: f64,
-    total: f64,
-    /// The injected abort: virtual seconds into the move.
-    abort_at: Option<f64>,
 }
 
 /// The simulated Gen3.
@@ -487,107 +248,6 @@ impl SimArm {
     /// The fault the arm is in, until [`Arm::clear_faults`].
     pub fn fault(&self) -> Option<&ArmFault> {
         self.fault.as_ref()
-    }
-
-    /// Move to joint angles given in degrees (any range; Kortex's 0…360 is wrapped), at most
-    /// `speed_deg_s` (default: the configured cap). Kortex `reach_joint_angles`.
-    pub fn begin_reach_joints_deg(
-        &mut self,
-        target_deg: [f64; 6],
-        speed_deg_s: Option<f64>,
-    ) -> Result<(), ArmError> {
-        self.ready()?;
-        let target = kinematics::joints_from_kortex_deg(&target_deg);
-        kinematics::check_limits(&target)?;
-        let cap = match speed_deg_s {
-            Some(s) => positive("the joint speed", s)
-                .map_err(|e| ArmError::Unreachable(e.to_string()))?
-                .min(self.cfg.joint_speed_cap_deg_s),
-            None => self.cfg.joint_speed_cap_deg_s,
-        };
-        let mut plan = self.planner();
-        plan.joints(&target, cap);
-        let segments = plan.segments;
-        self.start(segments, false);
-        Ok(())
-    }
-
-    /// Move the tool along a straight line to `target` (Kortex `reach_pose`), within `speed`
-    /// (default: the push speed and 30°/s; capped at the Gen3's twist limits). A line through
-    /// a singularity becomes a free joint move to the target.
-    pub fn begin_reach_pose(
-        &mut self,
-        target: Pose,
-        speed: Option<CartesianSpeed>,
-    ) -> Result<(), ArmError> {
-        self.ready()?;
-        let iso = kinematics::isometry_from_pose(&target)?;
-        let speed = match speed {
-            Some(s) => {
-                let bad = |what, value| {
-                    ArmError::Unreachable(format!("{what} {value} is not a positive speed"))
-                };
-                if !(s.translation.is_finite() && s.translation > 0.0) {
-                    return Err(bad("translation", s.translation));
-                }
-                if !(s.orientation.is_finite() && s.orientation > 0.0) {
-                    return Err(bad("orientation", s.orientation));
-                }
-                CartesianSpeed {
-                    translation: s.translation.min(MAX_LINEAR_SPEED),
-                    orientation: s.orientation.min(MAX_ANGULAR_SPEED_DEG),
-                }
-            }
-            None => CartesianSpeed {
-                translation: self.cfg.push_speed,
-                orientation: 30.0,
-            },
-        };
-        let mut plan = self.planner();
-        if let Err(line_error) = plan.line(&iso, speed) {
-            // The line crosses a singularity (it may start in one, e.g. Vertical): take a
-            // free move to a solution instead, as the arm's planner would.
-            let q = [self.q, TABLE_SEED, kinematics::HOME]
-                .iter()
-                .find_map(|seed| kinematics::inverse(&iso, seed).ok())
-                .ok_or(line_error)?;
-            plan = self.planner();
-            plan.joints(&q, self.cfg.joint_speed_cap_deg_s);
-        }
-        let segments = plan.segments;
-        self.start(segments, false);
-        Ok(())
-    }
-
-    /// Move the gripper to `closure` (0 open … 1 closed; Kortex GRIPPER_POSITION). Closing on
-    /// the cup stops at [`CUP_CLOSURE`] and holds it; opening lets it go.
-    pub fn begin_gripper(&mut self, closure: f64) -> Result<(), ArmError> {
-        self.ready()?;
-        if !(0.0..=1.0).contains(&closure) {
-            return Err(ArmError::Unreachable(format!(
-                "gripper position {closure} is outside 0…1"
-            )));
-        }
-        let mut plan = self.planner();
-        if closure < plan.gripper {
-            let effect = if self.cup.gripped {
-                GripEffect::Release
-            } else {
-                GripEffect::None
-            };
-            plan.gripper(closure, effect);
-        } else if closure >= CUP_CLOSURE
-            && plan.gripper < CUP_CLOSURE
-            && !self.cup.gripped
-            && self.cup_under_tool()
-        {
-            plan.gripper(CUP_CLOSURE, GripEffect::Grab);
-        } else {
-            plan.gripper(closure, GripEffect::None);
-        }
-        let segments = plan.segments;
-        self.start(segments, false);
-        Ok(())
     }
 
     fn ready(&self) -> Result<(), ArmError> {
