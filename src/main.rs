@@ -41,8 +41,8 @@ enum Command {
     Autoplay(AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(amps_lab::experiment::cli::ExperimentArgs),
-    /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
-    Stats(amps_lab::stats::StatsArgs),
+    /// One-way ANOVA, Welch, Levene, Tukey HSD, Games–Howell, and paired tests on any CSV.
+    Stats(amps_lab::cmd::stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
     Replay(amps_lab::record::cli::ReplayArgs),
     /// List the recorded sessions in a folder.
@@ -81,7 +81,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         .into()),
         Some(Command::Autoplay(a)) => autoplay(a),
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
-        Some(Command::Stats(a)) => amps_lab::stats::run(a),
+        Some(Command::Stats(a)) => amps_lab::cmd::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
         #[cfg(feature = "tui")]
         Some(Command::Replay(a)) => amps_lab::tui::run_replay(&a),

@@ -20,6 +20,8 @@ pub enum Stream {
     Attention = 5,
     /// Simulated arm faults.
     Faults = 6,
+    /// Bootstrap resamples in the statistics.
+    Bootstrap = 7,
 }
 
 /// SplitMix64: a fixed, well-mixed map from (seed, run, stream) to generator state.
@@ -62,7 +64,7 @@ impl StreamRng {
         self.next_u64() >> 63 == 1
     }
 
-    /// Uniform in `0..n` (multiply-shift; n ≤ 4 here, so the bias is below 2⁻⁶⁰).
+    /// Uniform in `0..n` (multiply-shift: the bias is below n·2⁻⁶⁴).
     pub fn below(&mut self, n: u32) -> u32 {
         ((u128::from(self.next_u64()) * u128::from(n)) >> 64) as u32
     }

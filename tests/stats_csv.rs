@@ -1,7 +1,9 @@
 //! Reading groups from CSV files, and the `stats` command's error classes.
 
 use amps_lab::cli::UsageError;
-use amps_lab::stats::{ColumnsError, StatsArgs, read_groups, read_groups_from, run};
+use amps_lab::cmd::stats::{StatsArgs, run};
+use amps_lab::stats::{ColumnsError, read_groups, read_groups_from};
+use clap::Parser;
 use std::path::{Path, PathBuf};
 
 const LABEL: &str = "scores.csv";
@@ -68,13 +70,19 @@ fn an_unreadable_file_names_the_path_and_the_os_error() {
     assert!(message.contains(&os_error), "{message}");
 }
 
+#[derive(Parser)]
+struct Cli {
+    #[command(flatten)]
+    stats: StatsArgs,
+}
+
 fn args(path: PathBuf, group: &str) -> StatsArgs {
-    StatsArgs {
-        file: path,
-        group: group.into(),
-        value: "score".into(),
-        json: true,
-    }
+    let path = path.to_str().unwrap();
+    Cli::try_parse_from([
+        "stats", path, "--group", group, "--value", "score", "--json",
+    ])
+    .unwrap()
+    .stats
 }
 
 fn write(dir: &tempfile::TempDir, text: &str) -> PathBuf {

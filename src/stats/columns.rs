@@ -1,34 +1,36 @@
-//! Reading two columns of a CSV file into groups, for the `stats` command.
+//! Reading columns of a CSV file into groups, for the `stats` command: a group and a value per
+//! row, and optionally the unit (a run, a subject) each row was measured on.
 
-use super::Group;
+use super::{Group, escaped};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Why a CSV file could not be turned into groups.
 #[derive(Debug, thiserror::Error)]
 pub enum ColumnsError {
-    #[error("cannot read {}: {error}", path.display())]
+    #[error("cannot read {}: {error}", escaped(&path.display().to_string()))]
     Io {
         path: PathBuf,
         error: std::io::Error,
     },
-    #[error("{} is empty: expected a header row naming the columns", path.display())]
+    #[error("{} is empty: expected a header row naming the columns", escaped(&path.display().to_string()))]
     Empty { path: PathBuf },
-    #[error("{} has a header row but no data rows", path.display())]
+    #[error("{} has a header row but no data rows", escaped(&path.display().to_string()))]
     NoRows { path: PathBuf },
-    #[error("{}: no column \"{name}\"; the columns are {}", path.display(), list(available))]
+    #[error("{}: no column \"{}\"; the columns are {}", escaped(&path.display().to_string()), escaped(name), list(available))]
     MissingColumn {
         path: PathBuf,
         name: String,
         available: Vec<String>,
     },
-    #[error("{} line {line}: value \"{value}\" in column \"{column}\" is not a finite number", path.display())]
+    #[error("{} line {line}: value \"{}\" in column \"{}\" is not a finite number", escaped(&path.display().to_string()), escaped(value), escaped(column))]
     NotNumber {
         path: PathBuf,
         line: u64,
         column: String,
         value: String,
     },
-    #[error("{} line {line}: {message}", path.display())]
+    #[error("{} line {line}: {}", escaped(&path.display().to_string()), escaped(message))]
     Malformed {
         path: PathBuf,
         line: u64,
@@ -37,7 +39,10 @@ pub enum ColumnsError {
 }
 
 fn list(names: &[String]) -> String {
-    let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    let quoted: Vec<String> = names
+        .iter()
+        .map(|n| format!("\"{}\"", escaped(n)))
+        .collect();
     quoted.join(", ")
 }
 
@@ -48,11 +53,7 @@ pub fn read_groups(
     group_column: &str,
     value_column: &str,
 ) -> Result<Vec<Group>, ColumnsError> {
-    let bytes = std::fs::read(path).map_err(|error| ColumnsError::Io {
-        path: path.to_owned(),
-        error,
-    })?;
-    read_groups_from(&bytes, path, group_column, value_column)
+    read_groups_from(&read(path)?, path, group_column, value_column)
 }
 
 /// [`read_groups`] on CSV text already in memory; `path` only labels errors.
@@ -64,6 +65,93 @@ pub fn read_groups_from(
     group_column: &str,
     value_column: &str,
 ) -> Result<Vec<Group>, ColumnsError> {
+    let mut groups: Vec<Group> = Vec::new();
+    let mut index: HashMap<String, usize> = HashMap::new();
+    read_rows(
+        bytes,
+        path,
+        [group_column, value_column],
+        None,
+        |name, value, _| {
+            let i = *index.entry(name.to_owned()).or_insert_with(|| {
+                groups.push(Group::new(name, Vec::new()));
+                groups.len() - 1
+            });
+            groups[i].values.push(value);
+        },
+    )?;
+    Ok(groups)
+}
+
+/// One group's observations by the unit each was measured on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitGroup {
+    pub name: String,
+    /// Units in order of first appearance, each with its values in file order.
+    pub units: Vec<(String, Vec<f64>)>,
+}
+
+/// [`read_groups`] keeping the unit of each row, named by `unit_column` (e.g. `run`).
+pub fn read_unit_groups(
+    path: &Path,
+    group_column: &str,
+    value_column: &str,
+    unit_column: &str,
+) -> Result<Vec<UnitGroup>, ColumnsError> {
+    read_unit_groups_from(&read(path)?, path, group_column, value_column, unit_column)
+}
+
+/// [`read_unit_groups`] on CSV text already in memory; `path` only labels errors.
+pub fn read_unit_groups_from(
+    bytes: &[u8],
+    path: &Path,
+    group_column: &str,
+    value_column: &str,
+    unit_column: &str,
+) -> Result<Vec<UnitGroup>, ColumnsError> {
+    let mut groups: Vec<(UnitGroup, HashMap<String, usize>)> = Vec::new();
+    let mut index: HashMap<String, usize> = HashMap::new();
+    let columns = [group_column, value_column];
+    read_rows(
+        bytes,
+        path,
+        columns,
+        Some(unit_column),
+        |name, value, unit| {
+            let i = *index.entry(name.to_owned()).or_insert_with(|| {
+                let group = UnitGroup {
+                    name: name.to_owned(),
+                    units: Vec::new(),
+                };
+                groups.push((group, HashMap::new()));
+                groups.len() - 1
+            });
+            let (group, units) = &mut groups[i];
+            let j = *units.entry(unit.to_owned()).or_insert_with(|| {
+                group.units.push((unit.to_owned(), Vec::new()));
+                group.units.len() - 1
+            });
+            group.units[j].1.push(value);
+        },
+    )?;
+    Ok(groups.into_iter().map(|(group, _)| group).collect())
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, ColumnsError> {
+    std::fs::read(path).map_err(|error| ColumnsError::Io {
+        path: path.to_owned(),
+        error,
+    })
+}
+
+/// Calls `row(group, value, unit)` for every data row, `unit` empty without a unit column.
+fn read_rows(
+    bytes: &[u8],
+    path: &Path,
+    [group_column, value_column]: [&str; 2],
+    unit_column: Option<&str>,
+    mut row: impl FnMut(&str, f64, &str),
+) -> Result<(), ColumnsError> {
     let body = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
     if body.iter().all(u8::is_ascii_whitespace) {
         return Err(ColumnsError::Empty {
@@ -100,12 +188,13 @@ pub fn read_groups_from(
     };
     let group_index = find(group_column)?;
     let value_index = find(value_column)?;
+    let unit_index = unit_column.map(find).transpose()?;
 
-    let mut groups: Vec<Group> = Vec::new();
     let mut record = csv::StringRecord::new();
+    let mut rows = 0_usize;
     while reader.read_record(&mut record).map_err(malformed)? {
-        let name = record.get(group_index).unwrap_or("").trim();
-        let raw = record.get(value_index).unwrap_or("").trim();
+        let field = |i: usize| record.get(i).unwrap_or("").trim();
+        let raw = field(value_index);
         let value = raw
             .parse::<f64>()
             .ok()
@@ -116,18 +205,15 @@ pub fn read_groups_from(
                 column: value_column.to_owned(),
                 value: raw.to_owned(),
             })?;
-        // Few groups: a linear search keeps first-appearance order without a map.
-        match groups.iter_mut().find(|g| g.name == name) {
-            Some(group) => group.values.push(value),
-            None => groups.push(Group::new(name, vec![value])),
-        }
+        row(field(group_index), value, unit_index.map_or("", field));
+        rows += 1;
     }
-    if groups.is_empty() {
+    if rows == 0 {
         return Err(ColumnsError::NoRows {
             path: path.to_owned(),
         });
     }
-    Ok(groups)
+    Ok(())
 }
 
 /// The 1-based line on which the record at byte `offset` starts. csv reports the offset of the

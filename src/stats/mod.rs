@@ -2,19 +2,32 @@
 //! (median-centred), Tukey HSD and Games–Howell, with the studentized range distribution they
 //! need (algorithms.md §9).
 //!
-//! [`analyze`] is the one entry point: groups in, every test out, in the groups' order.
+//! [`analyze`] (or [`analyze_with`], the pairwise tables optional) takes independent groups:
+//! groups in, every test out, in the groups' order. [`paired`] compares two conditions measured
+//! on the same units, and [`holm`] adjusts a family of p-values.
 
-mod cli;
+mod bootstrap;
 mod columns;
+mod normal_range;
 mod oneway;
+mod paired;
+mod power;
 mod quadrature;
 mod range;
 mod render;
+mod units;
+mod wilcoxon;
 
-pub use cli::{StatsArgs, run};
-pub use columns::{ColumnsError, read_groups, read_groups_from};
-pub use oneway::analyze;
-pub use range::{StudentizedRange, q_crit};
+pub use bootstrap::Bootstrap;
+pub use columns::{
+    ColumnsError, UnitGroup, read_groups, read_groups_from, read_unit_groups, read_unit_groups_from,
+};
+pub use oneway::{MAX_PAIRWISE_GROUPS, Options, analyze, analyze_with};
+pub use paired::{PairedComparison, holm, paired, paired_with};
+pub use power::{SampleSize, noncentral_t_cdf, paired_sample_size, paired_t_power};
+pub use range::{RangeTable, StudentizedRange, q_crit};
+pub use units::{PairedAnalysis, PairedRow, analyze_paired, per_unit_means};
+pub use wilcoxon::WilcoxonMethod;
 
 use serde::Serialize;
 
@@ -46,6 +59,10 @@ pub struct Analysis {
     /// `None` when the test is undefined: every group's deviations from its median are equal
     /// (always so with two values per group). The other tests do not depend on it.
     pub levene: Option<Levene>,
+    /// Whether the pairwise tables were computed; without them `tukey` and `games_howell`
+    /// are empty. Serialized only when false (`"pairwise": false`).
+    #[serde(skip_serializing_if = "is_true")]
+    pub pairwise: bool,
     /// Tukey–Kramer comparisons, pairs `(a, b)` with `a` before `b` in the input.
     pub tukey: Vec<Comparison>,
     /// Games–Howell comparisons, same pairs as `tukey`.
@@ -105,9 +122,17 @@ pub struct Comparison {
 pub enum StatsError {
     #[error("need at least two groups to compare, got {found}")]
     TooFewGroups { found: usize },
-    #[error("group \"{group}\" has {n} value(s); every group needs at least two")]
+    #[error("{found} groups are too many for the pairwise tables (at most {max})")]
+    TooManyGroupsForPairwise { found: usize, max: usize },
+    #[error(
+        "group \"{}\" has {n} value(s); every group needs at least two",
+        escaped(group)
+    )]
     TooFewValues { group: String, n: usize },
-    #[error("group \"{group}\" value #{index} is {value}, not a finite number")]
+    #[error(
+        "group \"{}\" value #{index} is {value}, not a finite number",
+        escaped(group)
+    )]
     NonFiniteValue {
         group: String,
         index: usize,
@@ -126,12 +151,77 @@ pub enum StatsError {
     InvalidParameter { name: &'static str, value: f64 },
     #[error("the {what} search did not converge for {value}")]
     NoConvergence { what: &'static str, value: f64 },
+    #[error("paired samples must have equal lengths, got {a} and {b}")]
+    UnequalPairs { a: usize, b: usize },
+    #[error("need at least two pairs, got {n}")]
+    TooFewPairs { n: usize },
+    #[error("paired difference #{index} is {value}, not a finite number")]
+    NonFiniteDifference { index: usize, value: f64 },
+    #[error("every paired difference is {value}: no variation to test against")]
+    ConstantDifferences { value: f64 },
+    #[error("{}", pair_context(a, b, error))]
+    Pair {
+        a: String,
+        b: String,
+        error: Box<StatsError>,
+    },
+    #[error(
+        "group \"{}\" has {count} values for {} \"{}\"; pairing needs one per unit (average them with --per {})",
+        escaped(group),
+        escaped(column),
+        escaped(unit),
+        escaped(column)
+    )]
+    RepeatedUnit {
+        group: String,
+        column: String,
+        unit: String,
+        count: usize,
+    },
+    #[error("group \"{}\" has no value for {column} \"{}\", which group \"{}\" has", escaped(group), escaped(unit), escaped(other), column = escaped(column))]
+    UnmatchedUnit {
+        group: String,
+        other: String,
+        column: String,
+        unit: String,
+    },
+}
+
+fn pair_context(a: &str, b: &str, error: &StatsError) -> String {
+    format!("\"{}\" − \"{}\": {error}", escaped(b), escaped(a))
+}
+
+fn is_true(value: &bool) -> bool {
+    *value
 }
 
 fn quoted(names: &[String]) -> String {
-    let list: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+    let list: Vec<String> = names
+        .iter()
+        .map(|n| format!("\"{}\"", escaped(n)))
+        .collect();
     match list.len() {
         1 => format!("group {}", list[0]),
         _ => format!("groups {}", list.join(", ")),
     }
+}
+
+/// `text` with terminal control characters (and the bidirectional overrides) written as Rust
+/// escapes, so a name read from a file cannot move the cursor, clear the screen or reorder a
+/// line when it is printed.
+pub fn escaped(text: &str) -> std::borrow::Cow<'_, str> {
+    let unsafe_char =
+        |c: char| c.is_control() || matches!(c, '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+    if !text.chars().any(unsafe_char) {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if unsafe_char(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out.into()
 }

@@ -1,9 +1,13 @@
 //! The one-way tests on groups given in order.
 
-use super::range::StudentizedRange;
+use super::normal_range::NormalRange;
+use super::range::{StudentizedRange, check_groups};
 use super::{
     Analysis, Anova, CONFIDENCE, Comparison, Group, GroupSummary, Levene, StatsError, Welch,
+    escaped,
 };
+use rayon::prelude::*;
+use std::sync::Arc;
 
 /// One group, rescaled by a common power of two so that sums of squares cannot overflow.
 /// Powers of two rescale exactly, so every statistic is the same as on the raw values.
@@ -16,14 +20,62 @@ struct Scaled<'a> {
     var: f64,
 }
 
-/// Run every test on `groups` (at least two, each with at least two finite values).
+/// Run every test on `groups` (at least two, each with at least two finite values), the
+/// pairwise tables included: [`analyze_with`] with [`Options::default`].
+pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
+    analyze_with(groups, &Options::default())
+}
+
+/// What [`analyze_with`] computes besides the omnibus tests, and whom it tells how far it got.
+#[derive(Clone, Copy)]
+pub struct Options<'a> {
+    /// Compute the Tukey and Games–Howell tables: `k(k − 1)/2` pairs, at most
+    /// [`MAX_PAIRWISE_GROUPS`] groups.
+    pub pairwise: bool,
+    /// Called once per pair compared, from any thread.
+    pub progress: Option<&'a (dyn Fn() + Sync)>,
+}
+
+impl Default for Options<'_> {
+    fn default() -> Self {
+        Self {
+            pairwise: true,
+            progress: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for Options<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Options")
+            .field("pairwise", &self.pairwise)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+/// The most groups the pairwise tables accept: the studentized range is checked against
+/// reference values up to here (`tests/stats_range.rs`).
+pub const MAX_PAIRWISE_GROUPS: usize = 500;
+/// From this many pairs on, one table of the range of normals serves every integral.
+const TABULATE_FROM_PAIRS: usize = 100;
+
+/// [`analyze`] with the pairwise tables optional. The omnibus tests take time linear in the
+/// data; each pair costs a few studentized range integrals, computed in parallel (the results
+/// do not depend on the number of threads).
 ///
 /// A group whose values are all equal is an error ([`StatsError::ZeroVariance`]) rather than
 /// an infinite or undefined statistic, so the result never holds NaN or infinity.
-pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
+pub fn analyze_with(groups: &[Group], options: &Options) -> Result<Analysis, StatsError> {
     if groups.len() < 2 {
         return Err(StatsError::TooFewGroups {
             found: groups.len(),
+        });
+    }
+    if options.pairwise && groups.len() > MAX_PAIRWISE_GROUPS {
+        return Err(StatsError::TooManyGroupsForPairwise {
+            found: groups.len(),
+            max: MAX_PAIRWISE_GROUPS,
         });
     }
     for g in groups {
@@ -65,8 +117,6 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
     }
     let unscale = |x: f64| libm::ldexp(x, exponent);
 
-    let k = scaled.len();
-    let total: usize = groups.iter().map(|g| g.values.len()).sum();
     let anova = one_way(
         &scaled
             .iter()
@@ -79,29 +129,11 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
         Err(StatsError::ZeroVariance { .. }) => None,
         Err(e) => return Err(e),
     };
-
-    let mse = {
-        let ssw: f64 = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum();
-        ssw / (total - k) as f64
+    let (tukey, games_howell) = if options.pairwise {
+        pairwise(&scaled, options, unscale)?
+    } else {
+        (Vec::new(), Vec::new())
     };
-    let tukey_dist = StudentizedRange::new(k, (total - k) as f64)?;
-    let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
-    let mut tukey = Vec::new();
-    let mut games_howell = Vec::new();
-    for (i, a) in scaled.iter().enumerate() {
-        for b in &scaled[i + 1..] {
-            let diff = b.mean - a.mean;
-            let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
-            tukey.push(comparison(a, b, diff, se, tukey_q, &tukey_dist, unscale));
-
-            let (va, vb) = (a.var / a.n, b.var / b.n);
-            let se = (0.5 * (va + vb)).sqrt();
-            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
-            let dist = StudentizedRange::new(k, df)?;
-            let q = dist.quantile(CONFIDENCE)?;
-            games_howell.push(comparison(a, b, diff, se, q, &dist, unscale));
-        }
-    }
     let analysis = Analysis {
         groups: scaled
             .iter()
@@ -115,11 +147,56 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
         anova,
         welch,
         levene,
+        pairwise: options.pairwise,
         tukey,
         games_howell,
     };
     ensure_finite(&analysis)?;
     Ok(analysis)
+}
+
+/// The Tukey–Kramer and Games–Howell tables, pairs `(a, b)` with `a` first in the input.
+fn pairwise(
+    scaled: &[Scaled],
+    options: &Options,
+    unscale: impl Fn(f64) -> f64 + Sync,
+) -> Result<(Vec<Comparison>, Vec<Comparison>), StatsError> {
+    let k = scaled.len();
+    check_groups(k)?;
+    let total: f64 = scaled.iter().map(|g| g.n).sum();
+    let df_within = total - k as f64;
+    let mse = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum::<f64>() / df_within;
+    let pairs: Vec<(usize, usize)> = (0..k)
+        .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+        .collect();
+    let range = Arc::new(if pairs.len() >= TABULATE_FROM_PAIRS {
+        NormalRange::tabulated(k)
+    } else {
+        NormalRange::direct(k)
+    });
+    let tukey_dist = StudentizedRange::sharing(&range, df_within)?;
+    let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
+    let rows: Vec<(Comparison, Comparison)> = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            let (a, b) = (&scaled[i], &scaled[j]);
+            let diff = b.mean - a.mean;
+            let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
+            let tukey = comparison(a, b, diff, se, tukey_q, &tukey_dist, &unscale);
+
+            let (va, vb) = (a.var / a.n, b.var / b.n);
+            let se = (0.5 * (va + vb)).sqrt();
+            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
+            let dist = StudentizedRange::sharing(&range, df)?;
+            let q = dist.quantile(CONFIDENCE)?;
+            let games_howell = comparison(a, b, diff, se, q, &dist, &unscale);
+            if let Some(progress) = options.progress {
+                progress();
+            }
+            Ok((tukey, games_howell))
+        })
+        .collect::<Result<_, StatsError>>()?;
+    Ok(rows.into_iter().unzip())
 }
 
 fn scale(group: &Group, exponent: i32) -> Scaled<'_> {
@@ -154,7 +231,7 @@ fn comparison(
     se: f64,
     q_crit: f64,
     dist: &StudentizedRange,
-    unscale: impl Fn(f64) -> f64,
+    unscale: &impl Fn(f64) -> f64,
 ) -> Comparison {
     let half = q_crit * se;
     Comparison {
@@ -279,46 +356,49 @@ fn f_upper_tail(f: f64, d1: f64, d2: f64) -> Result<f64, StatsError> {
     })
 }
 
-/// The promise that nothing non-finite reaches a report.
+/// The promise that nothing non-finite reaches a report. The labels are only formed for the
+/// value that fails.
 fn ensure_finite(analysis: &Analysis) -> Result<(), StatsError> {
-    let mut fields: Vec<(String, f64)> = Vec::new();
+    let fail = |quantity: String| Err(StatsError::NotRepresentable { quantity });
     for g in &analysis.groups {
-        fields.push((format!("the mean of \"{}\"", g.name), g.mean));
-        fields.push((format!("the SD of \"{}\"", g.name), g.sd));
+        if !(g.mean.is_finite() && g.sd.is_finite()) {
+            return fail(format!("the mean or SD of \"{}\"", escaped(&g.name)));
+        }
     }
     let a = &analysis.anova;
-    fields.extend([
-        ("the ANOVA F".to_owned(), a.f),
-        ("the ANOVA p".to_owned(), a.p),
-    ]);
     let w = &analysis.welch;
-    fields.extend([
-        ("Welch's F".to_owned(), w.f),
-        ("Welch's df".to_owned(), w.df2),
-        ("Welch's p".to_owned(), w.p),
-    ]);
-    if let Some(l) = &analysis.levene {
-        fields.extend([
-            ("Levene's W".to_owned(), l.w),
-            ("Levene's p".to_owned(), l.p),
-        ]);
+    let omnibus = [
+        ("the ANOVA F", a.f),
+        ("the ANOVA p", a.p),
+        ("Welch's F", w.f),
+        ("Welch's df", w.df2),
+        ("Welch's p", w.p),
+    ];
+    let levene = analysis
+        .levene
+        .iter()
+        .flat_map(|l| [("Levene's W", l.w), ("Levene's p", l.p)]);
+    if let Some((label, _)) = omnibus.into_iter().chain(levene).find(|f| !f.1.is_finite()) {
+        return fail(label.to_owned());
     }
     for (label, list) in [
         ("Tukey", &analysis.tukey),
         ("Games–Howell", &analysis.games_howell),
     ] {
         for c in list {
-            let pair = format!("the {label} {} − {}", c.b, c.a);
-            fields.push((format!("{pair} difference"), c.diff));
-            fields.push((format!("{pair} interval"), c.lower));
-            fields.push((format!("{pair} interval"), c.upper));
-            fields.push((format!("{pair} p"), c.p));
+            if ![c.diff, c.lower, c.upper, c.p]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return fail(format!(
+                    "the {label} {} − {} comparison",
+                    escaped(&c.b),
+                    escaped(&c.a)
+                ));
+            }
         }
     }
-    match fields.into_iter().find(|(_, v)| !v.is_finite()) {
-        Some((quantity, _)) => Err(StatsError::NotRepresentable { quantity }),
-        None => Ok(()),
-    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -12,9 +12,11 @@
 //! numbers near 1, and the larger is its complement.
 
 use super::StatsError;
+use super::normal_range::NormalRange;
 use super::quadrature::{GaussHermite, GaussLegendre};
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 use std::f64::consts::{LN_2, PI, SQRT_2};
+use std::sync::Arc;
 
 /// Above this many degrees of freedom `S` is treated as exactly 1: the difference from the
 /// finite-`ν` distribution is of order `1/ν`, below what any caller could read from a p-value.
@@ -42,32 +44,43 @@ pub(super) enum Tail {
 }
 
 /// The studentized range distribution for `k` groups and `df` degrees of freedom.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// Distributions with the same `k` can share one tabulated range of normals
+/// ([`StudentizedRange::sharing`]), which makes each of their integrals cheap.
+#[derive(Debug, Clone)]
 pub struct StudentizedRange {
-    k: usize,
+    range: Arc<NormalRange>,
     df: f64,
 }
 
 impl StudentizedRange {
     /// `k ≥ 2` groups; `df > 0`, and `f64::INFINITY` for a known variance.
     pub fn new(k: usize, df: f64) -> Result<Self, StatsError> {
-        if !(2..=MAX_GROUPS).contains(&k) {
-            return Err(StatsError::InvalidParameter {
-                name: "k (number of groups)",
-                value: k as f64,
-            });
-        }
+        check_groups(k)?;
+        Self::sharing(&Arc::new(NormalRange::direct(k)), df)
+    }
+
+    /// The distribution for `table`'s `k` and `df`, its integrals interpolating the table.
+    pub fn with_table(table: &RangeTable, df: f64) -> Result<Self, StatsError> {
+        Self::sharing(&table.0, df)
+    }
+
+    /// The distribution for `range`'s `k` and `df`, interpolating `range`'s table if it has one.
+    pub(super) fn sharing(range: &Arc<NormalRange>, df: f64) -> Result<Self, StatsError> {
         if df.is_nan() || df <= 0.0 {
             return Err(StatsError::InvalidParameter {
                 name: "degrees of freedom",
                 value: df,
             });
         }
-        Ok(Self { k, df })
+        Ok(Self {
+            range: Arc::clone(range),
+            df,
+        })
     }
 
     pub fn k(&self) -> usize {
-        self.k
+        self.range.k()
     }
 
     pub fn df(&self) -> f64 {
@@ -145,7 +158,8 @@ impl StudentizedRange {
     /// A starting point for the quantile search: the Bonferroni bound `√2·t` with the
     /// two-sided level `(1 − p)` shared among the `k(k − 1)/2` pairs, a slight over-estimate.
     fn bonferroni_guess(&self, p: f64) -> f64 {
-        let pairs = (self.k * (self.k - 1) / 2) as f64;
+        let k = self.k();
+        let pairs = (k * (k - 1) / 2) as f64;
         let level = 1.0 - 0.5 * (1.0 - p) / pairs;
         let t = if self.df > LARGE_DF {
             Normal::standard().inverse_cdf(level)
@@ -172,18 +186,14 @@ impl StudentizedRange {
         accuracy: &Accuracy,
         with_density: bool,
     ) -> (f64, f64) {
-        let k = self.k;
         if self.df.is_infinite() || self.df > LARGE_DF {
-            return match tail {
-                Tail::Lower => range_cdf(q, k, accuracy, with_density),
-                Tail::Upper => range_sf(q, k, accuracy, with_density),
-            };
+            return self.range.tail(q, tail, accuracy, with_density);
         }
         // Integrate the smaller tail, judged by the range of normals at q, and take the other
         // as its complement: that keeps the small one's relative precision, and makes the two
         // add up to 1 exactly. The proxy tail is at least ~0.3 whenever it is taken for the
         // larger one, so the complement loses no significant digits.
-        let proxy = range_cdf(q, k, accuracy, true);
+        let proxy = self.range.tail(q, Tail::Lower, accuracy, true);
         let smaller = if proxy.0 > 0.5 {
             Tail::Upper
         } else {
@@ -206,11 +216,8 @@ impl StudentizedRange {
         with_density: bool,
         proxy: (f64, f64),
     ) -> (f64, f64) {
-        let k = self.k;
-        let inner = |w: f64| match tail {
-            Tail::Lower => range_cdf(w, k, accuracy, with_density),
-            Tail::Upper => range_sf(w, k, accuracy, with_density),
-        };
+        let k = self.k();
+        let inner = |w: f64| self.range.tail(w, tail, accuracy, with_density);
         let nu = self.df;
         // Integrate over t = ln s, where s² ~ χ²_ν/ν; ln f(t) = const − ν((e^{2t} − 1)/2 − t).
         // The constant uses the Stirling remainder so that no large terms cancel for big ν.
@@ -442,102 +449,39 @@ pub(super) const DRAFT: Accuracy = Accuracy {
     hermite: 12,
 };
 
+/// The range of normals for `k` groups integrated once on a grid, shared by every
+/// [`StudentizedRange::with_table`] made from it: worth building when one `k` is integrated
+/// more than a few dozen times (the pairwise tables do it for each pair).
+#[derive(Debug, Clone)]
+pub struct RangeTable(Arc<NormalRange>);
+
+impl RangeTable {
+    pub fn new(k: usize) -> Result<Self, StatsError> {
+        check_groups(k)?;
+        Ok(Self(Arc::new(NormalRange::tabulated(k))))
+    }
+
+    pub fn k(&self) -> usize {
+        self.0.k()
+    }
+}
+
+/// `k` within `2..=MAX_GROUPS`.
+pub(super) fn check_groups(k: usize) -> Result<(), StatsError> {
+    if (2..=MAX_GROUPS).contains(&k) {
+        Ok(())
+    } else {
+        Err(StatsError::InvalidParameter {
+            name: "k (number of groups)",
+            value: k as f64,
+        })
+    }
+}
+
 /// Critical value of the studentized range: the `q` with `P(Q ≤ q) = p` for `k` groups and
 /// `df` degrees of freedom (Tukey's `q(p; k, df)`).
 pub fn q_crit(p: f64, k: usize, df: f64) -> Result<f64, StatsError> {
     StudentizedRange::new(k, df)?.quantile(p)
-}
-
-/// `P(Z > x)` for a standard normal, without cancellation in the upper tail.
-fn normal_sf(x: f64) -> f64 {
-    0.5 * libm::erfc(x / SQRT_2)
-}
-
-fn normal_pdf(x: f64) -> f64 {
-    (-0.5 * x * x).exp() / (2.0 * PI).sqrt()
-}
-
-/// Panels for the inner integrands: their narrowest feature is ≈ 1/√k wide.
-fn inner_panels(length: f64, k: usize, accuracy: &Accuracy) -> usize {
-    let width = (accuracy.inner_width / (k as f64).sqrt()).min(accuracy.inner_cap);
-    ((length / width).ceil() as usize).max(1)
-}
-
-/// `(P(R ≤ w), density of R at w)` for the range of `k` standard normals, the density only
-/// if asked for: `P(R ≤ w) = k ∫ φ(z) (Φ(z + w) − Φ(z))^{k−1} dz` and the density is
-/// `k(k−1) ∫ φ(z) φ(z + w) (Φ(z + w) − Φ(z))^{k−2} dz`. With `z = u − w/2` both are even in
-/// `u`, so the integrals fold onto `u ≥ 0`.
-fn range_cdf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64, f64) {
-    if w <= 0.0 {
-        return (0.0, 0.0);
-    }
-    let half = 0.5 * w;
-    let power = (k - 2) as i32;
-    // Above u = w/2 the integrand falls like φ(v)·P(Z > v)^{k−1} ≲ exp(−k v²/2) in v = u − w/2.
-    let lo = (half - accuracy.normal_reach).max(0.0);
-    let hi = half + accuracy.normal_reach / (k as f64).sqrt();
-    let rule = GaussLegendre::of_order(accuracy.inner);
-    let panels = inner_panels(hi - lo, k, accuracy);
-    let width = (hi - lo) / panels as f64;
-    let (mut value, mut density) = (0.0, 0.0);
-    for j in 0..panels {
-        let centre = lo + width * (j as f64 + 0.5);
-        for (x, weight) in rule.points() {
-            let u = centre + 0.5 * width * x;
-            let inside = normal_sf(u - half) - normal_sf(u + half);
-            let (below, above) = (normal_pdf(u - half), normal_pdf(u + half));
-            let partial = inside.powi(power);
-            value += weight * (below + above) * partial * inside;
-            if with_density {
-                density += weight * below * above * partial;
-            }
-        }
-    }
-    let kf = k as f64;
-    let scale = 0.5 * width * kf;
-    ((scale * value).min(1.0), 2.0 * (kf - 1.0) * scale * density)
-}
-
-/// `(P(R > w), density of R at w)` for the range of `k` standard normals, the tail integrated
-/// directly: `k ∫ φ(z) (A^{k−1} − B^{k−1}) dz` with `A = P(Z > z)` (the other `k − 1` all
-/// above `z`) and `B = A − P(Z > z + w)` (all within `[z, z + w]`). The difference of powers
-/// is `A^{k−1} (1 − (1 − C/A)^{k−1})` with `C = P(Z > z + w)`, evaluated with `ln_1p`/`exp_m1`.
-fn range_sf(w: f64, k: usize, accuracy: &Accuracy, with_density: bool) -> (f64, f64) {
-    if w <= 0.0 {
-        return (1.0, 0.0);
-    }
-    let half = 0.5 * w;
-    let m = (k - 1) as f64;
-    let power = (k - 1) as i32;
-    // In u = z + w/2 the integrand's envelope is φ(u − w/2)·P(Z > u + w/2) ≲ exp(−u² − w²/4):
-    // centred on 0, except that for small w the left side runs out to z ≈ −8.7. The density's
-    // integrand φ(u − w/2)·φ(u + w/2)·… has the same envelope.
-    let lo = (half - accuracy.normal_reach).min(-accuracy.tail_reach);
-    let hi = accuracy.tail_reach;
-    let rule = GaussLegendre::of_order(accuracy.inner);
-    let panels = inner_panels(hi - lo, k, accuracy);
-    let width = (hi - lo) / panels as f64;
-    let (mut value, mut density) = (0.0, 0.0);
-    for j in 0..panels {
-        let centre = lo + width * (j as f64 + 0.5);
-        for (x, weight) in rule.points() {
-            let u = centre + 0.5 * width * x;
-            let a = normal_sf(u - half);
-            if a <= 0.0 {
-                continue;
-            }
-            let c = normal_sf(u + half);
-            let ratio = (c / a).min(1.0);
-            let below = normal_pdf(u - half);
-            value += weight * below * a.powi(power) * -(m * (-ratio).ln_1p()).exp_m1();
-            if with_density {
-                density += weight * below * normal_pdf(u + half) * (a - c).powi(power - 1);
-            }
-        }
-    }
-    let kf = k as f64;
-    let scale = 0.5 * width * kf;
-    ((scale * value).min(1.0), (kf - 1.0) * scale * density)
 }
 
 /// `ln Γ(a) − ((a − ½) ln a − a + ½ ln 2π)`, the remainder of Stirling's formula.

@@ -1,34 +1,11 @@
 //! The text report of an [`Analysis`], as `stats` and `experiment` print it.
 
-use super::{Analysis, CONFIDENCE, Comparison};
+use super::{Analysis, CONFIDENCE, Comparison, GroupSummary, PairedAnalysis, SampleSize, escaped};
 use std::fmt;
 
 impl fmt::Display for Analysis {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name_width = self
-            .groups
-            .iter()
-            .map(|g| g.name.chars().count())
-            .chain(std::iter::once("Group".len()))
-            .max()
-            .unwrap_or(0);
-        writeln!(f, "Groups")?;
-        writeln!(
-            f,
-            "  {:<name_width$}  {:>6}  {:>12}  {:>12}",
-            "Group", "n", "Mean", "SD"
-        )?;
-        for g in &self.groups {
-            writeln!(
-                f,
-                "  {:<name_width$}  {:>6}  {:>12}  {:>12}",
-                g.name,
-                g.n,
-                number(g.mean),
-                number(g.sd)
-            )?;
-        }
-        writeln!(f)?;
+        groups(f, &self.groups)?;
         let a = &self.anova;
         let w = &self.welch;
         let levene = match &self.levene {
@@ -72,6 +49,14 @@ impl fmt::Display for Analysis {
         }
         let level = (CONFIDENCE * 100.0).round();
         writeln!(f)?;
+        if !self.pairwise {
+            let k = self.groups.len();
+            return writeln!(
+                f,
+                "Tukey HSD and Games–Howell: not computed ({} pairs of {k} groups)",
+                k * (k - 1) / 2
+            );
+        }
         writeln!(
             f,
             "Tukey HSD (equal variances), {level}% family-wise intervals"
@@ -86,14 +71,140 @@ impl fmt::Display for Analysis {
     }
 }
 
+fn groups(f: &mut fmt::Formatter<'_>, groups: &[GroupSummary]) -> fmt::Result {
+    let names: Vec<_> = groups.iter().map(|g| escaped(&g.name)).collect();
+    let name_width = column_width(names.iter().map(|n| n.as_ref()), "Group");
+    writeln!(f, "Groups")?;
+    writeln!(
+        f,
+        "  {:<name_width$}  {:>6}  {:>12}  {:>12}",
+        "Group", "n", "Mean", "SD"
+    )?;
+    for (g, name) in groups.iter().zip(&names) {
+        writeln!(
+            f,
+            "  {:<name_width$}  {:>6}  {:>12}  {:>12}",
+            name,
+            g.n,
+            number(g.mean),
+            number(g.sd)
+        )?;
+    }
+    writeln!(f)
+}
+
+impl fmt::Display for PairedAnalysis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        groups(f, &self.groups)?;
+        let level = (CONFIDENCE * 100.0).round();
+        let labels: Vec<String> = self
+            .pairs
+            .iter()
+            .map(|r| format!("{} - {}", escaped(&r.b), escaped(&r.a)))
+            .collect();
+        let width = column_width(labels.iter().map(String::as_str), "Comparison");
+        let unit = escaped(&self.unit);
+        writeln!(
+            f,
+            "Paired t (differences within each {unit}), {level}% intervals, p adjusted by Holm"
+        )?;
+        writeln!(
+            f,
+            "  {:<width$}  {:>5}  {:>12}  {:>12}  {:>12}  {:>12}  {:>10}  {:>10}  {:>8}",
+            "Comparison", "n", "Mean diff", "SD diff", "Lower", "Upper", "p", "p (Holm)", "d_z"
+        )?;
+        for (label, r) in labels.iter().zip(&self.pairs) {
+            let c = &r.comparison;
+            writeln!(
+                f,
+                "  {label:<width$}  {:>5}  {:>12}  {:>12}  {:>12}  {:>12}  {:>10}  {:>10}  {:>8}",
+                c.n,
+                number(c.mean_diff),
+                number(c.sd_diff),
+                number(c.t_lower),
+                number(c.t_upper),
+                pvalue(c.t_p),
+                pvalue(r.t_p_holm),
+                format!("{:.3}", c.d_z)
+            )?;
+        }
+        writeln!(f)?;
+        writeln!(f, "Wilcoxon signed-rank, p adjusted by Holm")?;
+        writeln!(
+            f,
+            "  {:<width$}  {:>10}  {:>10}  {:>10}  {:>10}",
+            "Comparison", "W", "p", "p (Holm)", "method"
+        )?;
+        for (label, r) in labels.iter().zip(&self.pairs) {
+            let c = &r.comparison;
+            match (
+                c.wilcoxon_w,
+                c.wilcoxon_p,
+                r.wilcoxon_p_holm,
+                c.wilcoxon_method,
+            ) {
+                (Some(w), Some(p), Some(holm), Some(method)) => writeln!(
+                    f,
+                    "  {label:<width$}  {:>10}  {:>10}  {:>10}  {:>10}",
+                    stat(w),
+                    pvalue(p),
+                    pvalue(holm),
+                    format!("{method:?}").to_lowercase()
+                )?,
+                _ => writeln!(f, "  {label:<width$}  undefined (every difference is 0)")?,
+            }
+        }
+        writeln!(f)?;
+        let resamples = self
+            .pairs
+            .first()
+            .map_or(0, |r| r.comparison.bootstrap.resamples);
+        let seed = self
+            .pairs
+            .first()
+            .map_or(0, |r| r.comparison.bootstrap.seed);
+        writeln!(
+            f,
+            "Bootstrap BCa {level}% intervals of the mean difference ({resamples} resamples, seed {seed})"
+        )?;
+        writeln!(
+            f,
+            "  {:<width$}  {:>12}  {:>12}",
+            "Comparison", "Lower", "Upper"
+        )?;
+        for (label, r) in labels.iter().zip(&self.pairs) {
+            let c = &r.comparison;
+            match (c.boot_lower, c.boot_upper) {
+                (Some(lower), Some(upper)) => writeln!(
+                    f,
+                    "  {label:<width$}  {:>12}  {:>12}",
+                    number(lower),
+                    number(upper)
+                )?,
+                _ => writeln!(f, "  {label:<width$}  undefined")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for SampleSize {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "Paired t test, two-sided, alpha = {}: {} pairs give power {:.4} (target {}) \
+             to detect a mean difference of {} when the differences have SD {} (d_z = {:.4})",
+            self.alpha, self.n, self.power, self.target_power, self.diff, self.sd_diff, self.d_z
+        )
+    }
+}
+
 fn comparisons(f: &mut fmt::Formatter<'_>, rows: &[Comparison]) -> fmt::Result {
-    let labels: Vec<String> = rows.iter().map(|c| format!("{} - {}", c.b, c.a)).collect();
-    let width = labels
+    let labels: Vec<String> = rows
         .iter()
-        .map(|l| l.chars().count())
-        .chain(std::iter::once("Comparison".len()))
-        .max()
-        .unwrap_or(0);
+        .map(|c| format!("{} - {}", escaped(&c.b), escaped(&c.a)))
+        .collect();
+    let width = column_width(labels.iter().map(String::as_str), "Comparison");
     writeln!(
         f,
         "  {:<width$}  {:>12}  {:>12}  {:>12}  {:>10}",
@@ -112,8 +223,17 @@ fn comparisons(f: &mut fmt::Formatter<'_>, rows: &[Comparison]) -> fmt::Result {
     Ok(())
 }
 
+/// The widest of `cells` and `header`, in characters.
+pub(super) fn column_width<'a>(cells: impl Iterator<Item = &'a str>, header: &str) -> usize {
+    cells
+        .map(|c| c.chars().count())
+        .chain(std::iter::once(header.chars().count()))
+        .max()
+        .unwrap_or(0)
+}
+
 /// Four decimals in the everyday range, scientific outside it.
-fn number(x: f64) -> String {
+pub(super) fn number(x: f64) -> String {
     if x == 0.0 || (1e-3..1e7).contains(&x.abs()) {
         format!("{x:.4}")
     } else {
@@ -122,7 +242,7 @@ fn number(x: f64) -> String {
 }
 
 /// Test statistics to five significant digits.
-fn stat(x: f64) -> String {
+pub(super) fn stat(x: f64) -> String {
     if (1e-3..1e7).contains(&x.abs()) {
         let decimals = (4 - x.abs().log10().floor() as i32).max(0) as usize;
         format!("{x:.decimals$}")
@@ -132,7 +252,7 @@ fn stat(x: f64) -> String {
 }
 
 /// p-values: four decimals, or three significant digits once they are small.
-fn pvalue(p: f64) -> String {
+pub(super) fn pvalue(p: f64) -> String {
     if p >= 1e-4 {
         format!("{p:.4}")
     } else {

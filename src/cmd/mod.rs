@@ -1,0 +1,3 @@
+//! The command layer: one file per subcommand, holding its clap arguments and its `run`.
+
+pub mod stats;

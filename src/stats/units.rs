@@ -1,0 +1,156 @@
+//! From rows measured on units (runs) to the analyses: one value per unit by averaging
+//! (`stats --per`), and every pair of groups compared unit by unit (`stats --paired-by`), with
+//! Holm's correction across the family of pairs.
+
+use super::bootstrap::Bootstrap;
+use super::paired::{PairedComparison, holm, paired_with};
+use super::{Group, GroupSummary, StatsError, UnitGroup};
+use serde::Serialize;
+use std::collections::HashMap;
+
+/// Each unit's values replaced by their mean: the unit, not the row, becomes the observation,
+/// so that rows measured on the same run (its episodes) are not counted as independent.
+pub fn per_unit_means(groups: &[UnitGroup]) -> Vec<UnitGroup> {
+    groups
+        .iter()
+        .map(|g| UnitGroup {
+            name: g.name.clone(),
+            units: g
+                .units
+                .iter()
+                .map(|(unit, values)| {
+                    let mean = values.iter().sum::<f64>() / values.len() as f64;
+                    (unit.clone(), vec![mean])
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+impl UnitGroup {
+    /// The group's values in file order of their units, for the unpaired analyses.
+    pub fn to_group(&self) -> Group {
+        let values = self.units.iter().flat_map(|(_, v)| v.iter().copied());
+        Group::new(self.name.clone(), values.collect())
+    }
+}
+
+/// Every pair of groups compared on the units they share.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairedAnalysis {
+    /// The column naming the units.
+    pub unit: String,
+    /// Each group over its units (`n` is the number of units).
+    pub groups: Vec<GroupSummary>,
+    /// Pairs `(a, b)` with `a` first in the input; the differences are `b − a`.
+    pub pairs: Vec<PairedRow>,
+}
+
+/// One pair's comparison with its family-wise adjusted p-values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairedRow {
+    pub a: String,
+    pub b: String,
+    #[serde(flatten)]
+    pub comparison: PairedComparison,
+    /// Holm-adjusted `t_p` across the pairs.
+    pub t_p_holm: f64,
+    /// Holm-adjusted `wilcoxon_p` across the pairs that have one.
+    pub wilcoxon_p_holm: Option<f64>,
+}
+
+/// Pairs every two groups by unit (named by the `unit` column) and compares them. Every group
+/// must have one value per unit (see [`per_unit_means`]) and the same units as the others.
+pub fn analyze_paired(
+    groups: &[UnitGroup],
+    unit: &str,
+    bootstrap: &Bootstrap,
+) -> Result<PairedAnalysis, StatsError> {
+    if groups.len() < 2 {
+        return Err(StatsError::TooFewGroups {
+            found: groups.len(),
+        });
+    }
+    let lookups: Vec<HashMap<&str, f64>> = groups
+        .iter()
+        .map(|g| {
+            g.units
+                .iter()
+                .map(|(name, values)| match values.as_slice() {
+                    [value] => Ok((name.as_str(), *value)),
+                    _ => Err(StatsError::RepeatedUnit {
+                        group: g.name.clone(),
+                        column: unit.to_owned(),
+                        unit: name.clone(),
+                        count: values.len(),
+                    }),
+                })
+                .collect()
+        })
+        .collect::<Result<_, _>>()?;
+    // The same units everywhere: compare every group with the first, both ways.
+    let first = &groups[0];
+    for (g, lookup) in groups.iter().zip(&lookups).skip(1) {
+        let missing = |from: &UnitGroup, to: &UnitGroup, lookup: &HashMap<&str, f64>| {
+            from.units
+                .iter()
+                .find(|(name, _)| !lookup.contains_key(name.as_str()))
+                .map(|(name, _)| StatsError::UnmatchedUnit {
+                    group: to.name.clone(),
+                    other: from.name.clone(),
+                    column: unit.to_owned(),
+                    unit: name.clone(),
+                })
+        };
+        if let Some(e) = missing(first, g, lookup).or_else(|| missing(g, first, &lookups[0])) {
+            return Err(e);
+        }
+    }
+    let mut rows = Vec::new();
+    for (i, a) in groups.iter().enumerate() {
+        for (b, lookup) in groups.iter().zip(&lookups).skip(i + 1) {
+            let xs: Vec<f64> = a.units.iter().map(|(_, v)| v[0]).collect();
+            let ys: Vec<f64> = a.units.iter().map(|(u, _)| lookup[u.as_str()]).collect();
+            let comparison = paired_with(&xs, &ys, bootstrap).map_err(|e| StatsError::Pair {
+                a: a.name.clone(),
+                b: b.name.clone(),
+                error: Box::new(e),
+            })?;
+            rows.push((a.name.clone(), b.name.clone(), comparison));
+        }
+    }
+    let t_holm = holm(&rows.iter().map(|r| r.2.t_p).collect::<Vec<_>>());
+    let wilcoxon: Vec<f64> = rows.iter().filter_map(|r| r.2.wilcoxon_p).collect();
+    let mut wilcoxon_holm = holm(&wilcoxon).into_iter();
+    let pairs = rows
+        .into_iter()
+        .zip(t_holm)
+        .map(|((a, b, comparison), t_p_holm)| PairedRow {
+            wilcoxon_p_holm: comparison.wilcoxon_p.and_then(|_| wilcoxon_holm.next()),
+            a,
+            b,
+            comparison,
+            t_p_holm,
+        })
+        .collect();
+    let groups = groups
+        .iter()
+        .map(|g| {
+            let values: Vec<f64> = g.units.iter().map(|(_, v)| v[0]).collect();
+            let n = values.len() as f64;
+            let mean = values.iter().sum::<f64>() / n;
+            let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+            GroupSummary {
+                name: g.name.clone(),
+                n: values.len(),
+                mean,
+                sd: var.sqrt(),
+            }
+        })
+        .collect();
+    Ok(PairedAnalysis {
+        unit: unit.to_owned(),
+        groups,
+        pairs,
+    })
+}
