@@ -91,6 +91,70 @@ fn quantile(sorted: &[f64], p: f64) -> f64 {
 mod tests {
     use super::*;
 
+    const DIFFERENCES: [f64; 10] = [0.8, 0.3, 1.2, -0.2, 1.3, 0.8, 1.2, 0.3, 1.3, 1.1];
+
+    /// `numpy.random.default_rng(11).integers(0, 10, size=(25, 10))`.
+    const RESAMPLES: [[usize; 10]; 25] = [
+        [1, 1, 7, 4, 5, 6, 7, 0, 4, 1],
+        [4, 9, 5, 0, 5, 1, 7, 9, 9, 6],
+        [8, 3, 1, 5, 4, 6, 9, 2, 8, 1],
+        [3, 7, 2, 6, 4, 5, 9, 8, 8, 5],
+        [9, 9, 1, 2, 3, 5, 8, 4, 9, 3],
+        [9, 5, 7, 2, 5, 8, 8, 8, 9, 1],
+        [7, 4, 6, 2, 0, 0, 9, 8, 3, 4],
+        [2, 1, 8, 6, 0, 2, 5, 9, 9, 2],
+        [6, 0, 1, 2, 4, 3, 7, 4, 3, 9],
+        [6, 6, 7, 3, 8, 0, 3, 1, 0, 9],
+        [0, 4, 8, 6, 8, 0, 4, 0, 1, 8],
+        [0, 5, 0, 3, 9, 3, 3, 0, 7, 1],
+        [4, 0, 0, 8, 0, 4, 4, 1, 6, 7],
+        [9, 1, 9, 0, 1, 5, 8, 8, 7, 0],
+        [4, 8, 5, 1, 6, 0, 6, 0, 3, 2],
+        [9, 7, 6, 4, 2, 8, 9, 2, 2, 3],
+        [4, 2, 4, 9, 3, 9, 5, 3, 9, 4],
+        [7, 3, 9, 7, 8, 0, 1, 0, 5, 4],
+        [9, 2, 1, 8, 3, 7, 2, 5, 0, 6],
+        [9, 6, 8, 7, 5, 9, 4, 1, 5, 6],
+        [1, 1, 6, 4, 4, 7, 6, 8, 1, 7],
+        [5, 0, 0, 3, 6, 1, 5, 9, 1, 1],
+        [9, 2, 8, 3, 7, 0, 6, 8, 3, 6],
+        [2, 1, 0, 4, 5, 0, 2, 6, 3, 2],
+        [0, 0, 6, 1, 8, 5, 2, 6, 1, 3],
+    ];
+
+    /// SciPy 1.17.1: `bootstrap((d,), np.mean, method="BCa", n_resamples=0,
+    /// bootstrap_result=…)` given the means of these resamples.
+    #[test]
+    fn bca_matches_scipy_on_fixed_resamples() {
+        let means: Vec<f64> = RESAMPLES
+            .iter()
+            .map(|r| r.iter().map(|&i| DIFFERENCES[i]).sum::<f64>() / 10.0)
+            .collect();
+        let (lower, upper) = bca_interval(&DIFFERENCES, &means, 0.95).unwrap();
+        assert!(
+            (lower / 0.472_759_799_485_179_2 - 1.0).abs() < 1e-10,
+            "{lower}"
+        );
+        assert!(
+            (upper / 1.007_847_173_841_647_7 - 1.0).abs() < 1e-10,
+            "{upper}"
+        );
+    }
+
+    #[test]
+    fn resamples_draw_every_value_evenly() {
+        let values: Vec<f64> = (0..5).map(f64::from).collect();
+        let spec = Bootstrap {
+            resamples: 4_000,
+            seed: 9,
+        };
+        let means = resample_means(&values, &spec);
+        assert_eq!(means, resample_means(&values, &spec));
+        let grand = means.iter().sum::<f64>() / means.len() as f64;
+        // Mean of the resample means: 2, with SE √2/√5/√4000 ≈ 0.01.
+        assert!((grand - 2.0).abs() < 0.05, "{grand}");
+    }
+
     #[test]
     fn quantile_interpolates_between_order_statistics() {
         let sorted = [1.0, 2.0, 4.0, 8.0];

@@ -12,7 +12,6 @@
 //! - otherwise the normal approximation with the tie correction of the variance.
 
 use serde::Serialize;
-use statrs::function::erf::erfc;
 use std::f64::consts::SQRT_2;
 
 /// The largest sample with the exact distribution, and the largest enumerated one with ties.
@@ -63,7 +62,10 @@ pub(super) fn signed_rank(differences: &[f64]) -> Option<SignedRank> {
         let tie_term: f64 = tie_sizes.iter().map(|&t| (t * t * t - t) as f64).sum();
         let se = ((mf * (mf + 1.0) * (2.0 * mf + 1.0) - tie_term / 2.0) / 24.0).sqrt();
         let z = (r_plus - total / 2.0) / se;
-        (erfc(z.abs() / SQRT_2).min(1.0), WilcoxonMethod::Normal)
+        (
+            libm::erfc(z.abs() / SQRT_2).min(1.0),
+            WilcoxonMethod::Normal,
+        )
     };
     Some(SignedRank { w, p, method })
 }
