@@ -1,15 +1,31 @@
-//! The studentized range distribution and the full analysis at the sizes the project uses
-//! (15 runs per method, 50 episodes per method) and at a large size (10 000 per method).
+//! The studentized range, and the `stats` command's work (reading the CSV and every test) at
+//! the sizes the project uses and at the scale targets: 300 groups × 20 rows with both
+//! pairwise tables (44,850 pairs), the omnibus tests on 10,000 groups × 20 rows, and 10⁶ rows
+//! in 5 groups.
 
-use amps_lab::stats::{Group, StudentizedRange, analyze, q_crit};
+use amps_lab::stats::{
+    Group, Options, StudentizedRange, analyze, analyze_with, paired, q_crit, read_groups_from,
+};
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+/// Close to standard normal draws (Irwin–Hall: 12 uniforms minus 6).
+fn normals(seed: u64) -> impl FnMut() -> f64 {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    move || {
+        (0..12)
+            .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+            .sum::<f64>()
+            - 6.0
+    }
+}
 
 fn groups(per_group: usize) -> Vec<Group> {
-    let mut rng = Pcg64Mcg::seed_from_u64(7);
-    let mut uniform = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let mut normal = normals(7);
     [
         ("AMPS", 1.6, 0.5),
         ("Best Action", 10.6, 3.8),
@@ -17,13 +33,23 @@ fn groups(per_group: usize) -> Vec<Group> {
     ]
     .into_iter()
     .map(|(name, mean, sd)| {
-        // Irwin–Hall: the sum of 12 uniforms minus 6 is close to a standard normal.
-        let values = (0..per_group)
-            .map(|_| mean + sd * ((0..12).map(|_| uniform()).sum::<f64>() - 6.0))
-            .collect();
+        let values = (0..per_group).map(|_| mean + sd * normal()).collect();
         Group::new(name, values)
     })
     .collect()
+}
+
+/// A CSV file of `groups` groups with `rows` rows each, group means and spreads varying.
+fn csv(groups: usize, rows: usize) -> Vec<u8> {
+    let mut normal = normals(11);
+    let mut text = String::from("group,value\n");
+    for g in 0..groups {
+        let (mean, sd) = ((g % 13) as f64 * 0.3, 0.5 + (g % 5) as f64 * 0.4);
+        for _ in 0..rows {
+            text.push_str(&format!("g{g},{:.6}\n", mean + sd * normal()));
+        }
+    }
+    text.into_bytes()
 }
 
 fn studentized_range(c: &mut Criterion) {
@@ -51,7 +77,39 @@ fn analysis(c: &mut Criterion) {
             b.iter(|| analyze(black_box(&data)))
         });
     }
+    let data = groups(15);
+    c.bench_function("paired 15 (bootstrap 9999)", |b| {
+        b.iter(|| paired(black_box(&data[1].values), black_box(&data[2].values)))
+    });
 }
 
-criterion_group!(benches, studentized_range, analysis);
+/// Reading the file and every test, as `stats` does before printing.
+fn command(c: &mut Criterion) {
+    let mut scale = c.benchmark_group("stats command");
+    scale
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    for (label, groups, rows, pairwise) in [
+        ("300 groups x 20 rows, all pairwise", 300, 20, true),
+        ("10000 groups x 20 rows, omnibus", 10_000, 20, false),
+        ("5 groups x 200000 rows, all pairwise", 5, 200_000, true),
+    ] {
+        let bytes = csv(groups, rows);
+        let options = Options {
+            pairwise,
+            progress: None,
+        };
+        scale.bench_function(label, |b| {
+            b.iter(|| {
+                let groups =
+                    read_groups_from(black_box(&bytes), Path::new("bench.csv"), "group", "value")
+                        .expect("valid CSV");
+                analyze_with(&groups, &options).expect("valid groups")
+            })
+        });
+    }
+    scale.finish();
+}
+
+criterion_group!(benches, studentized_range, analysis, command);
 criterion_main!(benches);

@@ -155,6 +155,74 @@ pub fn analyze_with(groups: &[Group], options: &Options) -> Result<Analysis, Sta
     Ok(analysis)
 }
 
+/// Exact quantiles at this many Chebyshev points in `1/df` guide the Games–Howell searches.
+const GUIDE_POINTS: usize = 16;
+
+/// The [`CONFIDENCE`] quantile of the studentized range for one `k` over the span of degrees
+/// of freedom the Games–Howell pairs have, interpolated (barycentric, in `ln q` against `1/df`)
+/// from exact quantiles at Chebyshev points: a start close enough that each pair's own search
+/// ([`StudentizedRange::quantile_near`]) settles in a step or two. Only a starting point, so a
+/// poor interpolant costs steps, not accuracy.
+#[derive(Debug)]
+struct QuantileGuide {
+    centre: f64,
+    half_width: f64,
+    log_quantiles: Vec<f64>,
+}
+
+impl QuantileGuide {
+    fn new(range: &Arc<NormalRange>, dfs: impl Iterator<Item = f64>) -> Result<Self, StatsError> {
+        let (lo, hi) = dfs.fold((f64::INFINITY, 0.0_f64), |(lo, hi), df| {
+            (lo.min(1.0 / df), hi.max(1.0 / df))
+        });
+        let (centre, half_width) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let points = if half_width > 0.0 { GUIDE_POINTS } else { 1 };
+        let log_quantiles = (0..points)
+            .map(|j| {
+                let u = centre + half_width * chebyshev(j, points);
+                Ok(StudentizedRange::sharing(range, 1.0 / u)?
+                    .quantile(CONFIDENCE)?
+                    .ln())
+            })
+            .collect::<Result<_, StatsError>>()?;
+        Ok(Self {
+            centre,
+            half_width,
+            log_quantiles,
+        })
+    }
+
+    fn guess(&self, df: f64) -> f64 {
+        let m = self.log_quantiles.len();
+        if m == 1 {
+            return self.log_quantiles[0].exp();
+        }
+        let x = ((1.0 / df - self.centre) / self.half_width).clamp(-1.0, 1.0);
+        let (mut numerator, mut denominator) = (0.0, 0.0);
+        for (j, &f) in self.log_quantiles.iter().enumerate() {
+            let gap = x - chebyshev(j, m);
+            if gap == 0.0 {
+                return f.exp();
+            }
+            // Barycentric weights of the Chebyshev points of the first kind.
+            let angle = (2 * j + 1) as f64 * std::f64::consts::PI / (2 * m) as f64;
+            let weight = if j % 2 == 0 {
+                angle.sin()
+            } else {
+                -angle.sin()
+            } / gap;
+            numerator += weight * f;
+            denominator += weight;
+        }
+        (numerator / denominator).exp()
+    }
+}
+
+/// The `j`-th of `m` Chebyshev points of the first kind on [−1, 1].
+fn chebyshev(j: usize, m: usize) -> f64 {
+    ((2 * j + 1) as f64 * std::f64::consts::PI / (2 * m) as f64).cos()
+}
+
 /// The Tukey–Kramer and Games–Howell tables, pairs `(a, b)` with `a` first in the input.
 fn pairwise(
     scaled: &[Scaled],
@@ -176,20 +244,35 @@ fn pairwise(
     });
     let tukey_dist = StudentizedRange::sharing(&range, df_within)?;
     let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
+    // Games–Howell: Welch's standard error and degrees of freedom per pair.
+    let welch_pairs: Vec<(f64, f64)> = pairs
+        .iter()
+        .map(|&(i, j)| {
+            let (a, b) = (&scaled[i], &scaled[j]);
+            let (va, vb) = (a.var / a.n, b.var / b.n);
+            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
+            ((0.5 * (va + vb)).sqrt(), df)
+        })
+        .collect();
+    let guide = if pairs.len() >= TABULATE_FROM_PAIRS {
+        Some(QuantileGuide::new(&range, welch_pairs.iter().map(|w| w.1))?)
+    } else {
+        None
+    };
     let rows: Vec<(Comparison, Comparison)> = pairs
         .par_iter()
-        .map(|&(i, j)| {
+        .zip(&welch_pairs)
+        .map(|(&(i, j), &(welch_se, df))| {
             let (a, b) = (&scaled[i], &scaled[j]);
             let diff = b.mean - a.mean;
             let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
             let tukey = comparison(a, b, diff, se, tukey_q, &tukey_dist, &unscale);
-
-            let (va, vb) = (a.var / a.n, b.var / b.n);
-            let se = (0.5 * (va + vb)).sqrt();
-            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
             let dist = StudentizedRange::sharing(&range, df)?;
-            let q = dist.quantile(CONFIDENCE)?;
-            let games_howell = comparison(a, b, diff, se, q, &dist, &unscale);
+            let q = match &guide {
+                Some(guide) => dist.quantile_near(CONFIDENCE, guide.guess(df))?,
+                None => dist.quantile(CONFIDENCE)?,
+            };
+            let games_howell = comparison(a, b, diff, welch_se, q, &dist, &unscale);
             if let Some(progress) = options.progress {
                 progress();
             }
@@ -543,6 +626,42 @@ mod tests {
         assert!(a.levene.is_none());
         assert!(a.anova.p > 0.0 && a.anova.p < 1.0);
         assert!(a.to_string().contains("Levene (median)  undefined"), "{a}");
+    }
+
+    #[test]
+    fn guided_quantiles_equal_the_searched_ones() {
+        let range = Arc::new(NormalRange::tabulated(20));
+        let guide = QuantileGuide::new(&range, [5.0, 9.5, 38.0].into_iter()).unwrap();
+        for df in [5.0, 6.3, 9.5, 21.0, 38.0] {
+            let dist = StudentizedRange::sharing(&range, df).unwrap();
+            let want = dist.quantile(CONFIDENCE).unwrap();
+            let guess = guide.guess(df);
+            assert_rel(guess, want, 1e-6);
+            assert_rel(dist.quantile_near(CONFIDENCE, guess).unwrap(), want, 1e-12);
+        }
+    }
+
+    /// With 105 pairs the analysis interpolates one table and guides its quantile searches;
+    /// its Games–Howell rows agree with the distribution integrated directly.
+    #[test]
+    fn many_pairs_agree_with_the_direct_distribution() {
+        let data: Vec<Group> = (0..15)
+            .map(|g| {
+                let values = (0..6).map(|r| f64::from((g * 7 + r * 3) % 11) + f64::from(g) * 0.2);
+                Group::new(format!("g{g}"), values.collect())
+            })
+            .collect();
+        let analysis = analyze(&data).unwrap();
+        let (a, b) = (&analysis.groups[2], &analysis.groups[9]);
+        let row = &analysis.games_howell[2 * 15 - 3 + 9 - 3];
+        assert_eq!((row.a.as_str(), row.b.as_str()), ("g2", "g9"));
+        let (va, vb) = (a.sd * a.sd / 6.0, b.sd * b.sd / 6.0);
+        let df = (va + vb).powi(2) / ((va * va + vb * vb) / 5.0);
+        let se = (0.5 * (va + vb)).sqrt();
+        let direct = StudentizedRange::new(15, df).unwrap();
+        assert_rel(row.p, direct.sf((b.mean - a.mean).abs() / se), 1e-8);
+        let q = direct.quantile(CONFIDENCE).unwrap();
+        assert_rel(row.upper - row.diff, q * se, 1e-9);
     }
 
     #[test]

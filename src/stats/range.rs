@@ -124,6 +124,25 @@ impl StudentizedRange {
     /// [`FULL`] steps: Newton converges quadratically, so the last full step is accurate to
     /// about the square of its length.
     pub fn quantile(&self, p: f64) -> Result<f64, StatsError> {
+        let start = self.bonferroni_guess(p);
+        self.solve_quantile(p, start, &[(&DRAFT, DRAFT_SETTLED), (&FULL, FULL_SETTLED)])
+    }
+
+    /// [`Self::quantile`] from a starting point `start` already close to it (a relative error
+    /// of 1e−6 or less takes one or two full-accuracy Newton steps, without the draft stage).
+    /// The result meets the same criterion as [`Self::quantile`]'s from any start.
+    pub(super) fn quantile_near(&self, p: f64, start: f64) -> Result<f64, StatsError> {
+        self.solve_quantile(p, start, &[(&FULL, FULL_SETTLED)])
+    }
+
+    /// Newton's method from `start` through `stages` of increasing accuracy, each run until its
+    /// steps in `ln q` are below its threshold.
+    fn solve_quantile(
+        &self,
+        p: f64,
+        start: f64,
+        stages: &[(&Accuracy, f64)],
+    ) -> Result<f64, StatsError> {
         if !(p > 0.0 && p < 1.0) {
             return Err(StatsError::InvalidParameter {
                 name: "probability",
@@ -145,8 +164,12 @@ impl StudentizedRange {
                 Tail::Lower => (value.ln() - target, slope),
             }
         };
-        let mut y = self.bonferroni_guess(p).ln();
-        for (accuracy, settled) in [(&DRAFT, DRAFT_SETTLED), (&FULL, FULL_SETTLED)] {
+        let mut y = if start.is_finite() && start > 0.0 {
+            start.ln()
+        } else {
+            self.bonferroni_guess(p).ln()
+        };
+        for &(accuracy, settled) in stages {
             y = newton(y, |y| g(y, accuracy), settled).ok_or(StatsError::NoConvergence {
                 what: "quantile",
                 value: p,

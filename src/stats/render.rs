@@ -253,7 +253,10 @@ pub(super) fn stat(x: f64) -> String {
 
 /// p-values: four decimals, or three significant digits once they are small.
 pub(super) fn pvalue(p: f64) -> String {
-    if p >= 1e-4 {
+    if p == 0.0 {
+        // Underflowed: below the smallest double the integrals can carry.
+        "< 1e-300".to_owned()
+    } else if p >= 1e-4 {
         format!("{p:.4}")
     } else {
         format!("{p:.3e}")
