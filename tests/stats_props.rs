@@ -1,4 +1,5 @@
-//! `analyze` on arbitrary finite data: no panic, and an `Ok` result is entirely finite.
+//! `analyze`, `paired` and `holm` on arbitrary finite data: no panic, and an `Ok` result is
+//! entirely finite.
 
 use amps_lab::stats::{Group, analyze};
 use proptest::prelude::*;
@@ -45,6 +46,47 @@ proptest! {
             for c in analysis.tukey.iter().chain(&analysis.games_howell) {
                 prop_assert!(c.lower.is_finite() && c.upper.is_finite() && c.diff.is_finite());
                 prop_assert!(c.lower <= c.diff && c.diff <= c.upper, "{c:?}");
+            }
+        }
+    }
+}
+
+fn pairs() -> impl Strategy<Value = Vec<(f64, f64)>> {
+    prop::collection::vec((value(), value()), 0..30)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Any finite pairs: an error or a finite comparison whose p-values are probabilities and
+    /// whose intervals hold the mean difference.
+    #[test]
+    fn paired_never_panics_and_stays_finite(pairs in pairs()) {
+        let (a, b): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
+        let spec = amps_lab::stats::Bootstrap { resamples: 200, seed: 1 };
+        if let Ok(c) = amps_lab::stats::paired_with(&a, &b, &spec) {
+            prop_assert!((0.0..=1.0).contains(&c.t_p), "{c:?}");
+            prop_assert!(c.t_lower <= c.mean_diff && c.mean_diff <= c.t_upper, "{c:?}");
+            prop_assert!(c.d_z.is_finite());
+            if let Some(p) = c.wilcoxon_p {
+                prop_assert!((0.0..=1.0).contains(&p), "{c:?}");
+            }
+            if let (Some(lo), Some(hi)) = (c.boot_lower, c.boot_upper) {
+                prop_assert!(lo.is_finite() && hi.is_finite() && lo <= hi, "{c:?}");
+            }
+        }
+    }
+
+    /// Holm never lowers a p-value, never exceeds 1, and keeps the order of the raw values.
+    #[test]
+    fn holm_is_monotone_and_bounded(p in prop::collection::vec(0.0..=1.0_f64, 0..20)) {
+        let adjusted = amps_lab::stats::holm(&p);
+        for (i, (&raw, &adj)) in p.iter().zip(&adjusted).enumerate() {
+            prop_assert!(adj >= raw && adj <= 1.0);
+            for (j, &other) in p.iter().enumerate() {
+                if other < raw {
+                    prop_assert!(adjusted[j] <= adj, "{i} {j}: {p:?} -> {adjusted:?}");
+                }
             }
         }
     }

@@ -102,7 +102,9 @@ pub fn paired_with(
         )
     } else {
         None
-    };
+    }
+    // Resampled means of values near the top of the range can overflow.
+    .filter(|(lower, upper)| lower.is_finite() && upper.is_finite());
     let comparison = PairedComparison {
         n,
         mean_diff,

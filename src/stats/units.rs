@@ -154,3 +154,93 @@ pub fn analyze_paired(
         pairs,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn group(name: &str, units: &[(&str, &[f64])]) -> UnitGroup {
+        UnitGroup {
+            name: name.to_owned(),
+            units: units
+                .iter()
+                .map(|(u, v)| ((*u).to_owned(), v.to_vec()))
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn per_unit_means_average_each_unit() {
+        let g = group("a", &[("r0", &[1.0, 2.0, 6.0]), ("r1", &[4.0])]);
+        let means = per_unit_means(&[g]);
+        assert_eq!(
+            means[0].units,
+            [("r0".to_owned(), vec![3.0]), ("r1".to_owned(), vec![4.0])]
+        );
+        assert_eq!(means[0].to_group().values, [3.0, 4.0]);
+    }
+
+    /// Units are matched by name, not by position, and every pair gets Holm's adjustment.
+    #[test]
+    fn pairs_are_matched_by_unit_and_adjusted_as_a_family() {
+        let a = group(
+            "a",
+            &[
+                ("r0", &[1.0]),
+                ("r1", &[2.0]),
+                ("r2", &[4.0]),
+                ("r3", &[3.0]),
+            ],
+        );
+        let b = group(
+            "b",
+            &[
+                ("r3", &[4.5]),
+                ("r2", &[5.0]),
+                ("r1", &[3.2]),
+                ("r0", &[2.1]),
+            ],
+        );
+        let c = group(
+            "c",
+            &[
+                ("r0", &[0.0]),
+                ("r1", &[2.5]),
+                ("r2", &[1.0]),
+                ("r3", &[3.0]),
+            ],
+        );
+        let spec = Bootstrap {
+            resamples: 100,
+            seed: 0,
+        };
+        let analysis = analyze_paired(&[a, b, c], "run", &spec).unwrap();
+        let first = &analysis.pairs[0];
+        assert_eq!((first.a.as_str(), first.b.as_str()), ("a", "b"));
+        // b − a by run: 1.1, 1.2, 1.0, 1.5.
+        assert!((first.comparison.mean_diff - 1.2).abs() < 1e-12);
+        let raw: Vec<f64> = analysis.pairs.iter().map(|r| r.comparison.t_p).collect();
+        let adjusted: Vec<f64> = analysis.pairs.iter().map(|r| r.t_p_holm).collect();
+        assert_eq!(adjusted, holm(&raw));
+        assert_eq!(analysis.groups[1].n, 4);
+    }
+
+    #[test]
+    fn units_must_be_single_and_shared() {
+        let spec = Bootstrap::default();
+        let a = group("a", &[("r0", &[1.0, 2.0]), ("r1", &[2.0])]);
+        let b = group("b", &[("r0", &[1.0]), ("r1", &[2.0])]);
+        let err = analyze_paired(&[a, b.clone()], "run", &spec).unwrap_err();
+        assert!(
+            matches!(err, StatsError::RepeatedUnit { count: 2, .. }),
+            "{err}"
+        );
+        assert!(err.to_string().contains("--per run"), "{err}");
+        let c = group("c", &[("r0", &[1.0]), ("r1", &[2.0]), ("r2", &[3.0])]);
+        let err = analyze_paired(&[b, c], "run", &spec).unwrap_err();
+        assert!(
+            matches!(&err, StatsError::UnmatchedUnit { group, unit, .. } if group == "b" && unit == "r2"),
+            "{err}"
+        );
+    }
+}
