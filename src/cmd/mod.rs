@@ -9,6 +9,7 @@ pub mod autoplay;
 pub mod completions;
 pub mod config;
 pub mod replay;
+pub mod stats;
 #[cfg(feature = "tui")]
 pub mod teach;
 
@@ -48,7 +49,7 @@ pub enum Command {
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(crate::experiment::cli::ExperimentArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
-    Stats(crate::stats::StatsArgs),
+    Stats(stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
     Replay(replay::Args),
     /// List the recorded sessions in a folder.
@@ -77,7 +78,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Teach(a)) => teach::run(a, &config),
         Some(Command::Autoplay(a)) => autoplay::run(a, &config),
         Some(Command::Experiment(a)) => crate::experiment::cli::run(a),
-        Some(Command::Stats(a)) => crate::stats::run(a),
+        Some(Command::Stats(a)) => stats::run(a),
         Some(Command::Replay(a)) => replay::run(a, &config),
         Some(Command::Sessions(a)) => crate::record::cli::run_sessions(&a),
         Some(Command::Arm(a)) => arm::run(a),

@@ -1,9 +1,13 @@
 //! The one-way tests on groups given in order.
 
-use super::range::StudentizedRange;
+use super::normal_range::NormalRange;
+use super::range::{StudentizedRange, check_groups};
 use super::{
     Analysis, Anova, CONFIDENCE, Comparison, Group, GroupSummary, Levene, StatsError, Welch,
+    escaped,
 };
+use rayon::prelude::*;
+use std::sync::Arc;
 
 /// One group, rescaled by a common power of two so that sums of squares cannot overflow.
 /// Powers of two rescale exactly, so every statistic is the same as on the raw values.
@@ -16,14 +20,62 @@ struct Scaled<'a> {
     var: f64,
 }
 
-/// Run every test on `groups` (at least two, each with at least two finite values).
+/// Run every test on `groups` (at least two, each with at least two finite values), the
+/// pairwise tables included: [`analyze_with`] with [`Options::default`].
+pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
+    analyze_with(groups, &Options::default())
+}
+
+/// What [`analyze_with`] computes besides the omnibus tests, and whom it tells how far it got.
+#[derive(Clone, Copy)]
+pub struct Options<'a> {
+    /// Compute the Tukey and Games–Howell tables: `k(k − 1)/2` pairs, at most
+    /// [`MAX_PAIRWISE_GROUPS`] groups.
+    pub pairwise: bool,
+    /// Called once per pair compared, from any thread.
+    pub progress: Option<&'a (dyn Fn() + Sync)>,
+}
+
+impl Default for Options<'_> {
+    fn default() -> Self {
+        Self {
+            pairwise: true,
+            progress: None,
+        }
+    }
+}
+
+impl std::fmt::Debug for Options<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Options")
+            .field("pairwise", &self.pairwise)
+            .field("progress", &self.progress.is_some())
+            .finish()
+    }
+}
+
+/// The most groups the pairwise tables accept: the studentized range is checked against
+/// reference values up to here (`tests/stats_range.rs`).
+pub const MAX_PAIRWISE_GROUPS: usize = 500;
+/// From this many pairs on, one table of the range of normals serves every integral.
+const TABULATE_FROM_PAIRS: usize = 100;
+
+/// [`analyze`] with the pairwise tables optional. The omnibus tests take time linear in the
+/// data; each pair costs a few studentized range integrals, computed in parallel (the results
+/// do not depend on the number of threads).
 ///
 /// A group whose values are all equal is an error ([`StatsError::ZeroVariance`]) rather than
 /// an infinite or undefined statistic, so the result never holds NaN or infinity.
-pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
+pub fn analyze_with(groups: &[Group], options: &Options) -> Result<Analysis, StatsError> {
     if groups.len() < 2 {
         return Err(StatsError::TooFewGroups {
             found: groups.len(),
+        });
+    }
+    if options.pairwise && groups.len() > MAX_PAIRWISE_GROUPS {
+        return Err(StatsError::TooManyGroupsForPairwise {
+            found: groups.len(),
+            max: MAX_PAIRWISE_GROUPS,
         });
     }
     for g in groups {
@@ -65,8 +117,6 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
     }
     let unscale = |x: f64| libm::ldexp(x, exponent);
 
-    let k = scaled.len();
-    let total: usize = groups.iter().map(|g| g.values.len()).sum();
     let anova = one_way(
         &scaled
             .iter()
@@ -79,29 +129,11 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
         Err(StatsError::ZeroVariance { .. }) => None,
         Err(e) => return Err(e),
     };
-
-    let mse = {
-        let ssw: f64 = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum();
-        ssw / (total - k) as f64
+    let (tukey, games_howell) = if options.pairwise {
+        pairwise(&scaled, options, unscale)?
+    } else {
+        (Vec::new(), Vec::new())
     };
-    let tukey_dist = StudentizedRange::new(k, (total - k) as f64)?;
-    let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
-    let mut tukey = Vec::new();
-    let mut games_howell = Vec::new();
-    for (i, a) in scaled.iter().enumerate() {
-        for b in &scaled[i + 1..] {
-            let diff = b.mean - a.mean;
-            let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
-            tukey.push(comparison(a, b, diff, se, tukey_q, &tukey_dist, unscale));
-
-            let (va, vb) = (a.var / a.n, b.var / b.n);
-            let se = (0.5 * (va + vb)).sqrt();
-            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
-            let dist = StudentizedRange::new(k, df)?;
-            let q = dist.quantile(CONFIDENCE)?;
-            games_howell.push(comparison(a, b, diff, se, q, &dist, unscale));
-        }
-    }
     let analysis = Analysis {
         groups: scaled
             .iter()
@@ -115,11 +147,139 @@ pub fn analyze(groups: &[Group]) -> Result<Analysis, StatsError> {
         anova,
         welch,
         levene,
+        pairwise: options.pairwise,
         tukey,
         games_howell,
     };
     ensure_finite(&analysis)?;
     Ok(analysis)
+}
+
+/// Exact quantiles at this many Chebyshev points in `1/df` guide the Games–Howell searches.
+const GUIDE_POINTS: usize = 16;
+
+/// The [`CONFIDENCE`] quantile of the studentized range for one `k` over the span of degrees
+/// of freedom the Games–Howell pairs have, interpolated (barycentric, in `ln q` against `1/df`)
+/// from exact quantiles at Chebyshev points: a start close enough that each pair's own search
+/// ([`StudentizedRange::quantile_near`]) settles in a step or two. Only a starting point, so a
+/// poor interpolant costs steps, not accuracy.
+#[derive(Debug)]
+struct QuantileGuide {
+    centre: f64,
+    half_width: f64,
+    log_quantiles: Vec<f64>,
+}
+
+impl QuantileGuide {
+    fn new(range: &Arc<NormalRange>, dfs: impl Iterator<Item = f64>) -> Result<Self, StatsError> {
+        let (lo, hi) = dfs.fold((f64::INFINITY, 0.0_f64), |(lo, hi), df| {
+            (lo.min(1.0 / df), hi.max(1.0 / df))
+        });
+        let (centre, half_width) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+        let points = if half_width > 0.0 { GUIDE_POINTS } else { 1 };
+        let log_quantiles = (0..points)
+            .map(|j| {
+                let u = centre + half_width * chebyshev(j, points);
+                Ok(StudentizedRange::sharing(range, 1.0 / u)?
+                    .quantile(CONFIDENCE)?
+                    .ln())
+            })
+            .collect::<Result<_, StatsError>>()?;
+        Ok(Self {
+            centre,
+            half_width,
+            log_quantiles,
+        })
+    }
+
+    fn guess(&self, df: f64) -> f64 {
+        let m = self.log_quantiles.len();
+        if m == 1 {
+            return self.log_quantiles[0].exp();
+        }
+        let x = ((1.0 / df - self.centre) / self.half_width).clamp(-1.0, 1.0);
+        let (mut numerator, mut denominator) = (0.0, 0.0);
+        for (j, &f) in self.log_quantiles.iter().enumerate() {
+            let gap = x - chebyshev(j, m);
+            if gap == 0.0 {
+                return f.exp();
+            }
+            // Barycentric weights of the Chebyshev points of the first kind.
+            let angle = (2 * j + 1) as f64 * std::f64::consts::PI / (2 * m) as f64;
+            let weight = if j % 2 == 0 {
+                angle.sin()
+            } else {
+                -angle.sin()
+            } / gap;
+            numerator += weight * f;
+            denominator += weight;
+        }
+        (numerator / denominator).exp()
+    }
+}
+
+/// The `j`-th of `m` Chebyshev points of the first kind on [−1, 1].
+fn chebyshev(j: usize, m: usize) -> f64 {
+    ((2 * j + 1) as f64 * std::f64::consts::PI / (2 * m) as f64).cos()
+}
+
+/// The Tukey–Kramer and Games–Howell tables, pairs `(a, b)` with `a` first in the input.
+fn pairwise(
+    scaled: &[Scaled],
+    options: &Options,
+    unscale: impl Fn(f64) -> f64 + Sync,
+) -> Result<(Vec<Comparison>, Vec<Comparison>), StatsError> {
+    let k = scaled.len();
+    check_groups(k)?;
+    let total: f64 = scaled.iter().map(|g| g.n).sum();
+    let df_within = total - k as f64;
+    let mse = scaled.iter().map(|g| (g.n - 1.0) * g.var).sum::<f64>() / df_within;
+    let pairs: Vec<(usize, usize)> = (0..k)
+        .flat_map(|i| (i + 1..k).map(move |j| (i, j)))
+        .collect();
+    let range = Arc::new(if pairs.len() >= TABULATE_FROM_PAIRS {
+        NormalRange::tabulated(k)
+    } else {
+        NormalRange::direct(k)
+    });
+    let tukey_dist = StudentizedRange::sharing(&range, df_within)?;
+    let tukey_q = tukey_dist.quantile(CONFIDENCE)?;
+    // Games–Howell: Welch's standard error and degrees of freedom per pair.
+    let welch_pairs: Vec<(f64, f64)> = pairs
+        .iter()
+        .map(|&(i, j)| {
+            let (a, b) = (&scaled[i], &scaled[j]);
+            let (va, vb) = (a.var / a.n, b.var / b.n);
+            let df = (va + vb).powi(2) / (va * va / (a.n - 1.0) + vb * vb / (b.n - 1.0));
+            ((0.5 * (va + vb)).sqrt(), df)
+        })
+        .collect();
+    let guide = if pairs.len() >= TABULATE_FROM_PAIRS {
+        Some(QuantileGuide::new(&range, welch_pairs.iter().map(|w| w.1))?)
+    } else {
+        None
+    };
+    let rows: Vec<(Comparison, Comparison)> = pairs
+        .par_iter()
+        .zip(&welch_pairs)
+        .map(|(&(i, j), &(welch_se, df))| {
+            let (a, b) = (&scaled[i], &scaled[j]);
+            let diff = b.mean - a.mean;
+            let se = (0.5 * mse * (1.0 / a.n + 1.0 / b.n)).sqrt();
+            let tukey = comparison(a, b, diff, se, tukey_q, &tukey_dist, &unscale);
+            let dist = StudentizedRange::sharing(&range, df)?;
+            let q = match &guide {
+                Some(guide) => dist.quantile_near(CONFIDENCE, guide.guess(df))?,
+                None => dist.quantile(CONFIDENCE)?,
+            };
+            let games_howell = comparison(a, b, diff, welch_se, q, &dist, &unscale);
+            if let Some(progress) = options.progress {
+                progress();
+            }
+            Ok((tukey, games_howell))
+        })
+        .collect::<Result<_, StatsError>>()?;
+    Ok(rows.into_iter().unzip())
 }
 
 fn scale(group: &Group, exponent: i32) -> Scaled<'_> {
@@ -154,7 +314,7 @@ fn comparison(
     se: f64,
     q_crit: f64,
     dist: &StudentizedRange,
-    unscale: impl Fn(f64) -> f64,
+    unscale: &impl Fn(f64) -> f64,
 ) -> Comparison {
     let half = q_crit * se;
     Comparison {
@@ -279,46 +439,49 @@ fn f_upper_tail(f: f64, d1: f64, d2: f64) -> Result<f64, StatsError> {
     })
 }
 
-/// The promise that nothing non-finite reaches a report.
+/// The promise that nothing non-finite reaches a report. The labels are only formed for the
+/// value that fails.
 fn ensure_finite(analysis: &Analysis) -> Result<(), StatsError> {
-    let mut fields: Vec<(String, f64)> = Vec::new();
+    let fail = |quantity: String| Err(StatsError::NotRepresentable { quantity });
     for g in &analysis.groups {
-        fields.push((format!("the mean of \"{}\"", g.name), g.mean));
-        fields.push((format!("the SD of \"{}\"", g.name), g.sd));
+        if !(g.mean.is_finite() && g.sd.is_finite()) {
+            return fail(format!("the mean or SD of \"{}\"", escaped(&g.name)));
+        }
     }
     let a = &analysis.anova;
-    fields.extend([
-        ("the ANOVA F".to_owned(), a.f),
-        ("the ANOVA p".to_owned(), a.p),
-    ]);
     let w = &analysis.welch;
-    fields.extend([
-        ("Welch's F".to_owned(), w.f),
-        ("Welch's df".to_owned(), w.df2),
-        ("Welch's p".to_owned(), w.p),
-    ]);
-    if let Some(l) = &analysis.levene {
-        fields.extend([
-            ("Levene's W".to_owned(), l.w),
-            ("Levene's p".to_owned(), l.p),
-        ]);
+    let omnibus = [
+        ("the ANOVA F", a.f),
+        ("the ANOVA p", a.p),
+        ("Welch's F", w.f),
+        ("Welch's df", w.df2),
+        ("Welch's p", w.p),
+    ];
+    let levene = analysis
+        .levene
+        .iter()
+        .flat_map(|l| [("Levene's W", l.w), ("Levene's p", l.p)]);
+    if let Some((label, _)) = omnibus.into_iter().chain(levene).find(|f| !f.1.is_finite()) {
+        return fail(label.to_owned());
     }
     for (label, list) in [
         ("Tukey", &analysis.tukey),
         ("Games–Howell", &analysis.games_howell),
     ] {
         for c in list {
-            let pair = format!("the {label} {} − {}", c.b, c.a);
-            fields.push((format!("{pair} difference"), c.diff));
-            fields.push((format!("{pair} interval"), c.lower));
-            fields.push((format!("{pair} interval"), c.upper));
-            fields.push((format!("{pair} p"), c.p));
+            if ![c.diff, c.lower, c.upper, c.p]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return fail(format!(
+                    "the {label} {} − {} comparison",
+                    escaped(&c.b),
+                    escaped(&c.a)
+                ));
+            }
         }
     }
-    match fields.into_iter().find(|(_, v)| !v.is_finite()) {
-        Some((quantity, _)) => Err(StatsError::NotRepresentable { quantity }),
-        None => Ok(()),
-    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -463,6 +626,42 @@ mod tests {
         assert!(a.levene.is_none());
         assert!(a.anova.p > 0.0 && a.anova.p < 1.0);
         assert!(a.to_string().contains("Levene (median)  undefined"), "{a}");
+    }
+
+    #[test]
+    fn guided_quantiles_equal_the_searched_ones() {
+        let range = Arc::new(NormalRange::tabulated(20));
+        let guide = QuantileGuide::new(&range, [5.0, 9.5, 38.0].into_iter()).unwrap();
+        for df in [5.0, 6.3, 9.5, 21.0, 38.0] {
+            let dist = StudentizedRange::sharing(&range, df).unwrap();
+            let want = dist.quantile(CONFIDENCE).unwrap();
+            let guess = guide.guess(df);
+            assert_rel(guess, want, 1e-6);
+            assert_rel(dist.quantile_near(CONFIDENCE, guess).unwrap(), want, 1e-12);
+        }
+    }
+
+    /// With 105 pairs the analysis interpolates one table and guides its quantile searches;
+    /// its Games–Howell rows agree with the distribution integrated directly.
+    #[test]
+    fn many_pairs_agree_with_the_direct_distribution() {
+        let data: Vec<Group> = (0..15)
+            .map(|g| {
+                let values = (0..6).map(|r| f64::from((g * 7 + r * 3) % 11) + f64::from(g) * 0.2);
+                Group::new(format!("g{g}"), values.collect())
+            })
+            .collect();
+        let analysis = analyze(&data).unwrap();
+        let (a, b) = (&analysis.groups[2], &analysis.groups[9]);
+        let row = &analysis.games_howell[2 * 15 - 3 + 9 - 3];
+        assert_eq!((row.a.as_str(), row.b.as_str()), ("g2", "g9"));
+        let (va, vb) = (a.sd * a.sd / 6.0, b.sd * b.sd / 6.0);
+        let df = (va + vb).powi(2) / ((va * va + vb * vb) / 5.0);
+        let se = (0.5 * (va + vb)).sqrt();
+        let direct = StudentizedRange::new(15, df).unwrap();
+        assert_rel(row.p, direct.sf((b.mean - a.mean).abs() / se), 1e-8);
+        let q = direct.quantile(CONFIDENCE).unwrap();
+        assert_rel(row.upper - row.diff, q * se, 1e-9);
     }
 
     #[test]

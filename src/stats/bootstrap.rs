@@ -1,0 +1,165 @@
+//! Bootstrap confidence intervals for the mean of paired differences: bias-corrected and
+//! accelerated (BCa; Efron & Tibshirani 1993, §14.3, eq. 14.15), computed as SciPy's
+//! `bootstrap(method="BCa")` does, so the two agree on the same resamples.
+//!
+//! Resamples are drawn from the named [`Stream::Bootstrap`] generator, so an interval depends
+//! only on the data, the number of resamples and the seed.
+
+use crate::rng::{Stream, StreamRng};
+use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, Normal};
+
+/// How many resamples, from which seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Bootstrap {
+    pub resamples: usize,
+    pub seed: u64,
+}
+
+impl Default for Bootstrap {
+    /// SciPy's default number of resamples, seed 0.
+    fn default() -> Self {
+        Self {
+            resamples: 9_999,
+            seed: 0,
+        }
+    }
+}
+
+/// The means of `spec.resamples` resamples (with replacement, the size of `values`).
+pub(super) fn resample_means(values: &[f64], spec: &Bootstrap) -> Vec<f64> {
+    let mut rng = StreamRng::new(spec.seed, 0, Stream::Bootstrap);
+    let n = u32::try_from(values.len()).unwrap_or(u32::MAX);
+    (0..spec.resamples)
+        .map(|_| {
+            let sum: f64 = (0..n).map(|_| values[rng.below(n) as usize]).sum();
+            sum / f64::from(n)
+        })
+        .collect()
+}
+
+/// The BCa interval at `confidence` for the mean of `values`, from the resampled means
+/// `resampled`. `None` when it is undefined (the resampled means all on one side of the
+/// estimate, or no spread in the jackknife).
+pub(super) fn bca_interval(
+    values: &[f64],
+    resampled: &[f64],
+    confidence: f64,
+) -> Option<(f64, f64)> {
+    let n = values.len() as f64;
+    let b = resampled.len() as f64;
+    let estimate = values.iter().sum::<f64>() / n;
+    // Bias: the share of resampled means below the estimate, ties counted half.
+    let below = resampled.iter().filter(|&&t| t < estimate).count();
+    let at_most = resampled.iter().filter(|&&t| t <= estimate).count();
+    let share = (below + at_most) as f64 / (2.0 * b);
+    let normal = Normal::standard();
+    let z0 = normal.inverse_cdf(share);
+    // Acceleration from the jackknife means.
+    let sum: f64 = values.iter().sum();
+    let jackknife: Vec<f64> = values.iter().map(|v| (sum - v) / (n - 1.0)).collect();
+    let jack_mean = jackknife.iter().sum::<f64>() / n;
+    let u: Vec<f64> = jackknife
+        .iter()
+        .map(|t| (n - 1.0) * (jack_mean - t))
+        .collect();
+    let num = u.iter().map(|x| x.powi(3)).sum::<f64>() / n.powi(3);
+    let den = u.iter().map(|x| x * x).sum::<f64>() / n.powi(2);
+    let a = num / den.powf(1.5) / 6.0;
+    let z_alpha = normal.inverse_cdf(0.5 * (1.0 - confidence));
+    let level = |z: f64| normal.cdf(z0 + (z0 + z) / (1.0 - a * (z0 + z)));
+    let (low, high) = (level(z_alpha), level(-z_alpha));
+    if !(low.is_finite() && high.is_finite()) {
+        return None;
+    }
+    let mut sorted = resampled.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    Some((quantile(&sorted, low), quantile(&sorted, high)))
+}
+
+/// The `p` quantile of sorted values by linear interpolation between order statistics at
+/// position `p·(B − 1)` (NumPy's and SciPy's default).
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let position = p * (sorted.len() - 1) as f64;
+    let i = (position.floor() as usize).min(sorted.len() - 1);
+    let j = (i + 1).min(sorted.len() - 1);
+    let fraction = position - i as f64;
+    sorted[i] + fraction * (sorted[j] - sorted[i])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DIFFERENCES: [f64; 10] = [0.8, 0.3, 1.2, -0.2, 1.3, 0.8, 1.2, 0.3, 1.3, 1.1];
+
+    /// `numpy.random.default_rng(11).integers(0, 10, size=(25, 10))`.
+    const RESAMPLES: [[usize; 10]; 25] = [
+        [1, 1, 7, 4, 5, 6, 7, 0, 4, 1],
+        [4, 9, 5, 0, 5, 1, 7, 9, 9, 6],
+        [8, 3, 1, 5, 4, 6, 9, 2, 8, 1],
+        [3, 7, 2, 6, 4, 5, 9, 8, 8, 5],
+        [9, 9, 1, 2, 3, 5, 8, 4, 9, 3],
+        [9, 5, 7, 2, 5, 8, 8, 8, 9, 1],
+        [7, 4, 6, 2, 0, 0, 9, 8, 3, 4],
+        [2, 1, 8, 6, 0, 2, 5, 9, 9, 2],
+        [6, 0, 1, 2, 4, 3, 7, 4, 3, 9],
+        [6, 6, 7, 3, 8, 0, 3, 1, 0, 9],
+        [0, 4, 8, 6, 8, 0, 4, 0, 1, 8],
+        [0, 5, 0, 3, 9, 3, 3, 0, 7, 1],
+        [4, 0, 0, 8, 0, 4, 4, 1, 6, 7],
+        [9, 1, 9, 0, 1, 5, 8, 8, 7, 0],
+        [4, 8, 5, 1, 6, 0, 6, 0, 3, 2],
+        [9, 7, 6, 4, 2, 8, 9, 2, 2, 3],
+        [4, 2, 4, 9, 3, 9, 5, 3, 9, 4],
+        [7, 3, 9, 7, 8, 0, 1, 0, 5, 4],
+        [9, 2, 1, 8, 3, 7, 2, 5, 0, 6],
+        [9, 6, 8, 7, 5, 9, 4, 1, 5, 6],
+        [1, 1, 6, 4, 4, 7, 6, 8, 1, 7],
+        [5, 0, 0, 3, 6, 1, 5, 9, 1, 1],
+        [9, 2, 8, 3, 7, 0, 6, 8, 3, 6],
+        [2, 1, 0, 4, 5, 0, 2, 6, 3, 2],
+        [0, 0, 6, 1, 8, 5, 2, 6, 1, 3],
+    ];
+
+    /// SciPy 1.17.1: `bootstrap((d,), np.mean, method="BCa", n_resamples=0,
+    /// bootstrap_result=…)` given the means of these resamples.
+    #[test]
+    fn bca_matches_scipy_on_fixed_resamples() {
+        let means: Vec<f64> = RESAMPLES
+            .iter()
+            .map(|r| r.iter().map(|&i| DIFFERENCES[i]).sum::<f64>() / 10.0)
+            .collect();
+        let (lower, upper) = bca_interval(&DIFFERENCES, &means, 0.95).unwrap();
+        assert!(
+            (lower / 0.472_759_799_485_179_2 - 1.0).abs() < 1e-10,
+            "{lower}"
+        );
+        assert!(
+            (upper / 1.007_847_173_841_647_7 - 1.0).abs() < 1e-10,
+            "{upper}"
+        );
+    }
+
+    #[test]
+    fn resamples_draw_every_value_evenly() {
+        let values: Vec<f64> = (0..5).map(f64::from).collect();
+        let spec = Bootstrap {
+            resamples: 4_000,
+            seed: 9,
+        };
+        let means = resample_means(&values, &spec);
+        assert_eq!(means, resample_means(&values, &spec));
+        let grand = means.iter().sum::<f64>() / means.len() as f64;
+        // Mean of the resample means: 2, with SE √2/√5/√4000 ≈ 0.01.
+        assert!((grand - 2.0).abs() < 0.05, "{grand}");
+    }
+
+    #[test]
+    fn quantile_interpolates_between_order_statistics() {
+        let sorted = [1.0, 2.0, 4.0, 8.0];
+        assert_eq!(quantile(&sorted, 0.0), 1.0);
+        assert_eq!(quantile(&sorted, 1.0), 8.0);
+        assert!((quantile(&sorted, 0.5) - 3.0).abs() < 1e-15);
+    }
+}
