@@ -124,7 +124,12 @@ impl StudentizedRange {
     /// [`FULL`] steps: Newton converges quadratically, so the last full step is accurate to
     /// about the square of its length.
     pub fn quantile(&self, p: f64) -> Result<f64, StatsError> {
-        let start = self.bonferroni_guess(p);
+        // The guess needs a probability; `solve_quantile` says why another value is refused.
+        let start = if p > 0.0 && p < 1.0 {
+            self.bonferroni_guess(p)
+        } else {
+            1.0
+        };
         self.solve_quantile(p, start, &[(&DRAFT, DRAFT_SETTLED), (&FULL, FULL_SETTLED)])
     }
 
