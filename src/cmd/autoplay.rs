@@ -101,11 +101,13 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
         signal_hook::flag::register(sig, Arc::clone(&stop))
             .context("cannot install signal handlers")?;
     }
+    // Only the simulator's faults clear themselves: clearing a real arm's fault is an
+    // operator's decision, and with no screen there is no operator to make it.
     let instant = driver.arm_kind() == ArmKind::Sim;
     if instant {
         driver.set_arm_time(ArmTime::Instant);
     }
-    driver.set_auto_recover(true);
+    driver.set_auto_recover(instant);
     let mut out = std::io::stdout().lock();
     let mut printed = 0;
     let mut trouble = Trouble::default();
@@ -156,7 +158,7 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
         }
         match driver.phase() {
             Phase::Finished => break EndReason::Finished,
-            Phase::Faulted { .. } if driver.gave_up() => break EndReason::Interrupted,
+            Phase::Faulted { .. } if driver.gave_up() || !instant => break EndReason::Interrupted,
             Phase::Moving { .. } | Phase::Waiting { .. } if !instant => {
                 std::thread::sleep(Duration::from_millis(5));
             }
@@ -167,8 +169,9 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
             _ => {}
         }
     };
-    let gave_up = match driver.phase() {
-        Phase::Faulted { fault } if driver.gave_up() => Some(fault.to_string()),
+    let gave_up = driver.gave_up();
+    let fault = match driver.phase() {
+        Phase::Faulted { fault } if gave_up || !instant => Some(fault.to_string()),
         _ => None,
     };
     let status = driver.finish(reason);
@@ -176,13 +179,23 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
         return Err(e.into());
     }
     let session = driver.session();
-    if let Some(fault) = gave_up {
+    let kept = status
+        .as_ref()
+        .map_or(String::new(), |s| format!(" in {}", s.path.display()));
+    if let (Some(fault), false) = (&fault, gave_up) {
         anyhow::bail!(
-            "gave up in episode {}: {MAX_AUTO_RECOVERIES} moves in a row failed ({fault}); \
-             {} steps are kept{}",
+            "the arm faulted in episode {}: {fault}; a real arm's fault is cleared by its \
+             operator, so the run stops here ({} steps are kept{kept})",
             session.episode() + 1,
             session.steps_taken(),
-            status.map_or(String::new(), |s| format!(" in {}", s.path.display()))
+        );
+    }
+    if let Some(fault) = fault {
+        anyhow::bail!(
+            "gave up in episode {}: {MAX_AUTO_RECOVERIES} moves in a row failed ({fault}); \
+             {} steps are kept{kept}",
+            session.episode() + 1,
+            session.steps_taken(),
         );
     }
     if let Some(status) = status {
