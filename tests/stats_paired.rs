@@ -82,6 +82,11 @@ fn wilcoxon_follows_scipys_choice_of_method() {
     let (w, p, method) = wilcoxon(&ties);
     assert_eq!((w, method), (34.5, WilcoxonMethod::Normal));
     assert_rel("tied p", p, 8.177_446_493_682_884e-3, 1e-12);
+    // Every difference negative: W = 0 (not −0), p = 2/2⁶ (SciPy: 0.03125).
+    let (w, p, method) = wilcoxon(&[-0.5, -1.5, -2.5, -3.5, -4.5, -5.5]);
+    assert_eq!((w, method), (0.0, WilcoxonMethod::Exact));
+    assert!(w.is_sign_positive());
+    assert_rel("one-sided sample p", p, 0.031_25, 1e-14);
     // No ties but n = 60 > 50: normal.
     let (w, p, method) = wilcoxon(&SIXTY);
     assert_eq!((w, method), (579.0, WilcoxonMethod::Normal));

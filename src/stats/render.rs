@@ -146,7 +146,8 @@ impl fmt::Display for PairedAnalysis {
                 (Some(w), Some(p), Some(holm), Some(method)) => writeln!(
                     f,
                     "  {label:<width$}  {:>10}  {:>10}  {:>10}  {:>10}",
-                    stat(w),
+                    // A rank sum: a multiple of 1/2, shown exactly.
+                    format!("{w}"),
                     pvalue(p),
                     pvalue(holm),
                     format!("{method:?}").to_lowercase()

@@ -43,12 +43,14 @@ pub(super) fn signed_rank(differences: &[f64]) -> Option<SignedRank> {
         return None;
     }
     let (ranks, tie_sizes) = midranks(&nonzero);
-    let r_plus: f64 = nonzero
-        .iter()
-        .zip(&ranks)
-        .filter(|(d, _)| **d > 0.0)
-        .map(|(_, r)| r)
-        .sum();
+    // 0.0 + …: an empty sum is −0.0.
+    let r_plus: f64 = 0.0
+        + nonzero
+            .iter()
+            .zip(&ranks)
+            .filter(|(d, _)| **d > 0.0)
+            .map(|(_, r)| r)
+            .sum::<f64>();
     let total = (m * (m + 1)) as f64 / 2.0;
     let w = r_plus.min(total - r_plus);
     let has_ties = tie_sizes.iter().any(|&t| t > 1);
