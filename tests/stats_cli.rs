@@ -324,3 +324,27 @@ fn sample_size_is_answered_and_checked() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The pairwise tables are computed in parallel (here with the shared table and the guided
+/// quantiles: 190 pairs); the report is byte-identical for any number of threads.
+#[test]
+fn results_do_not_depend_on_the_number_of_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "twenty.csv", &many_groups(20, 6));
+    let json = |threads: &str| {
+        let out = amps()
+            .env("RAYON_NUM_THREADS", threads)
+            .arg("stats")
+            .arg(&file)
+            .args(GV)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        out.stdout
+    };
+    let one = json("1");
+    assert!(one.len() > 10_000);
+    assert_eq!(one, json("2"));
+    assert_eq!(one, json("3"));
+}
