@@ -4,7 +4,9 @@
 //!
 //! [`analyze`] (or [`analyze_with`], the pairwise tables optional) takes independent groups:
 //! groups in, every test out, in the groups' order. [`paired`] compares two conditions measured
-//! on the same units, and [`holm`] adjusts a family of p-values.
+//! on the same units (t, Wilcoxon signed-rank, d_z, a BCa bootstrap), [`holm`] adjusts a family
+//! of p-values, [`analyze_paired`] does both for every pair of groups measured on shared units,
+//! and [`paired_sample_size`] plans a paired design. `docs/statistics.md` describes the methods.
 
 mod bootstrap;
 mod columns;

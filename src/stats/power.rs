@@ -35,7 +35,9 @@ pub struct SampleSize {
 
 /// `P(T ≤ t)` for the noncentral t with `df` degrees of freedom and noncentrality `delta`, by
 /// Lenth's algorithm (AS 243, Appl. Statist. 38:185–189, 1989): a Poisson-weighted series of
-/// incomplete beta functions, summed until its bound on the remainder is negligible.
+/// incomplete beta functions, summed until its bound on the remainder is negligible. Its
+/// weights start at `exp(−δ²/2)`, so it is meant for `|δ|` below about 37 (a sample-size search
+/// stays below 10).
 pub fn noncentral_t_cdf(t: f64, df: f64, delta: f64) -> f64 {
     let normal = Normal::standard();
     let (t, delta, negated) = if t < 0.0 {

@@ -46,7 +46,7 @@ pub(super) enum Tail {
 /// The studentized range distribution for `k` groups and `df` degrees of freedom.
 ///
 /// Distributions with the same `k` can share one tabulated range of normals
-/// ([`StudentizedRange::sharing`]), which makes each of their integrals cheap.
+/// ([`StudentizedRange::with_table`]), which makes each of their integrals cheap.
 #[derive(Debug, Clone)]
 pub struct StudentizedRange {
     range: Arc<NormalRange>,
@@ -124,6 +124,7 @@ impl StudentizedRange {
     /// [`FULL`] steps: Newton converges quadratically, so the last full step is accurate to
     /// about the square of its length.
     pub fn quantile(&self, p: f64) -> Result<f64, StatsError> {
+        check_probability(p)?;
         let start = self.bonferroni_guess(p);
         self.solve_quantile(p, start, &[(&DRAFT, DRAFT_SETTLED), (&FULL, FULL_SETTLED)])
     }
@@ -143,12 +144,7 @@ impl StudentizedRange {
         start: f64,
         stages: &[(&Accuracy, f64)],
     ) -> Result<f64, StatsError> {
-        if !(p > 0.0 && p < 1.0) {
-            return Err(StatsError::InvalidParameter {
-                name: "probability",
-                value: p,
-            });
-        }
+        check_probability(p)?;
         let (tail, target) = if p > 0.5 {
             (Tail::Upper, (1.0 - p).ln())
         } else {
@@ -486,6 +482,18 @@ impl RangeTable {
 
     pub fn k(&self) -> usize {
         self.0.k()
+    }
+}
+
+/// `p` strictly between 0 and 1 (the Bonferroni start needs it before any search).
+fn check_probability(p: f64) -> Result<(), StatsError> {
+    if p > 0.0 && p < 1.0 {
+        Ok(())
+    } else {
+        Err(StatsError::InvalidParameter {
+            name: "probability",
+            value: p,
+        })
     }
 }
 
