@@ -7,11 +7,13 @@
 //! No terminal types and no clock: the caller passes the elapsed time.
 
 use crate::arm::{Arm, ArmFault, ArmState, ArmStatus, Progress, RoutineStep};
+use crate::feedback::LabelValue;
 use crate::learner::Decision;
 use crate::record::writer::{Recorder, RecorderStatus};
 use crate::record::{ArmFaultRecord, ArmRecord, EndReason, EndRecord, Event, StepFailed};
 use crate::session::{Applied, Input, InputError, Session, StepOutcome};
-use crate::task::Cell;
+use crate::task::{Action, Cell};
+use crate::teacher::Teacher;
 use std::collections::VecDeque;
 use std::time::Duration;
 
@@ -48,13 +50,53 @@ pub enum ArmTime {
     Instant,
 }
 
+/// An operator request, queued while the arm moves and resolved against the session's state
+/// when it is applied: two toggles pressed during one push are two toggles, wherever the arm
+/// is. The recording holds what it resolved to (`Input::Attention { on }`, `Input::Teacher`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Request {
+    /// This input, as it is.
+    Input(Input),
+    /// Attention on if it is off then, off if it is on.
+    ToggleAttention,
+    /// The oracle labels attended steps if the keys do then, and the other way round.
+    ToggleOracle,
+}
+
+impl From<Input> for Request {
+    fn from(input: Input) -> Request {
+        Request::Input(input)
+    }
+}
+
+/// A step a label can land on, with its place for people to read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LabelTarget {
+    /// 0-based episode and step within it.
+    pub episode: u32,
+    pub step: u32,
+    pub cell: Cell,
+    pub action: Action,
+    /// The step is the push in progress (the label is applied when it completes).
+    pub in_progress: bool,
+}
+
+/// An input the session took, and for a label or its undo, the label and where it landed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AppliedInput {
+    pub applied: Applied,
+    pub label: Option<(LabelValue, LabelTarget)>,
+}
+
 /// What one tick did.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TickReport {
     /// Steps committed.
     pub steps: u32,
+    /// Episodes those steps ended.
+    pub episodes_ended: u32,
     /// Inputs applied.
-    pub applied: Vec<Applied>,
+    pub applied: Vec<AppliedInput>,
     /// Inputs refused (e.g. a label before the first step), with why.
     pub refused: Vec<(Input, InputError)>,
 }
@@ -64,7 +106,7 @@ pub struct Driver {
     session: Session,
     arm: Option<Box<dyn Arm>>,
     recorder: Option<Recorder>,
-    queue: VecDeque<Input>,
+    queue: VecDeque<Request>,
     routine: VecDeque<RoutineStep>,
     current: Option<(RoutineStep, Purpose)>,
     phase: Phase,
@@ -72,6 +114,8 @@ pub struct Driver {
     trail: Vec<Cell>,
     arm_time: ArmTime,
     auto_recover: bool,
+    /// Start no new step in a tick once an episode has ended in it.
+    stop_at_episode_end: bool,
     ended: bool,
 }
 
@@ -110,6 +154,7 @@ impl Driver {
             trail: vec![start],
             arm_time: ArmTime::Scaled(1.0),
             auto_recover: false,
+            stop_at_episode_end: false,
             ended: false,
         }
     }
@@ -141,21 +186,100 @@ impl Driver {
     pub fn recorder_status(&self) -> Option<RecorderStatus> {
         self.recorder.as_ref().map(Recorder::status)
     }
-    /// Inputs waiting for the move in progress to finish.
+    /// Requests waiting for the move in progress to finish.
     pub fn queued(&self) -> usize {
         self.queue.len()
     }
+
+    /// Attention as it will be once the queued requests are applied.
+    pub fn attention_after_queue(&self) -> bool {
+        self.queue
+            .iter()
+            .fold(self.session.attending(), |on, r| match r {
+                Request::ToggleAttention => !on,
+                Request::Input(Input::Attention { on }) => *on,
+                Request::Input(Input::Label { .. }) => on || self.label_target().is_some(),
+                _ => on,
+            })
+    }
+
+    /// The labels queued (in order), which land on [`Driver::label_target`].
+    pub fn queued_labels(&self) -> impl Iterator<Item = LabelValue> + '_ {
+        self.queue.iter().filter_map(|r| match r {
+            Request::Input(Input::Label { value, .. }) => Some(*value),
+            _ => None,
+        })
+    }
+
+    /// Who will label attended steps once the queued requests are applied.
+    pub fn teacher_after_queue(&self) -> Teacher {
+        self.queue
+            .iter()
+            .fold(self.session.teacher(), |t, r| match r {
+                Request::ToggleOracle => toggled_teacher(t),
+                Request::Input(Input::Teacher { teacher }) => *teacher,
+                _ => t,
+            })
+    }
+
+    /// Where a label given now lands: the push in progress (a label refers to what the
+    /// operator just saw move), else the step just taken — between episodes, the previous
+    /// episode's last step. `None` before the first step.
+    pub fn label_target(&self) -> Option<LabelTarget> {
+        if let Some(d) = self.session.pending()
+            && self.current.is_some_and(|(_, p)| p == Purpose::Push)
+        {
+            return Some(LabelTarget {
+                episode: d.episode,
+                step: d.step,
+                cell: d.cell,
+                action: d.chosen,
+                in_progress: true,
+            });
+        }
+        let last = self.session.last_step()?;
+        let (episode, step) = self.session.last_place()?;
+        Some(LabelTarget {
+            episode,
+            step,
+            cell: last.cell,
+            action: last.action,
+            in_progress: false,
+        })
+    }
     pub fn set_arm_time(&mut self, t: ArmTime) {
         self.arm_time = t;
+    }
+    /// Start no new step in a tick once an episode has ended in it (the console's pause
+    /// between episodes).
+    pub fn set_stop_at_episode_end(&mut self, on: bool) {
+        self.stop_at_episode_end = on;
     }
     /// Let faults clear themselves (autoplay on a simulated arm with fault injection).
     pub fn set_auto_recover(&mut self, on: bool) {
         self.auto_recover = on;
     }
 
-    /// Queue an operator input; it is applied at the next point between steps.
-    pub fn queue(&mut self, input: Input) {
-        self.queue.push_back(input);
+    /// Queue an operator request; it is resolved and applied at the next point between steps.
+    pub fn queue(&mut self, request: impl Into<Request>) {
+        self.queue.push_back(request.into());
+    }
+
+    /// Undo: withdraw the latest queued label if there is one (it never reaches the learner,
+    /// and nothing is recorded); otherwise queue the retraction of the latest applied label.
+    /// Returns the withdrawn label.
+    pub fn undo_label(&mut self) -> Option<LabelValue> {
+        let at = self
+            .queue
+            .iter()
+            .rposition(|r| matches!(r, Request::Input(Input::Label { .. })));
+        match at.and_then(|i| self.queue.remove(i)) {
+            Some(Request::Input(Input::Label { value, .. })) => Some(value),
+            _ => {
+                self.queue.push_back(Request::Input(Input::LabelUndone));
+                None
+            }
+        }
     }
 
     /// Stop all arm motion now (the operator's stop key). The move in progress fails.
@@ -166,7 +290,9 @@ impl Driver {
     }
 
     /// After a fault: clear the arm's faults (an explicit operator action), restart the
-    /// episode, and put the cup back at the start (Home, then grip at the start cell).
+    /// episode, and put the cup back at the start (Home, then grip at the start cell). After
+    /// a deliberate stop ([`ArmFault::Stopped`]) the episode goes on: the arm grips the cup at
+    /// the cell the episode has reached (the stopped push was abandoned, not counted).
     pub fn recover(&mut self) -> Result<(), crate::arm::ArmError> {
         if !matches!(self.phase, Phase::Faulted { .. } | Phase::Waiting { .. }) {
             return Ok(());
@@ -174,10 +300,22 @@ impl Driver {
         if let Some(arm) = self.arm.as_mut() {
             arm.clear_faults()?;
         }
-        if matches!(self.phase, Phase::Faulted { .. }) {
-            self.queue.push_front(Input::RestartEpisode);
-            let start = self.session.grid().start();
-            self.routine = VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }]);
+        match &self.phase {
+            // A deliberate stop: grip the cup where the episode left it and go on.
+            Phase::Faulted {
+                fault: ArmFault::Stopped,
+            } => {
+                self.routine = VecDeque::from([RoutineStep::Grip {
+                    cell: self.session.cell(),
+                }]);
+            }
+            Phase::Faulted { .. } => {
+                self.queue.push_front(Request::Input(Input::RestartEpisode));
+                let start = self.session.grid().start();
+                self.routine =
+                    VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }]);
+            }
+            _ => {}
         }
         self.phase = Phase::Ready;
         Ok(())
@@ -238,7 +376,8 @@ impl Driver {
                 self.phase = Phase::Waiting { reason };
                 return report;
             }
-            if report.steps >= allowance {
+            if report.steps >= allowance || (self.stop_at_episode_end && report.episodes_ended > 0)
+            {
                 self.phase = Phase::Ready;
                 return report;
             }
@@ -328,6 +467,7 @@ impl Driver {
         report.steps += 1;
         self.trail.push(out.next);
         if out.episode_end.is_some() {
+            report.episodes_ended += 1;
             self.trail = vec![self.session.grid().start()];
             if self.arm.is_some() {
                 let start = self.session.grid().start();
@@ -355,14 +495,37 @@ impl Driver {
     }
 
     fn apply_queued(&mut self, report: &mut TickReport) {
-        while let Some(input) = self.queue.pop_front() {
+        while let Some(request) = self.queue.pop_front() {
+            let input = match request {
+                Request::Input(input) => input,
+                Request::ToggleAttention => Input::Attention {
+                    on: !self.session.attending(),
+                },
+                Request::ToggleOracle => Input::Teacher {
+                    teacher: toggled_teacher(self.session.teacher()),
+                },
+            };
+            let label = match input {
+                Input::Label { value, .. } => self.label_target().map(|t| (value, t)),
+                Input::LabelUndone => self.session.last_key_label().map(|l| {
+                    let target = LabelTarget {
+                        episode: l.episode,
+                        step: l.step,
+                        cell: l.target.cell,
+                        action: l.target.action,
+                        in_progress: false,
+                    };
+                    (l.value, target)
+                }),
+                _ => None,
+            };
             match self.session.apply(input) {
                 Ok(applied) => {
                     if matches!(input, Input::RestartEpisode) {
                         self.trail = vec![self.session.grid().start()];
                     }
                     self.record(&Event::Input(applied));
-                    report.applied.push(applied);
+                    report.applied.push(AppliedInput { applied, label });
                 }
                 Err(e) => report.refused.push((input, e)),
             }
@@ -401,6 +564,15 @@ impl Driver {
     }
 }
 
+/// The oracle if the keys label, the keys if the oracle does.
+fn toggled_teacher(t: Teacher) -> Teacher {
+    if t == Teacher::Oracle {
+        Teacher::Human
+    } else {
+        Teacher::Oracle
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -434,15 +606,65 @@ mod tests {
     #[test]
     fn inputs_are_applied_between_steps_and_refusals_reported() {
         let mut d = driver();
-        d.queue(Input::Label {
-            value: crate::feedback::LabelValue::Good,
+        d.queue(Request::Input(Input::Label {
+            value: LabelValue::Good,
             source: crate::teacher::LabelSource::Key,
-        });
+        }));
         let r = d.tick(Duration::ZERO, 1);
         assert_eq!(r.refused.len(), 1, "nothing to label before the first step");
-        d.queue(Input::Attention { on: false });
+        d.queue(Request::Input(Input::Attention { on: false }));
         let r = d.tick(Duration::ZERO, 1);
         assert_eq!(r.applied.len(), 1);
         assert!(!d.session().attending());
+    }
+
+    #[test]
+    fn toggles_resolve_when_applied_so_each_press_counts() {
+        let mut d = driver();
+        let before = d.session().attending();
+        for _ in 0..3 {
+            d.queue(Request::ToggleAttention);
+        }
+        assert_eq!(d.attention_after_queue(), !before, "the preview agrees");
+        let r = d.tick(Duration::ZERO, 0);
+        assert_eq!(d.session().attending(), !before);
+        let recorded: Vec<_> = r.applied.iter().map(|a| a.applied.input).collect();
+        assert_eq!(
+            recorded,
+            [!before, before, !before].map(|on| Input::Attention { on }),
+            "the file holds the resolved values"
+        );
+        let teacher = d.session().teacher();
+        d.queue(Request::ToggleOracle);
+        d.queue(Request::ToggleOracle);
+        assert_eq!(d.teacher_after_queue(), teacher);
+        d.tick(Duration::ZERO, 0);
+        assert_eq!(d.session().teacher(), teacher, "two toggles are none");
+    }
+
+    #[test]
+    fn undo_withdraws_a_queued_label_or_retracts_an_applied_one() {
+        let mut d = driver();
+        d.tick(Duration::ZERO, 1);
+        let key = |value| {
+            Request::Input(Input::Label {
+                value,
+                source: crate::teacher::LabelSource::Key,
+            })
+        };
+        d.queue(key(LabelValue::Good));
+        d.queue(key(LabelValue::Bad));
+        assert_eq!(d.undo_label(), Some(LabelValue::Bad));
+        assert_eq!(d.queued_labels().collect::<Vec<_>>(), [LabelValue::Good]);
+        d.tick(Duration::ZERO, 0);
+        let labels = d.session().labels_given();
+        assert_eq!(
+            d.undo_label(),
+            None,
+            "nothing queued: the applied label goes"
+        );
+        let r = d.tick(Duration::ZERO, 0);
+        assert_eq!(r.applied[0].applied.input, Input::LabelUndone);
+        assert_eq!(d.session().labels_given(), labels - 1);
     }
 }

@@ -240,25 +240,66 @@ impl FeedbackMemory {
             u64::from(good);
         self.cells[ci].seen = self.cells[ci].seen.with(action);
         self.labels += u64::from(value != LabelValue::Seen);
-        let after = self.delta_at(i);
-        if before != after {
-            let (p, lp) = self.pr_c_of(after);
-            self.cells[ci].pr_c[action.index()] = p;
-            self.cells[ci].log_pr_c[action.index()] = lp;
-            if let Some(sets) = self
-                .delta_positive
-                .get_mut(self.features.cell_code[ci] as usize)
-            {
-                let set = &mut sets[action.index()];
-                match (before > 0, after > 0) {
-                    (false, true) => {
-                        set.insert(ci as u32);
-                    }
-                    (true, false) => {
-                        set.remove(&(ci as u32));
-                    }
-                    _ => {}
+        self.delta_changed(ci, action, before);
+    }
+
+    /// Take back one +1 or −1 label of `action` in `cell` (the operator's undo), as if it had
+    /// never been given: the counts, `A_good`, `Pr_c` and the aggregates return to what they
+    /// were. `A_seen` keeps the action while it has other labels; a `Seen` mark, which only the
+    /// `seed-code` rule gives (its labels cannot be undone), is not counted, so a pair whose
+    /// last verdict is retracted leaves `A_seen`. Returns false (and changes nothing) when
+    /// there is no such label to take back.
+    pub fn retract(&mut self, cell: Cell, action: Action, value: LabelValue) -> bool {
+        let ci = self.grid.index(cell);
+        let i = ci * 4 + action.index();
+        let before = self.delta_at(i);
+        let count = match value {
+            LabelValue::Good => &mut self.positive[i],
+            LabelValue::Bad => &mut self.negative[i],
+            LabelValue::Seen => return false,
+        };
+        if *count == 0 {
+            return false;
+        }
+        *count -= 1;
+        if value == LabelValue::Good {
+            if self.positive[i] == 0 {
+                self.cells[ci].good = self.cells[ci].good.minus(ActionSet::EMPTY.with(action));
+            }
+            self.positive_by_action[action.index()] -= 1;
+            self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] -= 1;
+        }
+        if self.positive[i] == 0 && self.negative[i] == 0 {
+            self.cells[ci].seen = self.cells[ci].seen.minus(ActionSet::EMPTY.with(action));
+        }
+        self.labels -= 1;
+        self.delta_changed(ci, action, before);
+        true
+    }
+
+    /// After a label changed the counts of (cell `ci`, `action`) from δ = `before`: refresh
+    /// `Pr_c` and the ordered sets of cells with δ > 0.
+    fn delta_changed(&mut self, ci: usize, action: Action, before: i64) {
+        let after = self.delta_at(ci * 4 + action.index());
+        if before == after {
+            return;
+        }
+        let (p, lp) = self.pr_c_of(after);
+        self.cells[ci].pr_c[action.index()] = p;
+        self.cells[ci].log_pr_c[action.index()] = lp;
+        if let Some(sets) = self
+            .delta_positive
+            .get_mut(self.features.cell_code[ci] as usize)
+        {
+            let set = &mut sets[action.index()];
+            match (before > 0, after > 0) {
+                (false, true) => {
+                    set.insert(ci as u32);
                 }
+                (true, false) => {
+                    set.remove(&(ci as u32));
+                }
+                _ => {}
             }
         }
     }
@@ -423,6 +464,30 @@ mod tests {
         assert_eq!(m.good(s), ActionSet::EMPTY.with(Action::Down));
         assert!((m.pr_c(s).0[Action::Down.index()] - 0.987805).abs() < 1e-6);
         assert_eq!(m.labels(), 3);
+    }
+
+    #[test]
+    fn a_retracted_label_is_as_if_never_given() {
+        let mut m = memory(SimilarityRule::Hamming);
+        let s = Cell::new(2, 3);
+        m.record(s, Action::Down, LabelValue::Good);
+        m.record(s, Action::Down, LabelValue::Bad);
+        assert!(m.retract(s, Action::Down, LabelValue::Bad));
+        // One +1 left: Pr_c = C / (C + (1 − C)) = 0.9 with C = 0.9.
+        assert!((m.pr_c(s).0[Action::Down.index()] - 0.9).abs() < 1e-12);
+        assert_eq!((m.delta(s, Action::Down), m.labels()), (1, 1));
+        assert!(m.retract(s, Action::Down, LabelValue::Good));
+        assert_eq!(m.pr_c(s).0[Action::Down.index()], 0.5);
+        assert_eq!((m.seen(s), m.good(s)), (ActionSet::EMPTY, ActionSet::EMPTY));
+        assert_eq!(m.labels(), 0);
+        assert_eq!(m.most_positive_overall(ActionSet::ALL), None);
+        assert_eq!(m.first_positive_cell(ActionSet::ALL), None);
+        assert!(
+            !m.retract(s, Action::Down, LabelValue::Good),
+            "nothing left to take back"
+        );
+        assert!(!m.retract(s, Action::Up, LabelValue::Seen));
+        assert_eq!(m.labels(), 0);
     }
 
     #[test]

@@ -11,10 +11,21 @@ use std::process::ExitCode;
 ///
 /// With no subcommand: `teach` on the simulated Gen3.
 #[derive(Debug, Parser)]
-#[command(name = "amps-lab", version, about, propagate_version = true)]
+#[command(
+    name = "amps-lab",
+    version,
+    about,
+    propagate_version = true,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// With no subcommand, `teach`'s flags (`amps-lab --theme light` is `amps-lab teach
+    /// --theme light`).
+    #[cfg(feature = "tui")]
+    #[command(flatten)]
+    teach: amps_lab::tui::TeachArgs,
 }
 
 /// `autoplay`: the teacher labels on an attention schedule.
@@ -70,10 +81,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         #[cfg(feature = "tui")]
         Some(Command::Teach(a)) => amps_lab::tui::run(Mode::Teach, &a.live, &a.console),
         #[cfg(feature = "tui")]
-        None => {
-            let a = amps_lab::tui::TeachArgs::default();
-            amps_lab::tui::run(Mode::Teach, &a.live, &a.console)
-        }
+        None => amps_lab::tui::run(Mode::Teach, &cli.teach.live, &cli.teach.console),
         #[cfg(not(feature = "tui"))]
         None => Err(UsageError::new(
             "this build has no console (built without the `tui` feature); see --help",

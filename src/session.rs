@@ -104,6 +104,9 @@ pub enum Input {
     /// Change who labels automatically (live teaching: `o` lets the oracle label while the
     /// operator attends, and hands back to the human).
     Teacher { teacher: Teacher },
+    /// Take back the most recent key label not yet taken back (the operator's undo); its
+    /// target is the step it was given to. Session format 1.1.
+    LabelUndone,
 }
 
 /// What an input did.
@@ -133,6 +136,8 @@ pub struct StepRef {
 pub enum InputError {
     #[error("no step has been taken yet, so there is nothing to label")]
     NothingToLabel,
+    #[error("no label to take back")]
+    NothingToUndo,
     #[error("a step is in progress; apply inputs between steps")]
     StepPending,
     #[error("the session has finished")]
@@ -141,6 +146,18 @@ pub enum InputError {
     InvalidTeacher,
     #[error("{0} labels are given by the teacher, not as inputs")]
     NotAnInputSource(LabelSourceName),
+}
+
+/// A label given with a key, kept so that it can be taken back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct KeyLabel {
+    pub target: StepRef,
+    pub value: LabelValue,
+    /// The labelled step's place, 0-based: its episode and its step within the episode.
+    pub episode: u32,
+    pub step: u32,
+    /// The episode that was running when the label was given (its summary counts it).
+    given_in: u32,
 }
 
 /// A label source's display name (for errors).
@@ -229,6 +246,10 @@ pub struct Session {
     per_step_attention: Option<f64>,
     /// The last committed step's cell and action (its index is `index − 1`).
     last_pair: (Cell, Action),
+    /// The last committed step's episode and step within it, 0-based.
+    last_place: (u32, u32),
+    /// Key labels still in force, oldest first: what undo takes back.
+    key_labels: Vec<KeyLabel>,
     /// The step being decided and then committed, in place: the hot loop copies nothing. Its
     /// fields other than the decision are the last committed step's until the next commit.
     outcome: StepOutcome,
@@ -268,6 +289,8 @@ impl Session {
             episode_attention: config.attention.attends_episode(0),
             per_step_attention: config.attention.per_step(),
             last_pair: (grid.start(), Action::Up),
+            last_place: (0, 0),
+            key_labels: Vec::new(),
             outcome: StepOutcome::default(),
             index: 0,
             acc_return: 0.0,
@@ -325,6 +348,14 @@ impl Session {
             action,
         })
     }
+    /// The last committed step's episode and step within it (0-based), if any step was taken.
+    pub fn last_place(&self) -> Option<(u32, u32)> {
+        (self.index > 0).then_some(self.last_place)
+    }
+    /// The key label an undo would take back.
+    pub fn last_key_label(&self) -> Option<&KeyLabel> {
+        self.key_labels.last()
+    }
     pub fn summaries(&self) -> &[EpisodeSummary] {
         &self.summaries
     }
@@ -376,6 +407,7 @@ impl Session {
         self.pending = false;
         let d = &self.outcome.decision;
         let (cell, action, attending) = (d.cell, d.chosen, d.attending);
+        self.last_place = (d.episode, d.step);
         debug_assert!(
             d.available.contains(action),
             "decisions choose available actions"
@@ -509,6 +541,25 @@ impl Session {
                     .record(target.cell, target.action, value);
                 self.acc_labels += u32::from(value != LabelValue::Seen);
                 applied.target = Some(target);
+                let (episode, step) = self.last_place;
+                self.key_labels.push(KeyLabel {
+                    target,
+                    value,
+                    episode,
+                    step,
+                    given_in: self.episode,
+                });
+            }
+            Input::LabelUndone => {
+                let label = self.key_labels.pop().ok_or(InputError::NothingToUndo)?;
+                let t = label.target;
+                self.learner
+                    .memory_mut()
+                    .retract(t.cell, t.action, label.value);
+                if label.given_in == self.episode {
+                    self.acc_labels = self.acc_labels.saturating_sub(1);
+                }
+                applied.target = Some(t);
             }
             Input::Attention { on } => self.attention_override = Some(on),
             Input::RestartEpisode => self.reset_episode_state(),
@@ -643,6 +694,42 @@ mod tests {
             }),
             Err(InputError::NotAnInputSource(_))
         ));
+    }
+
+    #[test]
+    fn undo_takes_back_the_latest_key_label_and_its_count() {
+        let mut c = SessionConfig::new(Profile::paper(), Algorithm::Amps);
+        c.teacher = Teacher::Human;
+        c.attention_control = AttentionControl::Operator;
+        let mut s = Session::new(c).unwrap();
+        assert_eq!(s.apply(Input::LabelUndone), Err(InputError::NothingToUndo));
+        let first = *s.step().unwrap();
+        let key = |value| Input::Label {
+            value,
+            source: LabelSource::Key,
+        };
+        s.apply(key(LabelValue::Good)).unwrap();
+        let second = *s.step().unwrap();
+        s.apply(key(LabelValue::Bad)).unwrap();
+        assert_eq!(
+            s.last_key_label().map(|l| (l.episode, l.step)),
+            Some((0, 1))
+        );
+        let undone = s.apply(Input::LabelUndone).unwrap();
+        assert_eq!(undone.target.unwrap().index, second.index);
+        let memory = s.learner().memory();
+        assert_eq!(
+            memory.delta(second.decision.cell, second.decision.chosen),
+            0
+        );
+        assert_eq!(memory.delta(first.decision.cell, first.decision.chosen), 1);
+        assert_eq!(s.labels_given(), 1);
+        let undone = s.apply(Input::LabelUndone).unwrap();
+        assert_eq!(undone.target.unwrap().index, first.index);
+        assert_eq!(s.labels_given(), 0);
+        assert_eq!(s.apply(Input::LabelUndone), Err(InputError::NothingToUndo));
+        while s.step().is_some_and(|o| o.episode_end.is_none()) {}
+        assert_eq!(s.summaries()[0].labels, 0, "undone labels do not count");
     }
 
     #[test]

@@ -5,8 +5,9 @@
 mod tui_support;
 
 use amps_lab::driver::Phase;
-use amps_lab::tui::app::{Mode, SPEEDS};
+use amps_lab::tui::app::Mode;
 use amps_lab::tui::keys::{self, Console, Intent, KEYS};
+use amps_lab::tui::pacing::SPEEDS;
 use std::time::Duration;
 use tui_support::*;
 
@@ -253,7 +254,10 @@ fn every_key_in_the_table_dispatches_to_its_own_intent_and_no_key_is_bound_twice
         Intent::FirstStep,
         Intent::LastStep,
         Intent::ToggleHelp,
+        Intent::Undo,
+        Intent::Close,
         Intent::Quit,
+        Intent::QuitNow,
     ] {
         assert_eq!(keys::binding(intent).intent, intent);
     }
@@ -295,27 +299,219 @@ fn an_arm_move_holds_the_next_step_and_a_stop_waits_for_recover() {
         1,
         "the label queued mid-move applied after it"
     );
+    let cell = app.driver().session().cell();
     press(&mut app, ".x");
-    assert!(matches!(app.driver().phase(), Phase::Faulted { .. }));
-    assert!(app.notice().unwrap().contains("r recovers"));
+    assert!(app.stopped(), "a deliberate stop is a stop");
+    assert!(app.notice().unwrap().contains("r resumes"));
     press(&mut app, "...");
     assert_eq!(
         app.driver().session().steps_taken(),
         1,
-        "faulted: nothing runs"
+        "stopped: nothing runs"
+    );
+    assert!(
+        app.notice().unwrap().contains("r resumes"),
+        "stepping says what to press: {:?}",
+        app.notice()
     );
     press(&mut app, "r");
-    app.tick(Duration::from_millis(300));
+    assert!(app.notice().unwrap().contains("paused, space runs"));
     app.tick(Duration::from_millis(300));
     let s = app.driver().session();
     assert_eq!(
         (s.cell(), s.step_in_episode()),
-        (s.grid().start(), 0),
-        "episode restarted"
+        (cell, 1),
+        "the episode goes on where it stopped"
     );
     press(&mut app, ".");
     app.tick(Duration::from_millis(1000));
     assert_eq!(app.driver().session().steps_taken(), 2);
+}
+
+/// A teach console on the scripted arm with the first grip done and a push half-way.
+fn mid_push() -> amps_lab::tui::app::App {
+    let mut app = teach_with_arm(&[]);
+    app.tick(Duration::from_millis(300));
+    app.tick(Duration::from_millis(300));
+    press(&mut app, ".");
+    app.tick(Duration::from_millis(300));
+    assert!(matches!(app.driver().phase(), Phase::Moving { .. }));
+    app
+}
+
+#[test]
+fn three_attention_presses_during_one_push_leave_it_flipped() {
+    let mut app = mid_push();
+    let before = attending(&app);
+    for _ in 0..3 {
+        app.handle_key(key('a'));
+    }
+    assert_eq!(
+        attending(&app),
+        before,
+        "applied only when the push completes"
+    );
+    assert_eq!(app.driver().attention_after_queue(), !before);
+    let text = screen(&app, 120, 40);
+    assert!(
+        text.contains("attention OFF at the end of this push"),
+        "{text}"
+    );
+    app.tick(Duration::from_millis(1000));
+    assert_eq!(attending(&app), !before, "three toggles are one");
+    assert!(!screen(&app, 120, 40).contains("at the end of this push"));
+}
+
+#[test]
+fn two_oracle_presses_during_one_push_change_nothing() {
+    let mut app = mid_push();
+    press(&mut app, "o");
+    assert!(app.oracle_assist(), "shown as it will be");
+    app.handle_key(key('o'));
+    app.handle_key(key('o'));
+    app.tick(Duration::from_millis(1000));
+    assert!(app.oracle_assist(), "three presses: the oracle labels");
+    assert_eq!(
+        app.driver().session().teacher(),
+        amps_lab::teacher::Teacher::Oracle
+    );
+}
+
+#[test]
+fn a_label_during_a_push_lands_on_that_push_and_each_press_counts() {
+    let mut app = mid_push();
+    let d = *app.driver().pending().unwrap();
+    for c in "++-".chars() {
+        app.handle_key(key(c));
+    }
+    let text = screen(&app, 120, 40);
+    let place = format!("ep 1 step 1 {} {}", d.cell, d.chosen.arrow());
+    assert!(
+        text.contains(&format!("+1 +1 −1 pending → {place} (this push)")),
+        "{text}"
+    );
+    app.tick(Duration::from_millis(1000));
+    let memory = app.driver().session().learner().memory();
+    assert_eq!(
+        (
+            memory.positive(d.cell, d.chosen),
+            memory.negative(d.cell, d.chosen)
+        ),
+        (2, 1)
+    );
+    let notice = app.notice().unwrap();
+    assert_eq!(
+        notice.matches(&place).count(),
+        3,
+        "every label confirmed: {notice}"
+    );
+    // Between steps, the next label goes to the step just taken.
+    assert!(screen(&app, 120, 40).contains(&format!("+/- → {place}")));
+}
+
+#[test]
+fn u_withdraws_a_pending_label_and_takes_back_an_applied_one() {
+    let mut app = mid_push();
+    let d = *app.driver().pending().unwrap();
+    app.handle_key(key('+'));
+    app.handle_key(key('-'));
+    app.handle_key(key('u'));
+    assert!(app.notice().unwrap().contains("withdrew the pending −1"));
+    app.tick(Duration::from_millis(1000));
+    assert_eq!(app.driver().session().labels_given(), 1);
+    press(&mut app, "u");
+    assert!(
+        app.notice()
+            .unwrap()
+            .starts_with("took back +1 from ep 1 step 1"),
+        "{:?}",
+        app.notice()
+    );
+    let s = app.driver().session();
+    assert_eq!(
+        (
+            s.labels_given(),
+            s.learner().memory().delta(d.cell, d.chosen)
+        ),
+        (0, 0)
+    );
+    press(&mut app, "u");
+    assert_eq!(app.notice(), Some("no label to take back"));
+}
+
+#[test]
+fn escape_closes_the_help_first_and_quitting_with_labels_asks_once() {
+    let mut app = teach(&["--paused"]);
+    press(&mut app, "?");
+    app.handle_key(crossterm::event::KeyEvent::new(
+        crossterm::event::KeyCode::Esc,
+        crossterm::event::KeyModifiers::NONE,
+    ));
+    assert!(!app.help && !app.should_quit(), "Esc closed the help only");
+    press(&mut app, ".+q");
+    assert!(!app.should_quit() && app.confirm_quit);
+    assert!(screen(&app, 80, 24).contains("Quit? 1 labels given"));
+    press(&mut app, "a");
+    assert!(
+        !app.should_quit() && !app.confirm_quit,
+        "any other key goes on"
+    );
+    assert!(attending(&app), "and is not taken as a command");
+    press(&mut app, "qq");
+    assert!(app.should_quit(), "q q quits");
+    let mut app = teach(&["--paused"]);
+    press(&mut app, ".+qy");
+    assert!(app.should_quit(), "q y quits");
+    let mut app = teach(&["--paused"]);
+    press(&mut app, ".+");
+    app.handle_key(ctrl('c'));
+    assert!(app.should_quit(), "Ctrl-C quits at once");
+}
+
+#[test]
+fn a_terminal_below_the_minimum_pauses_the_session_and_growing_resumes() {
+    let mut app = teach(&["--speed", "30"]);
+    app.tick(Duration::from_millis(100));
+    let steps = app.driver().session().steps_taken();
+    assert!(steps > 0);
+    app.resize(60, 20);
+    for _ in 0..10 {
+        app.tick(Duration::from_millis(100));
+    }
+    assert_eq!(
+        app.driver().session().steps_taken(),
+        steps,
+        "nobody can see it"
+    );
+    let small = screen(&app, 40, 12);
+    assert!(small.contains("Paused until it is larger."), "{small}");
+    app.resize(80, 24);
+    app.tick(Duration::from_millis(100));
+    assert!(app.driver().session().steps_taken() > steps);
+}
+
+#[test]
+fn the_speed_keys_say_when_they_reach_a_limit() {
+    let mut app = teach(&["--paused", "--speed", "max"]);
+    press(&mut app, ">");
+    assert!(app.notice().unwrap().contains("top speed"));
+    press(&mut app, "<");
+    assert_eq!(app.speed(), 16384.0);
+    press(&mut app, "<");
+    assert_eq!(app.speed(), 8192.0, "halving");
+}
+
+#[test]
+fn an_episode_end_is_announced_and_can_pause_the_session() {
+    let mut app = autoplay(&["--speed", "max", "--pause-between-episodes"]);
+    while app.driver().session().summaries().is_empty() {
+        app.tick(Duration::from_millis(33));
+    }
+    assert!(app.paused);
+    let e = app.driver().session().summaries()[0];
+    let notice = app.notice().unwrap();
+    assert!(notice.starts_with("ep 1: "), "{notice}");
+    assert!(notice.contains(&e.steps.to_string()) && notice.contains("space starts the next"));
 }
 
 #[test]

@@ -1,11 +1,17 @@
 //! The console's state and how intents and time change it: view settings plus the
 //! [`Driver`] that runs the step loop. No terminal, no clock (elapsed time is passed in), so
 //! key sequences are tested directly.
+//!
+//! Every key is answered in the frame drawn after it: a request the arm must finish a move
+//! for is queued in the driver, and the screen shows it as pending (from the driver's queue)
+//! until it applies, then confirms it.
 
 use super::keys::{self, Intent};
+use super::pacing::{Notice, Pace};
 use super::theme::Theme;
-use crate::arm::RoutineStep;
-use crate::driver::{ArmTime, Driver, Phase, TickReport};
+use super::view::{MIN_HEIGHT, MIN_WIDTH};
+use crate::arm::{ArmFault, RoutineStep};
+use crate::driver::{ArmTime, Driver, LabelTarget, Phase, Request, TickReport};
 use crate::feedback::LabelValue;
 use crate::record::EndReason;
 use crate::record::writer::RecorderStatus;
@@ -16,77 +22,29 @@ use std::time::Duration;
 
 pub use crate::live::Mode;
 
-/// Step rates the slower/faster keys move between, in steps per second; the last is "as fast
-/// as the learner goes".
-pub const SPEEDS: [f64; 16] = [
-    0.25,
-    0.5,
-    1.0,
-    2.0,
-    4.0,
-    8.0,
-    16.0,
-    32.0,
-    64.0,
-    128.0,
-    256.0,
-    512.0,
-    1024.0,
-    4096.0,
-    16384.0,
-    f64::INFINITY,
-];
-
-/// Steps a single call to [`App::tick`] takes at top speed; the event loop calls again while
-/// its frame budget lasts.
-pub const MAX_CHUNK: u32 = 256;
-
-/// How long a notice stays, in ticks (~3 s at 30 fps).
-const NOTICE_TICKS: u32 = 90;
-
-/// The index in [`SPEEDS`] closest to a requested rate.
-pub fn speed_index(rate: f64) -> usize {
-    if rate.is_infinite() {
-        return SPEEDS.len() - 1;
-    }
-    SPEEDS
-        .iter()
-        .enumerate()
-        .min_by(|a, b| {
-            let da = (a.1.log2() - rate.log2()).abs();
-            let db = (b.1.log2() - rate.log2()).abs();
-            da.total_cmp(&db)
-        })
-        .map_or(2, |(i, _)| i)
-}
-
-/// A speed as the status bar writes it.
-pub fn speed_label(rate: f64) -> String {
-    if rate.is_infinite() {
-        "max".into()
-    } else if rate < 1.0 {
-        format!("{rate}/s")
-    } else {
-        format!("{rate:.0}/s")
-    }
-}
-
 /// The console.
 #[derive(Debug)]
 pub struct App {
     pub mode: Mode,
     driver: Driver,
-    pub speed_index: usize,
+    pace: Pace,
     pub paused: bool,
     pub help: bool,
     pub overlay: bool,
     pub theme: Theme,
     quit: bool,
+    /// `q` was pressed on a session with labels: the next key decides.
+    pub confirm_quit: bool,
+    /// The terminal is below the minimum size: nothing new starts until it grows.
+    pub too_small: bool,
+    /// Pause after each episode with its summary (`--pause-between-episodes`).
+    pub pause_between_episodes: bool,
     /// The recording's final state, once [`App::finish`] closed it.
     closed: Option<RecorderStatus>,
-    step_credit: f64,
     single_step: bool,
-    notice: Option<(String, u32)>,
+    /// Whether to run again once a fault or stop is recovered (the state before it).
+    run_after_recover: Option<bool>,
+    notice: Notice,
 }
 
 /// How a console starts.
@@ -98,21 +56,44 @@ pub struct AppOptions {
     pub theme: Theme,
 }
 
+/// A label as people read it: `+1` or `−1`.
+pub fn label_text(v: LabelValue) -> &'static str {
+    match v {
+        LabelValue::Good => "+1",
+        LabelValue::Bad => "−1",
+        LabelValue::Seen => "seen",
+    }
+}
+
+/// A step as people read it (1-based): `ep 2 step 10 (1,1) ↓`.
+pub fn target_text(t: &LabelTarget) -> String {
+    format!(
+        "ep {} step {} {} {}",
+        t.episode + 1,
+        t.step + 1,
+        t.cell,
+        t.action.arrow()
+    )
+}
+
 impl App {
     pub fn new(mode: Mode, driver: Driver, opts: AppOptions) -> App {
         App {
             mode,
             driver,
-            speed_index: speed_index(opts.speed),
+            pace: Pace::new(opts.speed),
             paused: opts.paused,
             help: false,
             overlay: false,
             theme: opts.theme,
             quit: false,
+            confirm_quit: false,
+            too_small: false,
+            pause_between_episodes: false,
             closed: None,
-            step_credit: 0.0,
             single_step: false,
-            notice: None,
+            run_after_recover: None,
+            notice: Notice::default(),
         }
     }
 
@@ -125,34 +106,62 @@ impl App {
             .clone()
             .or_else(|| self.driver.recorder_status())
     }
-    /// Teaching: the oracle labels attended steps instead of the keys.
+    /// Teaching: the oracle labels attended steps instead of the keys (once the queued
+    /// requests apply).
     pub fn oracle_assist(&self) -> bool {
-        self.mode == Mode::Teach && self.driver.session().teacher() == Teacher::Oracle
+        self.mode == Mode::Teach && self.driver.teacher_after_queue() == Teacher::Oracle
     }
     pub fn speed(&self) -> f64 {
-        SPEEDS[self.speed_index]
+        self.pace.rate()
     }
     pub fn should_quit(&self) -> bool {
         self.quit
     }
     pub fn notice(&self) -> Option<&str> {
-        self.notice.as_ref().map(|(s, _)| s.as_str())
+        self.notice.get()
     }
     pub fn teaching(&self) -> bool {
         self.mode == Mode::Teach
     }
+    /// The arm was stopped on purpose (`x`), not faulted.
+    pub fn stopped(&self) -> bool {
+        matches!(
+            self.driver.phase(),
+            Phase::Faulted {
+                fault: ArmFault::Stopped
+            }
+        )
+    }
     /// Whether the next tick wants to take more steps than one call allows (top speed).
     pub fn wants_more(&self) -> bool {
-        self.speed().is_infinite() && !self.paused && matches!(self.driver.phase(), Phase::Ready)
+        self.speed().is_infinite()
+            && !self.paused
+            && !self.too_small
+            && matches!(self.driver.phase(), Phase::Ready)
     }
 
     fn say(&mut self, msg: impl Into<String>) {
-        self.notice = Some((msg.into(), NOTICE_TICKS));
+        self.notice.say(msg);
     }
 
-    /// A key press.
+    /// The terminal's size: below the minimum the session pauses (nobody can see the arm).
+    pub fn resize(&mut self, width: u16, height: u16) {
+        self.too_small = width < MIN_WIDTH || height < MIN_HEIGHT;
+    }
+
+    /// A key press. While the quit question is open the key answers it.
     pub fn handle_key(&mut self, key: KeyEvent) {
-        if let Some(intent) = keys::intent_for(key, self.mode.into()) {
+        let intent = keys::intent_for(key, self.mode.into());
+        if self.confirm_quit {
+            self.confirm_quit = false;
+            match (intent, key.code) {
+                (Some(Intent::Quit | Intent::QuitNow), _)
+                | (_, crossterm::event::KeyCode::Char('y' | 'Y')) => self.quit = true,
+                _ => self.say("not quitting: the session goes on"),
+            }
+            return;
+        }
+        if let Some(intent) = intent {
             self.apply(intent);
         }
     }
@@ -160,41 +169,44 @@ impl App {
     /// Carry out an intent. Session inputs are queued and applied between steps.
     pub fn apply(&mut self, intent: Intent) {
         match intent {
-            Intent::ToggleAttention => {
-                let on = !self.driver.session().attending();
-                self.driver.queue(Input::Attention { on });
-            }
+            Intent::ToggleAttention => self.driver.queue(Request::ToggleAttention),
             Intent::LabelGood => self.label(LabelValue::Good),
             Intent::LabelBad => self.label(LabelValue::Bad),
+            Intent::Undo => self.undo(),
+            Intent::TogglePause | Intent::StepOnce if self.blocked().is_some() => {
+                let why = self.blocked().unwrap_or_default();
+                self.say(why);
+            }
             Intent::TogglePause => {
                 self.paused = !self.paused;
-                self.step_credit = 0.0;
+                self.pace.reset();
             }
             Intent::StepOnce => {
                 self.paused = true;
                 self.single_step = true;
             }
-            Intent::Slower => self.speed_index = self.speed_index.saturating_sub(1),
-            Intent::Faster => self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1),
+            Intent::Slower => {
+                if let Err(why) = self.pace.slower() {
+                    self.say(why);
+                }
+            }
+            Intent::Faster => {
+                if let Err(why) = self.pace.faster() {
+                    self.say(why);
+                }
+            }
             Intent::ToggleOracleAssist => {
                 if self.mode == Mode::Teach {
-                    let teacher = if self.oracle_assist() {
-                        Teacher::Human
-                    } else {
-                        Teacher::Oracle
-                    };
-                    self.driver.queue(Input::Teacher { teacher });
+                    self.driver.queue(Request::ToggleOracle);
                 }
             }
             Intent::StopArm => {
-                self.driver.stop_arm();
+                self.run_after_recover.get_or_insert(!self.paused);
                 self.paused = true;
-                self.say("arm stopped; r recovers");
+                self.driver.stop_arm();
+                self.say("stopped: r resumes the episode where it stopped");
             }
-            Intent::Recover => match self.driver.recover() {
-                Ok(()) => self.say("recovering: the episode restarts from the start cell"),
-                Err(e) => self.say(format!("cannot recover: {e}")),
-            },
+            Intent::Recover => self.recover(),
             Intent::ToggleOverlay => self.overlay = !self.overlay,
             // Moving through a recording: a live session only goes forward.
             Intent::StepBack
@@ -204,40 +216,99 @@ impl App {
             | Intent::FirstStep
             | Intent::LastStep => {}
             Intent::ToggleHelp => self.help = !self.help,
-            Intent::Quit => self.quit = true,
+            Intent::Close if self.help => self.help = false,
+            Intent::Close | Intent::Quit => {
+                let s = self.driver.session();
+                if s.labels_given() > 0 && !s.is_finished() {
+                    self.confirm_quit = true;
+                } else {
+                    self.quit = true;
+                }
+            }
+            Intent::QuitNow => self.quit = true,
+        }
+    }
+
+    /// Why running or stepping cannot happen now, if it cannot.
+    fn blocked(&self) -> Option<String> {
+        match self.driver.phase() {
+            Phase::Faulted { .. } if self.stopped() => {
+                Some("the arm is stopped: r resumes the episode".into())
+            }
+            Phase::Faulted { .. } => {
+                Some("the arm is in fault: r recovers (the episode restarts)".into())
+            }
+            Phase::Finished => Some("every episode has run: q quits".into()),
+            _ if self.too_small => Some("paused until the terminal is large enough".into()),
+            _ => None,
         }
     }
 
     fn label(&mut self, value: LabelValue) {
-        if self.mode == Mode::Teach {
-            self.driver.queue(Input::Label {
-                value,
-                source: LabelSource::Key,
-            });
+        if self.mode != Mode::Teach {
+            return;
+        }
+        if self.driver.label_target().is_none() {
+            self.say("no step yet: nothing to label");
+            return;
+        }
+        self.driver.queue(Request::Input(Input::Label {
+            value,
+            source: LabelSource::Key,
+        }));
+    }
+
+    fn undo(&mut self) {
+        if self.mode != Mode::Teach {
+            return;
+        }
+        if let Some(v) = self.driver.undo_label() {
+            self.say(format!("withdrew the pending {}", label_text(v)));
+        }
+    }
+
+    fn recover(&mut self) {
+        if !matches!(
+            self.driver.phase(),
+            Phase::Faulted { .. } | Phase::Waiting { .. }
+        ) {
+            self.say("nothing to recover: the arm is fine");
+            return;
+        }
+        let stopped = self.stopped();
+        match self.driver.recover() {
+            Ok(()) => {
+                self.paused = !self.run_after_recover.take().unwrap_or(false);
+                let what = if stopped {
+                    format!(
+                        "resuming: the arm grips the cup at {} and the episode goes on",
+                        self.driver.session().cell()
+                    )
+                } else {
+                    "recovering: the cup goes back to the start and the episode restarts".into()
+                };
+                let then = if self.paused {
+                    "paused, space runs"
+                } else {
+                    "running"
+                };
+                self.say(format!("{what}; {then}"));
+            }
+            Err(e) => self.say(format!("cannot recover: {e}")),
         }
     }
 
     /// Let `elapsed` wall time pass: the arm moves (faster at higher speeds) and as many steps
     /// start as the speed allows. Returns the steps committed.
     pub fn tick(&mut self, elapsed: Duration) -> u32 {
-        if let Some((_, left)) = self.notice.as_mut() {
-            *left = left.saturating_sub(1);
-            if *left == 0 {
-                self.notice = None;
-            }
-        }
+        self.notice.tick();
         let rate = self.speed();
-        let allowance = if self.paused {
+        let allowance = if self.too_small {
+            0
+        } else if self.paused {
             u32::from(self.single_step)
-        } else if rate.is_infinite() {
-            MAX_CHUNK
         } else {
-            // Credit never exceeds one frame's worth, so a long pause is not a burst.
-            self.step_credit =
-                (self.step_credit + elapsed.as_secs_f64() * rate).min((rate / 30.0).max(1.0));
-            let n = self.step_credit.floor();
-            self.step_credit -= n;
-            n as u32
+            self.pace.steps(elapsed)
         };
         // The simulated arm's clock runs faster with the step rate, so moves keep up.
         self.driver.set_arm_time(if rate.is_infinite() {
@@ -245,7 +316,10 @@ impl App {
         } else {
             ArmTime::Scaled(rate.max(1.0))
         });
+        self.driver
+            .set_stop_at_episode_end(self.pause_between_episodes);
         let was_faulted = matches!(self.driver.phase(), Phase::Faulted { .. });
+        let episodes_before = self.driver.session().summaries().len();
         let report = self.driver.tick(elapsed, allowance);
         let pushing = matches!(
             self.driver.phase(),
@@ -257,41 +331,79 @@ impl App {
         if report.steps > 0 || pushing {
             self.single_step = false;
         }
+        self.episode_cue(episodes_before);
         self.absorb(&report);
         if let Phase::Faulted { fault } = self.driver.phase()
             && !was_faulted
         {
-            let msg = format!("arm fault: {fault}; r recovers");
+            self.run_after_recover.get_or_insert(!self.paused);
             self.paused = true;
-            self.say(msg);
+            if *fault == ArmFault::Stopped {
+                self.say("stopped: r resumes the episode where it stopped");
+            } else {
+                self.say(format!(
+                    "arm fault: {fault}; r recovers (the episode restarts)"
+                ));
+            }
         }
         report.steps
     }
 
-    /// Turn a tick's report into notices.
+    /// When an episode ends: say how (goal or time-out) and, if asked, pause on it.
+    fn episode_cue(&mut self, episodes_before: usize) {
+        let s = self.driver.session();
+        let Some(e) = s.summaries()[episodes_before..].last().copied() else {
+            return;
+        };
+        let mut msg = if e.reached {
+            format!(
+                "ep {}: goal reached in {} steps, score {}",
+                e.episode + 1,
+                e.steps,
+                e.score
+            )
+        } else {
+            format!("ep {}: timed out after {} steps", e.episode + 1, e.steps)
+        };
+        msg.push_str(&format!(", {} labels", e.labels));
+        if self.pause_between_episodes && !s.is_finished() {
+            self.paused = true;
+            msg.push_str("; paused, space starts the next");
+        }
+        self.say(msg);
+    }
+
+    /// Turn a tick's report into notices: each label is confirmed with where it landed.
     fn absorb(&mut self, report: &TickReport) {
+        let mut confirmed: Vec<String> = Vec::new();
         for a in &report.applied {
-            match (a.input, a.target) {
-                (Input::Label { value, .. }, Some(t)) => {
-                    let verdict = if value == LabelValue::Good {
-                        "good"
-                    } else {
-                        "bad"
-                    };
-                    let mut msg =
-                        format!("step {} {} {}: {verdict}", t.index + 1, t.cell, t.action);
-                    if a.attention_turned_on {
+            match (a.applied.input, a.label) {
+                (Input::Label { value, .. }, Some((_, t))) => {
+                    let mut msg = format!("{} → {}", label_text(value), target_text(&t));
+                    if a.applied.attention_turned_on {
                         msg.push_str(" (the label turned ATTENTION ON)");
                     }
-                    self.say(msg);
+                    confirmed.push(msg);
                 }
-                (Input::Teacher { teacher }, _) => self.say(if teacher == Teacher::Oracle {
-                    "the oracle labels attended steps (o hands back to the keys)"
-                } else {
-                    "labels come from the keys"
-                }),
+                (Input::LabelUndone, Some((value, t))) => {
+                    confirmed.push(format!(
+                        "took back {} from {}",
+                        label_text(value),
+                        target_text(&t)
+                    ));
+                }
+                (Input::Teacher { teacher }, _) => {
+                    confirmed.push(if teacher == Teacher::Oracle {
+                        "the oracle labels attended steps (o hands back to the keys)".into()
+                    } else {
+                        "labels come from the keys".into()
+                    });
+                }
                 _ => {}
             }
+        }
+        if !confirmed.is_empty() {
+            self.say(confirmed.join(" · "));
         }
         for (_, e) in &report.refused {
             match e {

@@ -13,6 +13,8 @@ pub enum Intent {
     LabelGood,
     /// Label the step just taken as bad (−1). Turns attention on if it was off.
     LabelBad,
+    /// Take back the most recent label (teaching only; recorded, so `--verify` agrees).
+    Undo,
     /// Pause or resume stepping (replay: play or pause).
     TogglePause,
     /// Take exactly one step (replay: show the next recorded step). Pauses first.
@@ -43,8 +45,12 @@ pub enum Intent {
     LastStep,
     /// Show or hide this help.
     ToggleHelp,
-    /// Quit (a live session's file is finalised).
+    /// Close the help or a prompt; with none open, the same as quit.
+    Close,
+    /// Quit (a live session's file is finalised). A session with labels asks once first.
     Quit,
+    /// Quit at once, whatever is open (the file is finalised).
+    QuitNow,
 }
 
 /// Where a binding applies.
@@ -123,7 +129,7 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::LabelGood,
         scope: Scope::Teach,
         hint: "good",
-        help: "good: label the step just taken +1 (turns attention on)",
+        help: "good: +1 for the push in progress, else the step just taken",
     },
     Binding {
         keys: &[(KeyCode::Char('-'), NONE)],
@@ -131,7 +137,15 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::LabelBad,
         scope: Scope::Teach,
         hint: "bad",
-        help: "bad: label the step just taken -1 (turns attention on)",
+        help: "bad: -1 for the push in progress, else the step just taken",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('u'), NONE)],
+        label: "u",
+        intent: Intent::Undo,
+        scope: Scope::Teach,
+        hint: "undo",
+        help: "undo: take back the most recent label",
     },
     Binding {
         keys: &[(KeyCode::Char(' '), NONE), (KeyCode::Char('p'), NONE)],
@@ -187,7 +201,7 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::StopArm,
         scope: Scope::Live,
         hint: "stop arm",
-        help: "stop the arm now",
+        help: "stop the arm now (r resumes the episode where it stopped)",
     },
     Binding {
         keys: &[(KeyCode::Char('r'), NONE)],
@@ -195,7 +209,7 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::Recover,
         scope: Scope::Live,
         hint: "recover",
-        help: "recover after a fault: clear it and restart the episode",
+        help: "after a fault: clear it and restart the episode; after x: resume",
     },
     Binding {
         keys: &[(KeyCode::Char('v'), NONE)],
@@ -203,7 +217,7 @@ pub const KEYS: &[Binding] = &[
         intent: Intent::ToggleOverlay,
         scope: Scope::Live,
         hint: "overlay",
-        help: "per-cell overlay: greedy action, δ, A_good marks",
+        help: "per-cell overlay: the likeliest action, δ, A_good marks",
     },
     Binding {
         keys: &[(KeyCode::Char(','), NONE), (KeyCode::Char('b'), NONE)],
@@ -270,16 +284,28 @@ pub const KEYS: &[Binding] = &[
         help: "this help",
     },
     Binding {
-        keys: &[
-            (KeyCode::Char('q'), NONE),
-            (KeyCode::Esc, NONE),
-            (KeyCode::Char('c'), CTRL),
-        ],
-        label: "q Esc ^C",
+        keys: &[(KeyCode::Esc, NONE)],
+        label: "Esc",
+        intent: Intent::Close,
+        scope: Scope::Always,
+        hint: "close",
+        help: "close this help or a prompt; else the same as q",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('q'), NONE)],
+        label: "q",
         intent: Intent::Quit,
         scope: Scope::Always,
         hint: "quit",
-        help: "quit (a live session's file is finalised)",
+        help: "quit; with labels given it asks once (q or y again quits)",
+    },
+    Binding {
+        keys: &[(KeyCode::Char('c'), CTRL)],
+        label: "^C",
+        intent: Intent::QuitNow,
+        scope: Scope::Always,
+        hint: "quit now",
+        help: "quit at once (the session file is finalised)",
     },
 ];
 

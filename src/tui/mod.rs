@@ -5,6 +5,7 @@
 
 pub mod app;
 pub mod keys;
+pub mod pacing;
 pub mod replay;
 mod replay_view;
 pub mod theme;
@@ -17,6 +18,9 @@ use anyhow::Context;
 use app::{App, AppOptions, Mode};
 use clap::Parser;
 use crossterm::event::{self, Event, KeyEvent, KeyEventKind};
+use ratatui::Terminal;
+use ratatui::backend::Backend;
+use ratatui::buffer::Buffer;
 use replay::Replay;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -41,6 +45,9 @@ pub struct ConsoleArgs {
     /// Log file (default `$XDG_STATE_HOME/amps-lab/amps-lab.log`).
     #[arg(long)]
     pub log: Option<PathBuf>,
+    /// Pause after each episode with a one-line summary (space starts the next).
+    #[arg(long)]
+    pub pause_between_episodes: bool,
 }
 
 /// `amps-lab teach`: live keyboard teaching.
@@ -92,7 +99,7 @@ pub fn build_app(
         Mode::Teach => 1.0,
         Mode::Autoplay => 8.0,
     };
-    Ok(App::new(
+    let mut app = App::new(
         mode,
         driver,
         AppOptions {
@@ -100,7 +107,9 @@ pub fn build_app(
             paused: console.paused,
             theme,
         },
-    ))
+    );
+    app.pause_between_episodes = console.pause_between_episodes;
+    Ok(app)
 }
 
 fn no_color() -> bool {
@@ -158,6 +167,69 @@ fn init_logging(explicit: Option<&Path>) -> Option<PathBuf> {
 /// One frame at 30 fps.
 const FRAME: Duration = Duration::from_nanos(33_333_333);
 
+/// What waiting for a terminal event gave.
+#[derive(Debug)]
+pub enum Polled {
+    Event(Event),
+    /// Nothing within the timeout.
+    Timeout,
+    /// The source has ended: the terminal went away, or a script ran out.
+    Closed,
+}
+
+/// Where the event loop's events come from and where its frames go, so a test can run the
+/// real loop with a script: events in, frames out (bandwhich's `OsInputOutput` pattern).
+pub trait EventSource {
+    /// The next event, waiting at most `timeout`.
+    fn next(&mut self, timeout: Duration) -> std::io::Result<Polled>;
+    /// A frame was drawn (after every key, and once per tick).
+    fn frame(&mut self, _screen: &Buffer) {}
+}
+
+/// The real terminal's events, read on their own thread: crossterm's reader can spin without
+/// returning on a terminal that hung up, and the loop must still see the stop flag, finalise
+/// the session and exit. The thread ends with the process.
+struct TerminalEvents(mpsc::Receiver<std::io::Result<Event>>);
+
+impl TerminalEvents {
+    fn spawn() -> TerminalEvents {
+        let (tx, rx) = mpsc::sync_channel(64);
+        std::thread::Builder::new()
+            .name("terminal-input".into())
+            .spawn(move || {
+                loop {
+                    let ev = event::read();
+                    let failed = ev.is_err();
+                    if tx.send(ev).is_err() || failed {
+                        break;
+                    }
+                }
+            })
+            .expect("spawning the terminal input thread");
+        TerminalEvents(rx)
+    }
+}
+
+impl EventSource for TerminalEvents {
+    fn next(&mut self, timeout: Duration) -> std::io::Result<Polled> {
+        match self.0.recv_timeout(timeout) {
+            Ok(Ok(ev)) => Ok(Polled::Event(ev)),
+            Ok(Err(e)) => Err(e),
+            Err(mpsc::RecvTimeoutError::Timeout) => Ok(Polled::Timeout),
+            Err(mpsc::RecvTimeoutError::Disconnected) => Ok(Polled::Closed),
+        }
+    }
+}
+
+/// Why the event loop stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum LoopError {
+    #[error("the terminal stopped answering: {0}")]
+    Terminal(#[from] std::io::Error),
+    #[error("the terminal went away")]
+    Closed,
+}
+
 /// A flag that SIGTERM, SIGINT and SIGHUP raise, so every console ends through its own
 /// clean-up.
 fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
@@ -178,7 +250,8 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
 fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()> {
     // Other hooks first, then ratatui's: it restores the terminal on panic.
     let mut terminal = ratatui::init();
-    let result = event_loop(&mut terminal, screen, stop);
+    let result = event_loop(&mut terminal, screen, &mut TerminalEvents::spawn(), stop)
+        .map_err(anyhow::Error::from);
     // Not `ratatui::restore()`: it prints its error to stderr, which panics when the terminal
     // has hung up, and the session must still be finalised then. For the same reason a dead
     // terminal is not dropped: its `Drop` would print to it too.
@@ -191,6 +264,8 @@ fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()
 /// What the event loop runs: a console's state, fed keys and time, drawn as a pure function.
 trait Screen {
     fn handle_key(&mut self, key: KeyEvent);
+    /// The terminal's size, at the start and whenever it changes.
+    fn resize(&mut self, _width: u16, _height: u16) {}
     fn should_quit(&self) -> bool;
     /// Let `elapsed` wall time pass.
     fn tick(&mut self, elapsed: Duration);
@@ -208,6 +283,9 @@ struct Live<'a> {
 impl Screen for Live<'_> {
     fn handle_key(&mut self, key: KeyEvent) {
         self.app.handle_key(key);
+    }
+    fn resize(&mut self, width: u16, height: u16) {
+        self.app.resize(width, height);
     }
     fn should_quit(&self) -> bool {
         self.app.should_quit()
@@ -286,66 +364,78 @@ fn run_console(mut app: App, console: &ConsoleArgs) -> anyhow::Result<()> {
     result
 }
 
-/// Terminal events, read on their own thread: crossterm's reader can spin without returning
-/// on a terminal that hung up, and the loop must still see the stop flag, finalise the
-/// session and exit. The thread ends with the process.
-fn terminal_events() -> mpsc::Receiver<std::io::Result<Event>> {
-    let (tx, rx) = mpsc::sync_channel(64);
-    std::thread::Builder::new()
-        .name("terminal-input".into())
-        .spawn(move || {
-            loop {
-                let ev = event::read();
-                let failed = ev.is_err();
-                if tx.send(ev).is_err() || failed {
-                    break;
-                }
-            }
-        })
-        .expect("spawning the terminal input thread");
-    rx
+/// Run a live console's event loop on `terminal` with events from `events` until it quits,
+/// `stop` is raised, or the events end. The terminal itself is not set up or restored: a test
+/// passes a `TestBackend` and a script.
+pub fn run_app<B: Backend>(
+    app: &mut App,
+    terminal: &mut Terminal<B>,
+    events: &mut impl EventSource,
+    stop: &AtomicBool,
+) -> Result<(), LoopError>
+where
+    B::Error: Into<std::io::Error>,
+{
+    event_loop(
+        terminal,
+        &mut Live {
+            app,
+            episodes_logged: 0,
+        },
+        events,
+        stop,
+    )
 }
 
-/// Draw, wait for a key or the next tick, update. Steps never hold up a frame: at top speed
-/// a tick takes steps for most of a frame, then the screen is drawn again.
-fn event_loop(
-    terminal: &mut ratatui::DefaultTerminal,
+/// Draw, wait for a key or the next tick, update. A key is answered in the frame drawn right
+/// after it; steps never hold up a frame: at top speed a tick takes steps for most of a
+/// frame, then the screen is drawn again.
+fn event_loop<B: Backend>(
+    terminal: &mut Terminal<B>,
     screen: &mut impl Screen,
+    events: &mut impl EventSource,
     stop: &AtomicBool,
-) -> anyhow::Result<()> {
-    let events = terminal_events();
+) -> Result<(), LoopError>
+where
+    B::Error: Into<std::io::Error>,
+{
+    let size = terminal.size().map_err(Into::into)?;
+    screen.resize(size.width, size.height);
     let mut last_tick = Instant::now();
     let mut next_tick = last_tick + FRAME;
     loop {
-        terminal.draw(|f| screen.draw(f))?;
+        let frame = terminal.draw(|f| screen.draw(f)).map_err(Into::into)?;
+        events.frame(frame.buffer);
         loop {
             let timeout = next_tick.saturating_duration_since(Instant::now());
-            match events.recv_timeout(timeout) {
-                Ok(Ok(Event::Key(key))) if key.kind != KeyEventKind::Release => {
-                    screen.handle_key(key)
+            let answered = match events.next(timeout)? {
+                Polled::Event(Event::Key(key)) if key.kind != KeyEventKind::Release => {
+                    screen.handle_key(key);
+                    true
                 }
-                Ok(Ok(_)) | Err(mpsc::RecvTimeoutError::Timeout) => {}
-                Ok(Err(e)) => {
-                    return Err(anyhow::Error::new(e).context("the terminal stopped answering"));
+                Polled::Event(Event::Resize(w, h)) => {
+                    screen.resize(w, h);
+                    true
                 }
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    anyhow::bail!("the terminal went away")
-                }
-            }
+                Polled::Event(_) | Polled::Timeout => false,
+                Polled::Closed => return Err(LoopError::Closed),
+            };
             if stop.load(Ordering::Relaxed) || screen.should_quit() {
                 return Ok(());
             }
-            if Instant::now() >= next_tick {
+            if answered || Instant::now() >= next_tick {
                 break;
             }
         }
         let now = Instant::now();
-        screen.tick(now - last_tick);
-        let work_until = now + FRAME.mul_f64(0.6);
-        while screen.wants_more() && Instant::now() < work_until {
-            screen.tick(Duration::ZERO);
+        if now >= next_tick {
+            screen.tick(now - last_tick);
+            let work_until = now + FRAME.mul_f64(0.6);
+            while screen.wants_more() && Instant::now() < work_until {
+                screen.tick(Duration::ZERO);
+            }
+            last_tick = now;
+            next_tick = (next_tick + FRAME).max(Instant::now());
         }
-        last_tick = now;
-        next_tick = (next_tick + FRAME).max(Instant::now());
     }
 }

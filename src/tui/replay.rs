@@ -3,8 +3,8 @@
 //! by intents and by elapsed time passed in; `replay_view.rs` draws it. Seeking anywhere reads
 //! at most one episode of the file, through the index built on open.
 
-use super::app::{MAX_CHUNK, SPEEDS, speed_index};
 use super::keys::{self, Console, Intent};
+use super::pacing::{Notice, Pace};
 use super::theme::Theme;
 use crate::cli::UsageError;
 use crate::record::cli::ReplayArgs;
@@ -14,9 +14,6 @@ use crate::session::EpisodeSummary;
 use crate::task::Grid;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::time::Duration;
-
-/// How long a notice stays, in ticks (~3 s at 30 fps).
-const NOTICE_TICKS: u32 = 90;
 
 /// How long the opening warning about a damaged file stays (~10 s); the status bar keeps a
 /// short form.
@@ -37,13 +34,12 @@ pub struct Replay {
     /// The step shown, read from the file (none when the file has no steps).
     frame: Option<ReplayFrame>,
     pub playing: bool,
-    pub speed_index: usize,
+    pace: Pace,
     pub help: bool,
     /// The digits typed so far while the "go to episode" prompt is open.
     pub goto: Option<String>,
     pub theme: Theme,
-    notice: Option<(String, u32)>,
-    step_credit: f64,
+    notice: Notice,
     quit: bool,
 }
 
@@ -94,19 +90,22 @@ impl Replay {
             }
             (None, Some(_)) => None,
         };
+        let mut notice = Notice::default();
+        if let Some(w) = warning {
+            notice.say_for(w, WARNING_TICKS);
+        }
         Ok(Replay {
-            notice: warning.map(|w| (w, WARNING_TICKS)),
+            notice,
             summaries: index.finished_episodes().copied().collect(),
             playing: frame.is_some(),
             index,
             grid,
             step: 0,
             frame,
-            speed_index: speed_index(speed),
+            pace: Pace::new(speed),
             help: false,
             goto: None,
             theme,
-            step_credit: 0.0,
             quit: false,
         })
     }
@@ -146,17 +145,17 @@ impl Replay {
         &self.summaries[..n]
     }
     pub fn speed(&self) -> f64 {
-        SPEEDS[self.speed_index]
+        self.pace.rate()
     }
     pub fn notice(&self) -> Option<&str> {
-        self.notice.as_ref().map(|(s, _)| s.as_str())
+        self.notice.get()
     }
     pub fn should_quit(&self) -> bool {
         self.quit
     }
 
     fn say(&mut self, msg: impl Into<String>) {
-        self.notice = Some((msg.into(), NOTICE_TICKS));
+        self.notice.say(msg);
     }
 
     /// A key press: the "go to" prompt takes it while open, else the key table.
@@ -178,6 +177,7 @@ impl Replay {
                     self.go_to_episode(&digits);
                 }
                 KeyCode::Esc => self.goto = None,
+                KeyCode::Char('q') => self.quit = true,
                 _ => {}
             }
             return;
@@ -196,7 +196,7 @@ impl Replay {
                     self.say("this is the last step: Home goes back to the start");
                 } else {
                     self.playing = !self.playing;
-                    self.step_credit = 0.0;
+                    self.pace.reset();
                 }
             }
             Intent::StepOnce => {
@@ -215,8 +215,16 @@ impl Replay {
                     self.say("this is the first step");
                 }
             }
-            Intent::Slower => self.speed_index = self.speed_index.saturating_sub(1),
-            Intent::Faster => self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1),
+            Intent::Slower => {
+                if let Err(why) = self.pace.slower() {
+                    self.say(why);
+                }
+            }
+            Intent::Faster => {
+                if let Err(why) = self.pace.faster() {
+                    self.say(why);
+                }
+            }
             Intent::PreviousEpisode => {
                 let e = self.episode().saturating_sub(1);
                 self.seek_episode(e);
@@ -240,11 +248,14 @@ impl Replay {
                 self.seek(last);
             }
             Intent::ToggleHelp => self.help = !self.help,
-            Intent::Quit => self.quit = true,
+            Intent::Close if self.help => self.help = false,
+            // Nothing in a replay can be lost: no question first.
+            Intent::Close | Intent::Quit | Intent::QuitNow => self.quit = true,
             // A recording cannot be changed.
             Intent::ToggleAttention
             | Intent::LabelGood
             | Intent::LabelBad
+            | Intent::Undo
             | Intent::ToggleOracleAssist
             | Intent::StopArm
             | Intent::Recover
@@ -293,26 +304,11 @@ impl Replay {
     /// Let `elapsed` wall time pass: while playing, move on as many steps as the speed allows
     /// (reading only the step that will be shown), and stop at the last one.
     pub fn tick(&mut self, elapsed: Duration) {
-        if let Some((_, left)) = self.notice.as_mut() {
-            *left = left.saturating_sub(1);
-            if *left == 0 {
-                self.notice = None;
-            }
-        }
+        self.notice.tick();
         if !self.playing {
             return;
         }
-        let rate = self.speed();
-        let n = if rate.is_infinite() {
-            u64::from(MAX_CHUNK)
-        } else {
-            // Credit never exceeds one frame's worth, so a stall is not a jump.
-            self.step_credit =
-                (self.step_credit + elapsed.as_secs_f64() * rate).min((rate / 30.0).max(1.0));
-            let n = self.step_credit.floor();
-            self.step_credit -= n;
-            n as u64
-        };
+        let n = u64::from(self.pace.steps(elapsed));
         let last = self.steps().saturating_sub(1);
         self.seek((self.step + n).min(last));
         if self.step >= last {

@@ -2,12 +2,12 @@
 //! the decision breakdown, the arm and the learning curve as they were at the step shown, and
 //! a status bar that names the file and where in it the replay is.
 
-use super::app::speed_label;
-use super::keys::{Console, Intent};
+use super::keys::{self, Console, Intent};
+use super::pacing::speed_label;
 use super::replay::Replay;
 use super::theme::Theme;
 use super::view::{
-    ArmView, CurveView, DecisionView, GridView, arm_panel, attention_badge, curve_panel,
+    ArmView, CurveView, DecisionView, GridView, Item, arm_panel, attention_badge, curve_panel,
     decision_panel, grid_panel, help_overlay, layout, status_bar,
 };
 use crate::driver::Phase;
@@ -24,7 +24,7 @@ impl Widget for &Replay {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let t = &self.theme;
         let g = self.grid();
-        let Some(a) = layout(t, g.size, 3, area, buf) else {
+        let Some(a) = layout(t, g.size, 4, area, buf) else {
             return;
         };
         let header = &self.index().header;
@@ -77,11 +77,26 @@ impl Widget for &Replay {
             a.curve,
             buf,
         );
+        let hints: Vec<Item> = HINTS
+            .iter()
+            .map(|&(rank, intent)| {
+                let b = keys::binding(intent);
+                Item::new(
+                    rank,
+                    vec![
+                        Span::styled(keys::short_key(b), t.key),
+                        Span::styled(format!(" {}", b.hint), t.dim),
+                    ],
+                )
+            })
+            .collect();
+        let prompt = prompt(self);
         status_bar(
             t,
-            vec![file_line(self), position_line(self)],
-            notices(self),
-            &HINTS,
+            &[file_line(self), position_line(self)],
+            &prompt,
+            self.notice().filter(|_| prompt.is_empty()),
+            &hints,
             a.status,
             buf,
         );
@@ -89,8 +104,11 @@ impl Widget for &Replay {
             help_overlay(
                 t,
                 Console::Replay,
-                " Keys · replay · ? closes ",
-                " Replay only reads the file; g 12 Enter shows episode 12.",
+                " Keys · replay · ? or Esc closes ",
+                &[
+                    "Replay only reads the file; g 12 Enter shows episode 12.",
+                    "Episodes and steps count from 1.",
+                ],
                 area,
                 buf,
             );
@@ -98,33 +116,29 @@ impl Widget for &Replay {
     }
 }
 
-/// The hints the replay's status bar always shows.
-const HINTS: [Intent; 12] = [
-    Intent::TogglePause,
-    Intent::StepOnce,
-    Intent::StepBack,
-    Intent::PreviousEpisode,
-    Intent::NextEpisode,
-    Intent::GoToEpisode,
-    Intent::FirstStep,
-    Intent::LastStep,
-    Intent::Slower,
-    Intent::Faster,
-    Intent::ToggleHelp,
-    Intent::Quit,
+/// The hints the replay's status bar shows, ranked (help and quit are never dropped).
+const HINTS: [(u8, Intent); 12] = [
+    (1, Intent::TogglePause),
+    (2, Intent::StepOnce),
+    (2, Intent::StepBack),
+    (3, Intent::PreviousEpisode),
+    (3, Intent::NextEpisode),
+    (3, Intent::GoToEpisode),
+    (4, Intent::FirstStep),
+    (4, Intent::LastStep),
+    (4, Intent::Slower),
+    (4, Intent::Faster),
+    (0, Intent::ToggleHelp),
+    (0, Intent::Quit),
 ];
 
-fn sep(t: &Theme) -> Span<'static> {
-    Span::styled(" │ ", t.status)
-}
-
-/// File names longer than this are cut (recordings are named by their timestamp first, and
-/// the header's fields follow on the same line).
-const NAME_CHARS: usize = 28;
+/// File names longer than this are shortened (recordings are named by their timestamp
+/// first, and the header's fields follow on the same line).
+const NAME_CHARS: usize = 40;
 
 /// What the file is: its name, the header's mode, profile, algorithm and seed, and how the
 /// recording ended (or that it did not).
-fn file_line(r: &Replay) -> Vec<Span<'static>> {
+fn file_line(r: &Replay) -> Vec<Item> {
     let t = &r.theme;
     let idx = r.index();
     let h = &idx.header;
@@ -132,16 +146,18 @@ fn file_line(r: &Replay) -> Vec<Span<'static>> {
         || idx.path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    let mut name: String = full.chars().take(NAME_CHARS).collect();
-    if name.len() < full.len() {
-        name.push('…');
-    }
-    let mut spans = vec![
-        Span::styled(" REPLAY ", t.accent.patch(t.status)),
-        sep(t),
-        Span::styled(name, t.status),
-        sep(t),
-        Span::styled(
+    // A file name has no spaces to break at: shortened by characters, the timestamp kept.
+    let name = if full.chars().count() > NAME_CHARS {
+        let head: String = full.chars().take(NAME_CHARS - 1).collect();
+        format!("{head}…")
+    } else {
+        full
+    };
+    let mut items = vec![
+        Item::text(0, "REPLAY", t.accent.patch(t.status)),
+        Item::text(2, name, t.status),
+        Item::text(
+            3,
             format!(
                 "{} · {} · {} · seed {}",
                 h.mode,
@@ -151,30 +167,32 @@ fn file_line(r: &Replay) -> Vec<Span<'static>> {
             ),
             t.status,
         ),
-        sep(t),
     ];
-    spans.push(match (idx.truncated, idx.end) {
-        (Some(line), end) => Span::styled(
+    items.push(match (idx.truncated, idx.end) {
+        (Some(line), end) => Item::text(
+            1,
             format!(
                 " TRUNCATED at line {line}{} ",
                 if end.is_none() { ", no end line" } else { "" }
             ),
             t.fault,
         ),
-        (None, None) => Span::styled(" INCOMPLETE: no end line ", t.fault),
-        (None, Some(end)) => {
-            Span::styled(format!("ended: {:?}", end.reason).to_lowercase(), t.status)
-        }
+        (None, None) => Item::text(1, " INCOMPLETE: no end line ", t.fault),
+        (None, Some(end)) => Item::text(
+            3,
+            format!("ended: {:?}", end.reason).to_lowercase(),
+            t.status,
+        ),
     });
-    spans
+    items
 }
 
 /// Where the replay is: step k of N, the episode, τ, attention, labels, speed, play state.
-fn position_line(r: &Replay) -> Vec<Span<'static>> {
+fn position_line(r: &Replay) -> Vec<Item> {
     let t = &r.theme;
     let cfg = &r.index().header.config;
     let Some(f) = r.frame() else {
-        return vec![Span::styled(" no steps recorded", t.status)];
+        return vec![Item::text(0, "no steps recorded", t.status)];
     };
     let d = &f.outcome.decision;
     let play = if r.playing {
@@ -185,9 +203,9 @@ fn position_line(r: &Replay) -> Vec<Span<'static>> {
         "❚❚ paused"
     };
     vec![
-        Span::styled(format!(" step {}/{}", r.step + 1, r.steps()), t.status),
-        sep(t),
-        Span::styled(
+        Item::text(2, format!("step {}/{}", r.step + 1, r.steps()), t.status),
+        Item::text(
+            0,
             format!(
                 "ep {}/{} step {}/{}",
                 r.episode() + 1,
@@ -197,34 +215,29 @@ fn position_line(r: &Replay) -> Vec<Span<'static>> {
             ),
             t.status,
         ),
-        sep(t),
-        Span::styled(format!("τ {:.3}", d.tau), t.status),
-        Span::styled(" ", t.status),
-        attention_badge(t, d.attending),
-        Span::styled(" ", t.status),
-        Span::styled(format!("labels {}", f.labels_given), t.status),
-        sep(t),
-        Span::styled(format!("speed {}", speed_label(r.speed())), t.status),
-        sep(t),
-        Span::styled(play, t.status),
+        Item::text(2, format!("τ {:.3}", d.tau), t.status),
+        Item::new(0, vec![attention_badge(t, d.attending)]),
+        Item::text(1, format!("labels {}", f.labels_given), t.status),
+        Item::text(0, format!("speed {}", speed_label(r.speed())), t.status),
+        Item::text(0, play, t.status),
     ]
 }
 
-/// The "go to" prompt while it is open, else the latest notice.
-fn notices(r: &Replay) -> Vec<Span<'static>> {
+/// The "go to" prompt while it is open (the notice waits meanwhile).
+fn prompt(r: &Replay) -> Vec<Item> {
     let t = &r.theme;
-    if let Some(digits) = &r.goto {
-        return vec![Span::styled(
-            format!(
-                " go to episode (1-{}): {digits}▏ Enter jumps, Esc cancels ",
-                r.episodes()
-            ),
-            t.notice,
-        )];
-    }
-    r.notice()
-        .map(|n| Span::styled(format!(" {n} "), t.notice))
-        .into_iter()
+    r.goto
+        .iter()
+        .map(|digits| {
+            Item::text(
+                0,
+                format!(
+                    "go to episode (1-{}): {digits}▏ Enter jumps, Esc cancels",
+                    r.episodes()
+                ),
+                t.notice,
+            )
+        })
         .collect()
 }
 
@@ -255,17 +268,17 @@ fn outcome_lines<'a>(t: &Theme, f: &ReplayFrame) -> Vec<Line<'a>> {
     if let Some(src) = o.label_source {
         labels.push(Span::styled(format!(" ({})", source_name(src)), t.dim));
     }
+    lines.push(Line::from(labels));
     if let Some(e) = &o.episode_end {
-        labels.push(Span::styled(
+        lines.push(Line::styled(
             if e.reached {
-                format!("   episode over: goal reached, score {}", e.score)
+                format!("episode over: goal reached, score {}", e.score)
             } else {
-                format!("   episode over: timed out after {} steps", e.steps)
+                format!("episode over: timed out after {} steps", e.steps)
             },
             if e.reached { t.good } else { t.bad },
         ));
     }
-    lines.push(Line::from(labels));
     if !f.inputs_before.is_empty() {
         let mut spans = vec![Span::styled("input ", t.dim)];
         for (i, a) in f.inputs_before.iter().enumerate() {
@@ -316,6 +329,13 @@ fn input_spans(t: &Theme, a: &Applied) -> Vec<Span<'static>> {
             t.text,
         )],
         Input::RestartEpisode => vec![Span::styled("episode restarted", t.text)],
+        Input::LabelUndone => {
+            let target = a
+                .target
+                .map(|s| format!(" on step {}", s.index + 1))
+                .unwrap_or_default();
+            vec![Span::styled(format!("label taken back{target}"), t.text)]
+        }
         Input::Teacher { teacher } => {
             vec![Span::styled(format!("teacher: {teacher}"), t.text)]
         }

@@ -1,0 +1,178 @@
+//! The grid panel: cup, goal, start, the episode's trail, and the per-cell overlay. Cells
+//! grow with the room (twice as many columns as rows, as terminal cells are tall); a grid
+//! larger than the panel scrolls to keep the cup in view.
+
+use super::{fit, panel};
+use crate::learner::{ExploreBranch, Learner};
+use crate::rng::RunStreams;
+use crate::task::{Action, Cell, Grid};
+use crate::tui::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Paragraph, Widget};
+
+/// What the grid panel draws.
+pub(crate) struct GridView<'a> {
+    pub grid: Grid,
+    pub cup: Cell,
+    /// The episode's cells so far.
+    pub trail: &'a [Cell],
+    /// The learner whose per-cell overlay to draw, if any, and its τ.
+    pub overlay: Option<(&'a Learner, f64)>,
+}
+
+/// What the overlay shows for a cell: the action the robot would most likely take there on
+/// its own (unattended, exploiting), and that action's δ.
+fn likeliest(learner: &Learner, cell: Cell, tau: f64) -> (Action, i64) {
+    // The final distribution does not depend on the draws once the branch is fixed; the
+    // throwaway streams only feed the sampling, which is discarded.
+    let mut streams = RunStreams::new(0, 0);
+    let mut d = learner.decide(0, 0, cell, false, tau, &mut streams);
+    if d.explore.is_some() {
+        d.explore = Some(ExploreBranch::Softmax);
+    }
+    let p = d.final_probs();
+    let best = d
+        .available
+        .iter()
+        .fold(None, |b: Option<Action>, a| match b {
+            Some(b) if p[b.index()] >= p[a.index()] => Some(b),
+            _ => Some(a),
+        })
+        .unwrap_or(Action::Up);
+    (best, learner.memory().delta(cell, best))
+}
+
+/// The first row (or column) of a window of `shown` out of `n`, centred on `at`.
+fn window_start(at: u16, shown: u16, n: u16) -> u16 {
+    at.saturating_sub(shown / 2).min(n - shown)
+}
+
+pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) {
+    let g = v.grid;
+    let title = if v.overlay.is_some() {
+        " Grid · overlay "
+    } else {
+        " Grid "
+    };
+    let block = panel(t, title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let n = g.size;
+    let legend_h = if v.overlay.is_some() { 2 } else { 1 };
+    let body_h = inner.height.saturating_sub(legend_h).max(1);
+    let ch = (body_h / n).clamp(1, 4);
+    let cw = (inner.width / n).clamp(1, 2 * ch);
+    let ch = ch.min(cw.div_ceil(2)).max(1);
+    let cols = (inner.width / cw).min(n);
+    let rows = (body_h / ch).min(n);
+    let (r0, c0) = (
+        window_start(v.cup.row, rows, n),
+        window_start(v.cup.col, cols, n),
+    );
+    // Centre the grid in the panel.
+    let x0 = inner.x + (inner.width - cols * cw) / 2;
+    for r in 0..rows {
+        for c in 0..cols {
+            let cell = Cell::new(r0 + r, c0 + c);
+            let x = x0 + c * cw;
+            let y = inner.y + r * ch;
+            let (sym, style) = if cell == v.cup {
+                ("●", t.cup)
+            } else if cell == g.goal() {
+                ("◎", t.goal)
+            } else if cell == g.start() {
+                ("S", t.start)
+            } else if v.trail.contains(&cell) {
+                ("•", t.trail)
+            } else {
+                ("·", t.dim)
+            };
+            let sx = x + cw.saturating_sub(1) / 2;
+            buf.set_string(sx, y, sym, style);
+            if let Some((learner, tau)) = v.overlay {
+                overlay_cell(t, learner, tau, cell, (x, y, cw, ch, sx), buf);
+            }
+        }
+    }
+    let legend_y = inner.y + rows * ch;
+    let w = usize::from(inner.width);
+    let mut legend: Vec<Line> = Vec::new();
+    if n > rows.min(cols) {
+        legend.push(Line::styled(
+            fit(
+                &format!(
+                    "rows {}-{} cols {}-{} of {n}",
+                    r0 + 1,
+                    r0 + rows,
+                    c0 + 1,
+                    c0 + cols
+                ),
+                w,
+            ),
+            t.dim,
+        ));
+    } else if w >= 22 {
+        legend.push(Line::from(vec![
+            Span::styled("● ", t.cup),
+            Span::styled("cup ", t.dim),
+            Span::styled("◎ ", t.goal),
+            Span::styled("goal ", t.dim),
+            Span::styled("• ", t.trail),
+            Span::styled("trail", t.dim),
+        ]));
+    }
+    if v.overlay.is_some() {
+        legend.push(Line::styled(
+            fit(
+                "arrow: likeliest move on its own · ±δ of it · ✓ judged good",
+                w,
+            ),
+            t.dim,
+        ));
+    }
+    let h = (inner.y + inner.height).saturating_sub(legend_y);
+    Paragraph::new(legend).render(Rect::new(inner.x, legend_y, inner.width, h), buf);
+}
+
+/// One cell's overlay: the likeliest action's arrow, its δ (two rows and three columns
+/// needed), and a ✓ where some action was judged good.
+fn overlay_cell(
+    t: &Theme,
+    learner: &Learner,
+    tau: f64,
+    cell: Cell,
+    (x, y, cw, ch, sx): (u16, u16, u16, u16, u16),
+    buf: &mut Buffer,
+) {
+    let good = learner.memory().good(cell);
+    let (arrow, delta) = likeliest(learner, cell, tau);
+    let arrow_style = if good.contains(arrow) {
+        t.good
+    } else {
+        t.accent
+    };
+    let delta_style = match delta.signum() {
+        1 => t.good,
+        -1 => t.bad,
+        _ => t.dim,
+    };
+    if ch >= 2 {
+        buf.set_string(x, y + 1, arrow.arrow().to_string(), arrow_style);
+        if delta != 0 && cw >= 3 {
+            // Two characters at most, so neighbouring cells stay apart.
+            let txt = match delta {
+                -9..=9 => format!("{delta:+}"),
+                10.. => "++".into(),
+                _ => "--".into(),
+            };
+            buf.set_string(x + 1, y + 1, txt, delta_style);
+        }
+    } else if sx + 1 < x + cw {
+        buf.set_string(sx + 1, y, arrow.arrow().to_string(), arrow_style);
+    }
+    if !good.is_empty() && cw >= 4 {
+        buf.set_string(x + cw - 1, y, "✓", t.good);
+    }
+}

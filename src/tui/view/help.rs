@@ -1,0 +1,64 @@
+//! The help overlay, written from the key table, then notes in plain words. It fits the
+//! screen: descriptions are shortened at a word boundary when the screen is narrow.
+
+use super::{fit, panel};
+use crate::tui::keys::{Console, KEYS};
+use crate::tui::theme::Theme;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Clear, Paragraph, Widget};
+
+/// The help overlay: every binding of `console`, from the key table itself, then `notes`;
+/// what does not fit the screen's height is cut with a line saying so.
+pub(crate) fn help_overlay(
+    t: &Theme,
+    console: Console,
+    title: &str,
+    notes: &[&str],
+    area: Rect,
+    buf: &mut Buffer,
+) {
+    let rows: Vec<_> = KEYS.iter().filter(|b| console.has(b.scope)).collect();
+    let label_w = rows
+        .iter()
+        .map(|b| b.label.chars().count())
+        .max()
+        .unwrap_or(4)
+        + 2;
+    let inner_w = usize::from(area.width.saturating_sub(4));
+    let help_w = inner_w.saturating_sub(label_w + 1);
+    let mut lines: Vec<Line> = rows
+        .iter()
+        .map(|b| {
+            Line::from(vec![
+                Span::styled(format!(" {:<label_w$}", b.label), t.key),
+                Span::styled(fit(b.help, help_w), t.text),
+            ])
+        })
+        .collect();
+    lines.push(Line::raw(""));
+    lines.extend(
+        notes
+            .iter()
+            .map(|n| Line::styled(format!(" {}", fit(n, inner_w.saturating_sub(1))), t.dim)),
+    );
+    let room = usize::from(area.height.saturating_sub(2));
+    if lines.len() > room {
+        lines.truncate(room.saturating_sub(1));
+        lines.push(Line::styled(" … a taller terminal shows the rest", t.dim));
+    }
+    let w = (lines.iter().map(Line::width).max().unwrap_or(40) as u16 + 4).min(area.width);
+    let h = (lines.len() as u16 + 2).min(area.height);
+    let popup = Rect::new(
+        area.x + (area.width - w) / 2,
+        area.y + (area.height - h) / 2,
+        w,
+        h,
+    );
+    Clear.render(popup, buf);
+    Paragraph::new(lines)
+        .style(t.text)
+        .block(panel(t, title).style(t.text))
+        .render(popup, buf);
+}

@@ -1,0 +1,306 @@
+//! The live console's screen (`teach`, `autoplay`): the panels over a status bar of three
+//! lines — the status, what is happening now (pending changes, where a label would land, the
+//! latest notice), and the hints that matter now.
+
+use super::arm::routine_name;
+use super::decision::learner_lines;
+use super::status::hint;
+use super::{
+    ArmView, CurveView, DecisionView, GridView, Item, arm_panel, attention_badge, curve_panel,
+    decision_panel, fit, grid_panel, help_overlay, layout, status_bar,
+};
+use crate::arm::RoutineStep;
+use crate::driver::Phase;
+use crate::learner::Decision;
+use crate::tui::app::{App, label_text, target_text};
+use crate::tui::keys::Intent;
+use crate::tui::pacing::speed_label;
+use ratatui::buffer::Buffer;
+use ratatui::layout::Rect;
+use ratatui::text::Span;
+use ratatui::widgets::Widget;
+
+/// The live status bar's lines: status, now, hints.
+const STATUS_LINES: u16 = 3;
+
+impl Widget for &App {
+    fn render(self, area: Rect, buf: &mut Buffer) {
+        let t = &self.theme;
+        let e = self.driver();
+        let s = e.session();
+        let Some(a) = layout(t, s.grid().size, STATUS_LINES, area, buf) else {
+            return;
+        };
+        let grid = GridView {
+            grid: s.grid(),
+            cup: s.cell(),
+            trail: e.trail(),
+            overlay: self.overlay.then(|| (s.learner(), s.tau())),
+        };
+        grid_panel(t, &grid, a.grid, buf);
+        let decision = shown_decision(self).map(|(d, moving)| DecisionView {
+            decision: d,
+            when: if moving { "executing" } else { "taken" },
+            details: learner_lines(t, s.learner(), d),
+        });
+        let (first, then) = before_the_first_step(self);
+        decision_panel(t, decision, &[&first, &then], a.decision, buf);
+        let state = e.arm_state();
+        let arm = ArmView {
+            kind: e.arm_kind(),
+            state: state.as_ref(),
+            phase: e.phase(),
+        };
+        arm_panel(t, &arm, a.arm, buf);
+        let curve = CurveView {
+            config: s.config(),
+            grid: s.grid(),
+            summaries: s.summaries(),
+            running: (!s.is_finished()).then(|| s.attending()),
+        };
+        curve_panel(t, &curve, a.curve, buf);
+        status_bar(
+            t,
+            &[status_items(self)],
+            &now_items(self),
+            self.notice(),
+            &hints(self),
+            a.status,
+            buf,
+        );
+        if self.help {
+            help_overlay(
+                t,
+                self.mode.into(),
+                &format!(" Keys · {} · ? or Esc closes ", self.mode.name()),
+                &help_notes(),
+                area,
+                buf,
+            );
+        }
+    }
+}
+
+/// The help's plain-words glossary and the numbering rule.
+fn help_notes() -> Vec<&'static str> {
+    vec![
+        "Pr_q    how likely each move is from what the robot has learned (its Q values)",
+        "Pr_c    how likely each move is right, from your labels here (C = label trust)",
+        "AMPS    when you watch it tries new moves or good ones; alone, only moves you called good",
+        "boost   Best Action / Similarity favour a move you liked elsewhere, where you gave none",
+        "τ       temperature: high tries moves at random, low sticks to the best; it falls",
+        "δ       your +1 labels minus your −1 labels for a move in a cell",
+        "A label is for the push in progress, else the step just taken; each press counts.",
+        "Episodes and steps count from 1. A label while attention is off turns it on.",
+    ]
+}
+
+/// What the decision panel says before the episode's first step: what the arm is doing, or
+/// what to press.
+fn before_the_first_step(app: &App) -> (String, String) {
+    match app.driver().phase() {
+        Phase::Moving { step, .. } => (
+            format!("No step yet: the arm is {}.", routine_name(step)),
+            "The learner starts once the cup is gripped.".into(),
+        ),
+        Phase::Faulted { .. } if app.stopped() => (
+            "No step yet: the arm is stopped.".into(),
+            "Press r to resume.".into(),
+        ),
+        Phase::Faulted { fault } => (
+            format!("No step yet: the arm is in fault ({fault})."),
+            "Press r to recover.".into(),
+        ),
+        Phase::Waiting { reason } => (
+            format!("No step yet: {reason}."),
+            "Stepping resumes when the arm is ready; r retries.".into(),
+        ),
+        _ if app.too_small => (
+            "No step yet.".into(),
+            "Paused: the terminal is too small.".into(),
+        ),
+        _ if app.paused => (
+            "No step yet.".into(),
+            "Press space to run, or . to take one step.".into(),
+        ),
+        _ => (
+            "No step yet.".into(),
+            "Running: step 1 is on its way.".into(),
+        ),
+    }
+}
+
+/// The decision the probability panel shows: the step in progress, else the last one taken.
+fn shown_decision(app: &App) -> Option<(&Decision, bool)> {
+    let e = app.driver();
+    e.session()
+        .pending()
+        .map(|d| (d, true))
+        .or_else(|| e.last_outcome().map(|o| (&o.decision, false)))
+}
+
+/// The intents worth a hint in the current state, ranked: help and quit are never dropped,
+/// then what answers the moment (recover in a fault, the label keys), then the rest.
+fn hints(app: &App) -> Vec<Item> {
+    let t = &app.theme;
+    let mut v = Vec::new();
+    match app.driver().phase() {
+        Phase::Faulted { .. } | Phase::Waiting { .. } => v.push(hint(0, Intent::Recover, t)),
+        Phase::Moving { .. } => v.push(hint(3, Intent::StopArm, t)),
+        _ => {}
+    }
+    v.push(hint(1, Intent::ToggleAttention, t));
+    if app.teaching() {
+        v.extend([
+            hint(1, Intent::LabelGood, t),
+            hint(1, Intent::LabelBad, t),
+            hint(2, Intent::Undo, t),
+        ]);
+    }
+    v.extend([
+        hint(1, Intent::TogglePause, t),
+        hint(3, Intent::StepOnce, t),
+        hint(4, Intent::Slower, t),
+        hint(4, Intent::Faster, t),
+    ]);
+    if app.teaching() {
+        v.push(hint(5, Intent::ToggleOracleAssist, t));
+    }
+    v.extend([
+        hint(5, Intent::ToggleOverlay, t),
+        hint(0, Intent::ToggleHelp, t),
+        hint(0, Intent::Quit, t),
+    ]);
+    v
+}
+
+/// The episode and step as the decision panel numbers them (1-based): the push in progress,
+/// else the steps taken in this episode.
+fn episode_and_step(app: &App) -> String {
+    let s = app.driver().session();
+    let cfg = s.config();
+    if s.is_finished() {
+        return format!("ep {0}/{0} done", cfg.episodes);
+    }
+    let ep = format!("ep {}/{}", s.episode() + 1, cfg.episodes);
+    match s.pending() {
+        Some(d) => format!("{ep} step {}/{}", d.step + 1, cfg.max_steps),
+        None if s.step_in_episode() == 0 => format!("{ep} starting"),
+        None => format!("{ep} step {}/{}", s.step_in_episode(), cfg.max_steps),
+    }
+}
+
+/// The live console's status line, ranked: mode, episode/step, attention, speed and the run
+/// state are never dropped.
+fn status_items(app: &App) -> Vec<Item> {
+    let t = &app.theme;
+    let e = app.driver();
+    let s = e.session();
+    let cfg = s.config();
+    let run = match e.phase() {
+        Phase::Finished => Span::styled(" FINISHED ", t.accent),
+        Phase::Faulted { .. } if app.stopped() => Span::styled(" STOPPED ", t.fault),
+        Phase::Faulted { .. } => Span::styled(" FAULT ", t.fault),
+        Phase::Waiting { .. } => Span::styled(" WAITING FOR THE ARM ", t.fault),
+        _ if app.too_small => Span::styled("❚❚ paused (small)", t.status),
+        _ if app.paused => Span::styled("❚❚ paused", t.status),
+        _ => Span::styled("▶ running", t.status),
+    };
+    let mut items = vec![
+        Item::text(0, app.mode.name(), t.accent.patch(t.status)),
+        Item::text(3, cfg.profile.name.clone(), t.status),
+        Item::text(2, cfg.algorithm.title(), t.status),
+        Item::text(0, episode_and_step(app), t.status),
+        Item::text(2, format!("τ {:.3}", s.tau()), t.status),
+        Item::new(0, vec![attention_badge(t, s.attending())]),
+        Item::text(1, format!("labels {}", s.labels_given()), t.status),
+        Item::text(0, format!("speed {}", speed_label(app.speed())), t.status),
+        Item::new(0, vec![run]),
+    ];
+    if app.oracle_assist() {
+        items.push(Item::text(1, "oracle labels", t.status));
+    }
+    items.push(match app.recording() {
+        Some(r) => match r.error {
+            Some(e) => Item::text(1, fit(&format!("recording stopped: {e}"), 40), t.fault),
+            None => {
+                let name = r.path.file_name().map_or_else(
+                    || r.path.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                Item::text(4, format!("● rec {name}"), t.status)
+            }
+        },
+        None => Item::text(4, "not recording", t.status),
+    });
+    items
+}
+
+/// When queued requests apply, in words.
+fn when_applied(app: &App) -> String {
+    match app.driver().phase() {
+        Phase::Moving {
+            step: RoutineStep::Push { .. },
+            ..
+        } => "at the end of this push".into(),
+        Phase::Moving { step, .. } => format!("once the arm has finished {}", routine_name(step)),
+        Phase::Faulted { .. } | Phase::Waiting { .. } => "after r".into(),
+        _ => "now".into(),
+    }
+}
+
+/// The "now" line: the quit question, pending changes (attention, the oracle, labels and
+/// where they land), and in `teach` where `+`/`-` would land now.
+fn now_items(app: &App) -> Vec<Item> {
+    let t = &app.theme;
+    let e = app.driver();
+    let s = e.session();
+    let mut items = Vec::new();
+    if app.confirm_quit {
+        items.push(Item::text(
+            0,
+            format!(
+                "Quit? {} labels given. q or y quits, any other key goes on.",
+                s.labels_given()
+            ),
+            t.fault,
+        ));
+        return items;
+    }
+    let when = when_applied(app);
+    let attention = e.attention_after_queue();
+    if attention != s.attending() {
+        let state = if attention { "ON" } else { "OFF" };
+        items.push(Item::text(0, format!("attention {state} {when}"), t.accent));
+    }
+    if app.teaching() && app.oracle_assist() != (s.teacher() == crate::teacher::Teacher::Oracle) {
+        let who = if app.oracle_assist() {
+            "the oracle labels"
+        } else {
+            "the keys label"
+        };
+        items.push(Item::text(1, format!("{who} {when}"), t.accent));
+    }
+    if !app.teaching() {
+        return items;
+    }
+    let labels: Vec<&str> = e.queued_labels().map(label_text).collect();
+    let target = e.label_target();
+    let place = |t: &crate::driver::LabelTarget| {
+        let mut p = target_text(t);
+        if t.in_progress {
+            p.push_str(" (this push)");
+        }
+        p
+    };
+    match (labels.is_empty(), target) {
+        (false, Some(tg)) => items.push(Item::text(
+            0,
+            format!("{} pending → {}", labels.join(" "), place(&tg)),
+            t.accent,
+        )),
+        (true, Some(tg)) => items.push(Item::text(1, format!("+/- → {}", place(&tg)), t.dim)),
+        (_, None) => items.push(Item::text(1, "+/- → no step yet", t.dim)),
+    }
+    items
+}
