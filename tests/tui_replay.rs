@@ -388,7 +388,7 @@ fn every_shipped_session_replays_from_end_to_end() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let text = screen(&r);
         assert!(
-            text.contains(&format!("REPLAY  │ {}", &name[..name.len().min(28)]))
+            text.contains(&format!("REPLAY │ {}", &name[..name.len().min(39)]))
                 && text.contains(&mode),
             "{text}"
         );

@@ -84,3 +84,56 @@ fn one_frame_per_shipped_theme() {
         insta::assert_debug_snapshot!(format!("theme_{name}"), t.backend().buffer());
     }
 }
+
+/// The screens an operator meets: teaching mid-push, autoplay after training, a fault, help.
+fn screens() -> Vec<(&'static str, amps_lab::tui::app::App)> {
+    let mut teach_push = teach_with_arm(&[]);
+    teach_push.tick(Duration::from_millis(300));
+    teach_push.tick(Duration::from_millis(300));
+    press(&mut teach_push, ".");
+    teach_push.tick(Duration::from_millis(1000));
+    press(&mut teach_push, "+.");
+    teach_push.tick(Duration::from_millis(400));
+    teach_push.handle_key(key('-'));
+    teach_push.handle_key(key('a'));
+    let mut auto = autoplay(&["--speed", "max"]);
+    for _ in 0..4 {
+        auto.tick(Duration::from_millis(33));
+    }
+    press(&mut auto, " v");
+    let mut failing = ScriptedArm::default();
+    failing.fail_next = true;
+    let mut fault = teach_with(failing, &[]);
+    fault.tick(Duration::from_millis(300));
+    fault.tick(Duration::from_millis(300));
+    press(&mut fault, ".");
+    fault.tick(Duration::from_millis(800));
+    let mut help = teach(&["--paused"]);
+    press(&mut help, "..+?");
+    vec![
+        ("teach", teach_push),
+        ("autoplay", auto),
+        ("fault", fault),
+        ("help", help),
+    ]
+}
+
+#[test]
+fn every_screen_at_the_documented_sizes() {
+    for (name, app) in screens() {
+        for (w, h) in [(80, 24), (120, 40), (200, 60)] {
+            insta::assert_snapshot!(format!("{name}_{w}x{h}"), screen(&app, w, h));
+        }
+    }
+}
+
+#[test]
+fn every_screen_in_every_shipped_theme() {
+    for (theme, _) in SHIPPED {
+        for (name, mut app) in screens() {
+            app.theme = Theme::shipped(theme).unwrap();
+            let t = render(&app, 80, 24);
+            insta::assert_debug_snapshot!(format!("{name}_theme_{theme}"), t.backend().buffer());
+        }
+    }
+}

@@ -59,13 +59,18 @@ fn parse(cmd: &str, args: &[&str]) -> Cmd {
 
 /// A teach console driving [`ScriptedArm`].
 pub fn teach_with_arm(args: &[&str]) -> App {
+    teach_with(ScriptedArm::default(), args)
+}
+
+/// A teach console driving `arm`.
+pub fn teach_with(arm: ScriptedArm, args: &[&str]) -> App {
     let Cmd::Teach(a) = parse("teach", args) else {
         unreachable!()
     };
     let session = amps_lab::session::Session::new(a.live.config(Mode::Teach).unwrap()).unwrap();
     App::new(
         Mode::Teach,
-        Driver::new(session, Some(Box::new(ScriptedArm::default())), None),
+        Driver::new(session, Some(Box::new(arm)), None),
         AppOptions {
             speed: 1.0,
             paused: true,

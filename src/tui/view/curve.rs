@@ -93,7 +93,8 @@ pub(crate) fn curve_panel(t: &Theme, v: &CurveView, area: Rect, buf: &mut Buffer
     if axis_h > 0 {
         // Episode numbers, 1-based, every fifth episode and the first one shown.
         let mut free_from = axis.x;
-        for k in skip..skip + visible {
+        let episodes = usize::try_from(cfg.episodes).unwrap_or(usize::MAX);
+        for k in skip..(skip + visible).min(episodes) {
             let ep = k + 1;
             if ep % 5 != 0 && k != skip {
                 continue;

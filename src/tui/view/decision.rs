@@ -44,6 +44,7 @@ pub(crate) fn decision_panel(
                 .map(|l| Line::styled(*l, t.dim))
                 .collect::<Vec<_>>(),
         )
+        .wrap(ratatui::widgets::Wrap { trim: true })
         .block(block)
         .render(area, buf);
         return;

@@ -124,13 +124,13 @@ pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) 
         ]));
     }
     if v.overlay.is_some() {
-        legend.push(Line::styled(
-            fit(
-                "arrow: likeliest move on its own · ±δ of it · ✓ judged good",
-                w,
-            ),
-            t.dim,
-        ));
+        let long = "arrow: likeliest move alone · ±δ of it · ✓ judged good";
+        let text = if long.chars().count() <= w {
+            long
+        } else {
+            "→ move alone · ±δ · ✓ good"
+        };
+        legend.push(Line::styled(fit(text, w), t.dim));
     }
     let h = (inner.y + inner.height).saturating_sub(legend_y);
     Paragraph::new(legend).render(Rect::new(inner.x, legend_y, inner.width, h), buf);

@@ -84,14 +84,14 @@ impl Widget for &App {
 /// The help's plain-words glossary and the numbering rule.
 fn help_notes() -> Vec<&'static str> {
     vec![
-        "Pr_q    how likely each move is from what the robot has learned (its Q values)",
-        "Pr_c    how likely each move is right, from your labels here (C = label trust)",
-        "AMPS    when you watch it tries new moves or good ones; alone, only moves you called good",
-        "boost   Best Action / Similarity favour a move you liked elsewhere, where you gave none",
-        "τ       temperature: high tries moves at random, low sticks to the best; it falls",
-        "δ       your +1 labels minus your −1 labels for a move in a cell",
-        "A label is for the push in progress, else the step just taken; each press counts.",
-        "Episodes and steps count from 1. A label while attention is off turns it on.",
+        "Pr_q   how likely each move is, from what the robot learned (Q)",
+        "Pr_c   how likely each move is right, from your labels in this cell",
+        "AMPS   watched: tries new or good moves; alone: only moves you liked",
+        "boost  Best Action / Similarity favour a move you liked elsewhere",
+        "τ      temperature: high tries moves at random, low keeps to the best",
+        "δ      your +1 labels minus your −1 labels for a move in a cell",
+        "A label is for the push in progress, else the step just taken.",
+        "Each press counts; a label turns attention on. Numbers count from 1.",
     ]
 }
 
