@@ -1,5 +1,6 @@
-//! The console's costs: drawing one full 160×48 frame, and autoplay at top speed while the
-//! screen is redrawn at 30 fps.
+//! The console's costs: drawing one full 200×60 frame, a key press to the frame that shows
+//! its answer in the real event loop (a scripted terminal), and autoplay at top speed while
+//! the screen is redrawn at 30 fps.
 
 use amps_lab::driver::Driver;
 use amps_lab::learner::Algorithm;
@@ -7,11 +8,14 @@ use amps_lab::profile::Profile;
 use amps_lab::session::{Session, SessionConfig};
 use amps_lab::tui::app::{App, AppOptions, Mode};
 use amps_lab::tui::theme::Theme;
-use amps_lab::tui::view;
+use amps_lab::tui::{EventSource, Polled, run_app, view};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use crossterm::event::{Event, KeyCode, KeyEvent, KeyModifiers};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
+use ratatui::buffer::Buffer;
 use std::hint::black_box;
+use std::sync::atomic::AtomicBool;
 use std::time::{Duration, Instant};
 
 fn app(episodes: u32) -> App {
@@ -36,8 +40,8 @@ fn render(c: &mut Criterion) {
     }
     a.paused = true;
     a.overlay = true;
-    let mut term = Terminal::new(TestBackend::new(160, 48)).unwrap();
-    c.bench_function("render 160x48 frame", |b| {
+    let mut term = Terminal::new(TestBackend::new(200, 60)).unwrap();
+    c.bench_function("render 200x60 frame", |b| {
         b.iter(|| {
             term.draw(|f| view::draw(f, black_box(&a))).unwrap();
         });
@@ -76,5 +80,56 @@ fn autoplay(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, render, autoplay);
+/// A terminal that presses one key, notes when the next frame is drawn, then quits.
+struct OneKey {
+    pressed: Option<Instant>,
+    answered: Option<Duration>,
+}
+
+impl EventSource for OneKey {
+    fn next(&mut self, _timeout: Duration) -> std::io::Result<Polled> {
+        let key = if self.pressed.is_none() {
+            self.pressed = Some(Instant::now());
+            KeyEvent::new(KeyCode::Char('a'), KeyModifiers::NONE)
+        } else {
+            KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)
+        };
+        Ok(Polled::Event(Event::Key(key)))
+    }
+    fn frame(&mut self, _screen: &Buffer) {
+        if let Some(at) = self.pressed
+            && self.answered.is_none()
+        {
+            self.answered = Some(at.elapsed());
+        }
+    }
+}
+
+/// From the key's delivery to the loop to the end of the frame drawn after it, at 200×60,
+/// twenty episodes into a session (the attention change shows as pending in that frame).
+fn key_to_frame(c: &mut Criterion) {
+    let stop = AtomicBool::new(false);
+    c.bench_function("key press to its frame, 200x60", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let mut a = app(50);
+                while a.driver().session().summaries().len() < 20 {
+                    a.tick(Duration::ZERO);
+                }
+                a.paused = true;
+                let mut term = Terminal::new(TestBackend::new(200, 60)).unwrap();
+                let mut keys = OneKey {
+                    pressed: None,
+                    answered: None,
+                };
+                run_app(&mut a, &mut term, &mut keys, &stop).unwrap();
+                total += keys.answered.expect("a frame after the key");
+            }
+            total
+        });
+    });
+}
+
+criterion_group!(benches, render, key_to_frame, autoplay);
 criterion_main!(benches);

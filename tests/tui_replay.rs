@@ -410,3 +410,53 @@ fn every_shipped_session_replays_from_end_to_end() {
     }
     assert!(seen >= 3, "the shipped examples are there");
 }
+
+#[test]
+fn a_key_label_shows_on_the_frame_of_the_step_it_judges() {
+    use amps_lab::driver::Driver;
+    use amps_lab::feedback::LabelValue;
+    use amps_lab::record::writer::Recorder;
+    use amps_lab::record::{ArmInfo, EndReason, Header};
+    use amps_lab::session::{AttentionControl, Input, Session, SessionConfig};
+    use amps_lab::teacher::{LabelSource, Teacher};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("teach.jsonl");
+    let mut config = SessionConfig::new(
+        amps_lab::profile::Profile::paper(),
+        amps_lab::learner::Algorithm::Amps,
+    );
+    config.teacher = Teacher::Human;
+    config.attention = amps_lab::attention::AttentionSchedule::never();
+    config.attention_control = AttentionControl::Operator;
+    let header = Header::new(
+        "teach",
+        config.clone(),
+        ArmInfo {
+            kind: "none".into(),
+            address: None,
+            calibration: None,
+        },
+    );
+    let file = std::fs::File::create(&path).unwrap();
+    let recorder = Recorder::from_writer(Box::new(file), &path, &header).unwrap();
+    let mut d = Driver::new(Session::new(config).unwrap(), None, Some(recorder));
+    d.tick(Duration::ZERO, 2);
+    d.queue(Input::Label {
+        value: LabelValue::Good,
+        source: LabelSource::Key,
+    });
+    d.tick(Duration::ZERO, 2);
+    d.finish(EndReason::Quit);
+
+    let mut r = open(&path);
+    assert!(!screen(&r).contains("then  "), "no input after step 1");
+    press(&mut r, " .");
+    let text = screen(&r);
+    assert!(
+        text.contains("Decision · ep 1 step 2 at")
+            && text.contains("then  good (key) — it turned attention on"),
+        "the label shows on the step it judges:\n{text}"
+    );
+    press(&mut r, ".");
+    assert!(!screen(&r).contains("then  "), "and only there");
+}

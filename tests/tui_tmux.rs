@@ -1,5 +1,6 @@
-//! End to end: the real binary in a 120×40 tmux pane, driven by keys and read back with
-//! `tmux capture-pane`. Skipped (with a notice) where tmux is not installed.
+//! End to end: the real binary in a tmux pane (120×40, and 80×24 where the small screen is
+//! the point), driven by keys and read back with `tmux capture-pane`. Skipped (with a notice)
+//! where tmux is not installed.
 #![cfg(feature = "tui")]
 
 use std::path::Path;
@@ -15,6 +16,10 @@ struct Tmux {
 
 impl Tmux {
     fn start(name: &str, dir: &Path, args: &str) -> Option<Tmux> {
+        Tmux::start_sized(name, dir, args, (120, 40))
+    }
+
+    fn start_sized(name: &str, dir: &Path, args: &str, (w, h): (u16, u16)) -> Option<Tmux> {
         if Command::new("tmux").arg("-V").output().is_err() {
             eprintln!("tmux is not installed: skipping the end-to-end console test {name}");
             return None;
@@ -29,7 +34,15 @@ impl Tmux {
             dir.display()
         );
         let ok = t
-            .cmd(&["new-session", "-d", "-x", "120", "-y", "40", &script])
+            .cmd(&[
+                "new-session",
+                "-d",
+                "-x",
+                &w.to_string(),
+                "-y",
+                &h.to_string(),
+                &script,
+            ])
             .status
             .success();
         assert!(ok, "tmux new-session failed");
@@ -207,6 +220,8 @@ fn teach_attention_labels_help_and_quit() {
     assert_arm_panel(&p);
 
     t.keys(&["q"]);
+    t.wait_for("Quit? 2 labels given", 10);
+    t.keys(&["y"]);
     let p = t.assert_clean_exit();
     assert!(p.contains("session recorded to sessions/"), "{p}");
     let file = session_file(dir.path());
@@ -364,4 +379,128 @@ fn replay_plays_steps_back_jumps_to_an_episode_and_quits() {
         recorded,
         "replay leaves the file as it was"
     );
+}
+
+/// The session file's lines so far (one per event).
+fn recorded_lines(dir: &Path) -> usize {
+    session_file(dir).lines().count()
+}
+
+#[test]
+fn keys_during_arm_moves_are_shown_pending_then_applied() {
+    let dir = tempfile::tempdir().unwrap();
+    // One step per episode: every step is followed by the return-and-grip.
+    let Some(t) = Tmux::start("pending", dir.path(), "teach --paused --max-steps 1") else {
+        return;
+    };
+    t.wait_for("holding", 30);
+    // Three presses during one push: attention flips once; pending is shown before the move ends.
+    t.keys(&[".", "a", "a", "a"]);
+    let p = t.wait_for("attention OFF ", 5);
+    assert!(p.contains("ATTENTION ON"), "not yet applied:\n{p}");
+    let p = t.wait_for("ATTENTION OFF", 10);
+    assert!(p.contains("Decision · ep 1 step 1 at (0,0)"), "{p}");
+    // A label during the return-and-grip lands where the screen says it will.
+    t.wait_for("ep 2/50 starting", 10);
+    let p = t.wait_for("+/- → ep 1 step 1 (0,0)", 10);
+    assert!(
+        p.contains("carrying back")
+            || p.contains("releasing")
+            || p.contains("gripping")
+            || p.contains("holding"),
+        "{p}"
+    );
+    t.keys(&["+"]);
+    let p = t.wait_for("+1 → ep 1 step 1 (0,0)", 10);
+    assert!(p.contains("labels 1") && p.contains("ATTENTION ON"), "{p}");
+    t.keys(&["u"]);
+    let p = t.wait_for("took back +1 from ep 1 step 1 (0,0)", 10);
+    assert!(p.contains("labels 0"), "{p}");
+    t.keys(&["q"]);
+    t.assert_clean_exit();
+    let file = session_file(dir.path());
+    assert!(file.contains("\"input\":\"label-undone\""), "{file}");
+}
+
+#[test]
+fn escape_closes_help_and_q_with_labels_asks_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("quit", dir.path(), "teach --paused --arm none") else {
+        return;
+    };
+    t.wait_for("ATTENTION ON", 20);
+    t.keys(&["?"]);
+    t.wait_for("Keys · TEACH", 10);
+    t.keys(&["Escape"]);
+    let p = t.wait_gone("Keys · TEACH", 10);
+    assert!(
+        p.contains("TEACH") && !p.contains("EXIT="),
+        "still running:\n{p}"
+    );
+    t.keys(&[".", "+"]);
+    t.wait_for("labels 1", 10);
+    t.keys(&["q"]);
+    t.wait_for("Quit? 1 labels given", 10);
+    t.keys(&["a"]);
+    let p = t.wait_for("not quitting", 10);
+    assert!(!p.contains("EXIT="), "{p}");
+    t.keys(&["q", "q"]);
+    t.assert_clean_exit();
+}
+
+#[test]
+fn flags_without_a_subcommand_start_the_console() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start("light", dir.path(), "--theme light --speed 2 --arm none") else {
+        return;
+    };
+    let p = t.wait_for("TEACH", 20);
+    assert!(p.contains("speed 2/s"), "{p}");
+    t.keys(&["C-c"]);
+    t.assert_clean_exit();
+}
+
+#[test]
+fn at_80_by_24_the_bars_keep_what_matters_and_too_small_pauses() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(t) = Tmux::start_sized("small", dir.path(), "teach --arm none --speed 8", (80, 24))
+    else {
+        return;
+    };
+    let p = t.wait_for("Decision · ep 1 step", 20);
+    for needle in [
+        "TEACH",
+        "ATTENTION ON",
+        "speed 8/s",
+        "running",
+        "? help",
+        "q quit",
+        "final",
+    ] {
+        assert!(p.contains(needle), "{needle:?} at 80×24:\n{p}");
+    }
+    assert!(
+        t.cmd(&["resize-window", "-t", "0", "-x", "60", "-y", "20"])
+            .status
+            .success()
+    );
+    t.wait_for("Paused until it is larger.", 10);
+    std::thread::sleep(Duration::from_millis(300));
+    let lines = recorded_lines(dir.path());
+    std::thread::sleep(Duration::from_millis(1000));
+    assert_eq!(
+        recorded_lines(dir.path()),
+        lines,
+        "no steps while too small"
+    );
+    assert!(
+        t.cmd(&["resize-window", "-t", "0", "-x", "80", "-y", "24"])
+            .status
+            .success()
+    );
+    t.wait_for("? help", 10);
+    std::thread::sleep(Duration::from_millis(1000));
+    assert!(recorded_lines(dir.path()) > lines, "steps again once grown");
+    t.keys(&["C-c"]);
+    t.assert_clean_exit();
 }

@@ -374,7 +374,7 @@ pub fn run_app<B: Backend>(
     stop: &AtomicBool,
 ) -> Result<(), LoopError>
 where
-    B::Error: Into<std::io::Error>,
+    B::Error: Send + Sync + 'static,
 {
     event_loop(
         terminal,
@@ -397,14 +397,16 @@ fn event_loop<B: Backend>(
     stop: &AtomicBool,
 ) -> Result<(), LoopError>
 where
-    B::Error: Into<std::io::Error>,
+    B::Error: Send + Sync + 'static,
 {
-    let size = terminal.size().map_err(Into::into)?;
+    let size = terminal.size().map_err(std::io::Error::other)?;
     screen.resize(size.width, size.height);
     let mut last_tick = Instant::now();
     let mut next_tick = last_tick + FRAME;
     loop {
-        let frame = terminal.draw(|f| screen.draw(f)).map_err(Into::into)?;
+        let frame = terminal
+            .draw(|f| screen.draw(f))
+            .map_err(std::io::Error::other)?;
         events.frame(frame.buffer);
         loop {
             let timeout = next_tick.saturating_duration_since(Instant::now());

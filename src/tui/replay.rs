@@ -10,7 +10,7 @@ use crate::cli::UsageError;
 use crate::record::cli::ReplayArgs;
 use crate::record::index::{ReplayFrame, SessionIndex};
 use crate::record::reader::ReadError;
-use crate::session::EpisodeSummary;
+use crate::session::{Applied, EpisodeSummary};
 use crate::task::Grid;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::time::Duration;
@@ -33,6 +33,9 @@ pub struct Replay {
     pub step: u64,
     /// The step shown, read from the file (none when the file has no steps).
     frame: Option<ReplayFrame>,
+    /// The inputs applied right after the step shown (a label for it, attention changes),
+    /// shown on this frame: the frame where the operator gave them.
+    after: Vec<Applied>,
     pub playing: bool,
     pace: Pace,
     pub help: bool,
@@ -94,7 +97,9 @@ impl Replay {
         if let Some(w) = warning {
             notice.say_for(w, WARNING_TICKS);
         }
+        let after = Replay::inputs_after_step(&index, 0);
         Ok(Replay {
+            after,
             notice,
             summaries: index.finished_episodes().copied().collect(),
             playing: frame.is_some(),
@@ -118,6 +123,21 @@ impl Replay {
     }
     pub fn frame(&self) -> Option<&ReplayFrame> {
         self.frame.as_ref()
+    }
+    /// The inputs applied right after the step shown.
+    pub fn inputs_after(&self) -> &[Applied] {
+        &self.after
+    }
+
+    /// The inputs between step `k` and the next one (those recorded before step `k + 1`).
+    fn inputs_after_step(index: &SessionIndex, k: u64) -> Vec<Applied> {
+        if k + 1 >= index.steps() {
+            return Vec::new();
+        }
+        index
+            .frame(k + 1)
+            .map(|f| f.inputs_before)
+            .unwrap_or_default()
     }
     /// Steps in the file.
     pub fn steps(&self) -> u64 {
@@ -293,6 +313,7 @@ impl Replay {
             Ok(f) => {
                 self.step = k;
                 self.frame = Some(f);
+                self.after = Replay::inputs_after_step(&self.index, k);
             }
             Err(e) => {
                 self.playing = false;

@@ -46,7 +46,7 @@ impl Widget for &Replay {
             frame.map(|f| DecisionView {
                 decision: &f.outcome.decision,
                 when: "taken",
-                details: outcome_lines(t, f),
+                details: outcome_lines(t, self, f),
             }),
             &["The file has no steps."],
             a.decision,
@@ -242,7 +242,7 @@ fn prompt(r: &Replay) -> Vec<Item> {
 }
 
 /// What the recorded step did, below its probability breakdown.
-fn outcome_lines<'a>(t: &Theme, f: &ReplayFrame) -> Vec<Line<'a>> {
+fn outcome_lines<'a>(t: &Theme, r: &Replay, f: &ReplayFrame) -> Vec<Line<'a>> {
     let o = &f.outcome;
     let mut lines = vec![Line::from(vec![
         Span::styled("moved ", t.dim),
@@ -279,9 +279,14 @@ fn outcome_lines<'a>(t: &Theme, f: &ReplayFrame) -> Vec<Line<'a>> {
             if e.reached { t.good } else { t.bad },
         ));
     }
-    if !f.inputs_before.is_empty() {
-        let mut spans = vec![Span::styled("input ", t.dim)];
-        for (i, a) in f.inputs_before.iter().enumerate() {
+    // Inputs are shown on the frame where they were given: a label after the step it judges.
+    let before: &[Applied] = if r.step == 0 { &f.inputs_before } else { &[] };
+    for (head, inputs) in [("input ", before), ("then  ", r.inputs_after())] {
+        if inputs.is_empty() {
+            continue;
+        }
+        let mut spans = vec![Span::styled(head, t.dim)];
+        for (i, a) in inputs.iter().enumerate() {
             if i > 0 {
                 spans.push(Span::styled(" · ", t.dim));
             }
@@ -314,14 +319,10 @@ fn input_spans(t: &Theme, a: &Applied) -> Vec<Span<'static>> {
     match a.input {
         Input::Label { value, source } => {
             let mut v = vec![label_span(t, value)];
-            let target = a
-                .target
-                .map(|s| format!("on step {} ", s.index + 1))
-                .unwrap_or_default();
-            v.push(Span::styled(
-                format!("{target}({})", source_name(source)),
-                t.text,
-            ));
+            v.push(Span::styled(format!("({})", source_name(source)), t.text));
+            if a.attention_turned_on {
+                v.push(Span::styled(" — it turned attention on", t.accent));
+            }
             v
         }
         Input::Attention { on } => vec![Span::styled(
