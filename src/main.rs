@@ -9,7 +9,10 @@ use std::process::ExitCode;
 /// Teach a robot arm by reinforcement learning with human feedback when the human is not
 /// always watching: AMPS, Best Action and Similarity on a Kinova Gen3 cup-pushing task.
 ///
-/// With no subcommand: `teach` on the simulated Gen3.
+/// With no subcommand: `teach` on the simulated Gen3 (its flags work without the word).
+///
+/// Episode and step numbers you read or type count from 1 (the console, the printed lines,
+/// `--attention` ranges, messages); session files store them from 0.
 #[derive(Debug, Parser)]
 #[command(
     name = "amps-lab",

@@ -437,7 +437,9 @@ fn escape_closes_help_and_q_with_labels_asks_first() {
         p.contains("TEACH") && !p.contains("EXIT="),
         "still running:\n{p}"
     );
-    t.keys(&[".", "+"]);
+    t.keys(&["."]);
+    t.wait_for("Decision · ep 1 step 1 at", 10);
+    t.keys(&["+"]);
     t.wait_for("labels 1", 10);
     t.keys(&["q"]);
     t.wait_for("Quit? 1 labels given", 10);
