@@ -460,3 +460,71 @@ fn a_key_label_shows_on_the_frame_of_the_step_it_judges() {
     press(&mut r, ".");
     assert!(!screen(&r).contains("then  "), "and only there");
 }
+
+#[test]
+fn a_session_with_an_undone_label_verifies() {
+    use amps_lab::driver::{Driver, Request};
+    use amps_lab::feedback::LabelValue;
+    use amps_lab::record::writer::Recorder;
+    use amps_lab::record::{ArmInfo, EndReason, Header};
+    use amps_lab::session::{AttentionControl, Input, Session, SessionConfig};
+    use amps_lab::teacher::{LabelSource, Teacher};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("undo.jsonl");
+    let mut config = SessionConfig::new(
+        amps_lab::profile::Profile::paper(),
+        amps_lab::learner::Algorithm::Similarity,
+    );
+    config.teacher = Teacher::Human;
+    config.attention_control = AttentionControl::Operator;
+    config.episodes = 3;
+    let header = Header::new(
+        "teach",
+        config.clone(),
+        ArmInfo {
+            kind: "none".into(),
+            address: None,
+            calibration: None,
+        },
+    );
+    let file = std::fs::File::create(&path).unwrap();
+    let recorder = Recorder::from_writer(Box::new(file), &path, &header).unwrap();
+    let mut d = Driver::new(Session::new(config).unwrap(), None, Some(recorder));
+    let label = |value| Input::Label {
+        value,
+        source: LabelSource::Key,
+    };
+    for k in 0..30 {
+        d.tick(Duration::ZERO, 1);
+        d.queue(label(if k % 3 == 0 {
+            LabelValue::Bad
+        } else {
+            LabelValue::Good
+        }));
+        if k % 4 == 0 {
+            d.tick(Duration::ZERO, 0);
+            assert_eq!(d.undo_label(), None, "applied, so retracted");
+        }
+        d.queue(Request::ToggleAttention);
+    }
+    d.tick(Duration::ZERO, 1);
+    d.finish(EndReason::Quit);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(
+        text.matches("\"input\":\"label-undone\"").count(),
+        8,
+        "{text}"
+    );
+    let out = Command::new(BIN)
+        .args(["replay", "--verify"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("identical"));
+}

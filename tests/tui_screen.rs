@@ -110,7 +110,10 @@ fn screens() -> Vec<(&'static str, amps_lab::tui::app::App)> {
     fault.tick(Duration::from_millis(800));
     let mut help = teach(&["--paused"]);
     press(&mut help, "..+?");
+    let mut participant = teach(&["--paused", "--participant"]);
+    press(&mut participant, "...+");
     vec![
+        ("participant", participant),
         ("teach", teach_push),
         ("autoplay", auto),
         ("fault", fault),
@@ -136,4 +139,50 @@ fn every_screen_in_every_shipped_theme() {
             insta::assert_debug_snapshot!(format!("{name}_theme_{theme}"), t.backend().buffer());
         }
     }
+}
+
+#[test]
+fn the_participant_view_hides_the_internals_and_its_buttons_click() {
+    let mut app = teach(&["--paused", "--participant"]);
+    press(&mut app, "..");
+    let text = screen(&app, 120, 40);
+    for shown in [
+        " Grid ",
+        " Arm",
+        "ATTENTION ON",
+        "+  good",
+        "-  bad",
+        "episode 1 of 50",
+    ] {
+        assert!(text.contains(shown), "{shown:?}\n{text}");
+    }
+    for hidden in ["Pr_q", "Decision", "τ", "Learning curve", "AMPS"] {
+        assert!(!text.contains(hidden), "{hidden:?} shown\n{text}");
+    }
+    app.resize(120, 40);
+    let (x, y) = {
+        let line = text.lines().position(|l| l.contains("+  good")).unwrap();
+        let col = text
+            .lines()
+            .nth(line)
+            .unwrap()
+            .chars()
+            .position(|c| c == '+')
+            .unwrap();
+        (col as u16, line as u16)
+    };
+    app.click(x, y);
+    app.tick(Duration::from_millis(33));
+    assert_eq!(
+        app.driver().session().labels_given(),
+        1,
+        "the good button labels"
+    );
+    app.click(0, 0);
+    app.tick(Duration::from_millis(33));
+    assert_eq!(
+        app.driver().session().labels_given(),
+        1,
+        "elsewhere: nothing"
+    );
 }

@@ -39,6 +39,10 @@ pub struct App {
     pub too_small: bool,
     /// Pause after each episode with its summary (`--pause-between-episodes`).
     pub pause_between_episodes: bool,
+    /// The participant view: grid, arm, attention and good/bad buttons, no internals.
+    pub participant: bool,
+    /// The terminal's size as last reported (for mouse clicks on the participant's buttons).
+    size: (u16, u16),
     /// The recording's final state, once [`App::finish`] closed it.
     closed: Option<RecorderStatus>,
     single_step: bool,
@@ -90,6 +94,8 @@ impl App {
             confirm_quit: false,
             too_small: false,
             pause_between_episodes: false,
+            participant: false,
+            size: (0, 0),
             closed: None,
             single_step: false,
             run_after_recover: None,
@@ -147,6 +153,19 @@ impl App {
     /// The terminal's size: below the minimum the session pauses (nobody can see the arm).
     pub fn resize(&mut self, width: u16, height: u16) {
         self.too_small = width < MIN_WIDTH || height < MIN_HEIGHT;
+        self.size = (width, height);
+    }
+
+    /// A mouse click at column `x`, row `y`: the participant view's good/bad buttons.
+    pub fn click(&mut self, x: u16, y: u16) {
+        if !self.participant || self.confirm_quit {
+            return;
+        }
+        match super::view::button_at(self.size.0, self.size.1, x, y) {
+            Some(super::view::Button::Good) => self.apply(Intent::LabelGood),
+            Some(super::view::Button::Bad) => self.apply(Intent::LabelBad),
+            None => {}
+        }
     }
 
     /// A key press. While the quit question is open the key answers it.

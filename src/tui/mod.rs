@@ -17,7 +17,7 @@ use crate::record::cli::ReplayArgs;
 use anyhow::Context;
 use app::{App, AppOptions, Mode};
 use clap::Parser;
-use crossterm::event::{self, Event, KeyEvent, KeyEventKind};
+use crossterm::event::{self, Event, KeyEvent, KeyEventKind, MouseButton, MouseEventKind};
 use ratatui::Terminal;
 use ratatui::backend::Backend;
 use ratatui::buffer::Buffer;
@@ -48,6 +48,10 @@ pub struct ConsoleArgs {
     /// Pause after each episode with a one-line summary (space starts the next).
     #[arg(long)]
     pub pause_between_episodes: bool,
+    /// Teaching for a study participant: the grid, the arm, attention and good/bad buttons
+    /// (clickable), with the learner's internals hidden.
+    #[arg(long)]
+    pub participant: bool,
 }
 
 /// `amps-lab teach`: live keyboard teaching.
@@ -109,6 +113,10 @@ pub fn build_app(
         },
     );
     app.pause_between_episodes = console.pause_between_episodes;
+    if console.participant && mode != Mode::Teach {
+        return Err(UsageError::new("--participant is for teach").into());
+    }
+    app.participant = console.participant;
     Ok(app)
 }
 
@@ -250,8 +258,16 @@ fn stop_flag() -> anyhow::Result<Arc<AtomicBool>> {
 fn in_terminal(screen: &mut impl Screen, stop: &AtomicBool) -> anyhow::Result<()> {
     // Other hooks first, then ratatui's: it restores the terminal on panic.
     let mut terminal = ratatui::init();
+    let mouse = screen.wants_mouse();
+    if mouse {
+        // Best effort: without mouse capture the buttons' keys still work.
+        let _ = crossterm::execute!(std::io::stdout(), event::EnableMouseCapture);
+    }
     let result = event_loop(&mut terminal, screen, &mut TerminalEvents::spawn(), stop)
         .map_err(anyhow::Error::from);
+    if mouse {
+        let _ = crossterm::execute!(std::io::stdout(), event::DisableMouseCapture);
+    }
     // Not `ratatui::restore()`: it prints its error to stderr, which panics when the terminal
     // has hung up, and the session must still be finalised then. For the same reason a dead
     // terminal is not dropped: its `Drop` would print to it too.
@@ -266,6 +282,12 @@ trait Screen {
     fn handle_key(&mut self, key: KeyEvent);
     /// The terminal's size, at the start and whenever it changes.
     fn resize(&mut self, _width: u16, _height: u16) {}
+    /// A left click.
+    fn click(&mut self, _x: u16, _y: u16) {}
+    /// Whether clicks are wanted (mouse capture is on only then).
+    fn wants_mouse(&self) -> bool {
+        false
+    }
     fn should_quit(&self) -> bool;
     /// Let `elapsed` wall time pass.
     fn tick(&mut self, elapsed: Duration);
@@ -286,6 +308,12 @@ impl Screen for Live<'_> {
     }
     fn resize(&mut self, width: u16, height: u16) {
         self.app.resize(width, height);
+    }
+    fn click(&mut self, x: u16, y: u16) {
+        self.app.click(x, y);
+    }
+    fn wants_mouse(&self) -> bool {
+        self.app.participant
     }
     fn should_quit(&self) -> bool {
         self.app.should_quit()
@@ -417,6 +445,12 @@ where
                 }
                 Polled::Event(Event::Resize(w, h)) => {
                     screen.resize(w, h);
+                    true
+                }
+                Polled::Event(Event::Mouse(m))
+                    if m.kind == MouseEventKind::Down(MouseButton::Left) =>
+                {
+                    screen.click(m.column, m.row);
                     true
                 }
                 Polled::Event(_) | Polled::Timeout => false,

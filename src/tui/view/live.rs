@@ -28,6 +28,13 @@ impl Widget for &App {
         let t = &self.theme;
         let e = self.driver();
         let s = e.session();
+        if self.participant {
+            if super::clear(t, area, buf) {
+                super::participant::draw(self, area, buf);
+                self.draw_help(area, buf);
+            }
+            return;
+        }
         let Some(a) = layout(t, s.grid().size, STATUS_LINES, area, buf) else {
             return;
         };
@@ -68,9 +75,15 @@ impl Widget for &App {
             a.status,
             buf,
         );
+        self.draw_help(area, buf);
+    }
+}
+
+impl App {
+    fn draw_help(&self, area: Rect, buf: &mut Buffer) {
         if self.help {
             help_overlay(
-                t,
+                &self.theme,
                 self.mode.into(),
                 &format!(" Keys · {} · ? or Esc closes ", self.mode.name()),
                 &help_notes(),
@@ -251,7 +264,7 @@ fn when_applied(app: &App) -> String {
 
 /// The "now" line: the quit question, pending changes (attention, the oracle, labels and
 /// where they land), and in `teach` where `+`/`-` would land now.
-fn now_items(app: &App) -> Vec<Item> {
+pub(crate) fn now_items(app: &App) -> Vec<Item> {
     let t = &app.theme;
     let e = app.driver();
     let s = e.session();

@@ -12,6 +12,7 @@ mod decision;
 mod grid;
 mod help;
 mod live;
+mod participant;
 mod status;
 
 pub use arm::side_view;
@@ -20,6 +21,7 @@ pub(crate) use curve::{CurveView, curve_panel};
 pub(crate) use decision::{DecisionView, decision_panel};
 pub(crate) use grid::{GridView, grid_panel};
 pub(crate) use help::help_overlay;
+pub use participant::{Button, button_at};
 pub(crate) use status::{Item, attention_badge, status_bar};
 
 use super::app::App;
@@ -74,9 +76,7 @@ pub(crate) fn layout(
     area: Rect,
     buf: &mut Buffer,
 ) -> Option<Areas> {
-    Block::new().style(t.text).render(area, buf);
-    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(area, buf, t);
+    if !clear(t, area, buf) {
         return None;
     }
     let bottom_h = (area.height / 4).clamp(6, 14);
@@ -121,6 +121,17 @@ pub(crate) fn layout(
         curve,
         status,
     })
+}
+
+/// Paint the theme's background over `area`; false (with the notice drawn) when it is below
+/// the minimum size.
+pub(crate) fn clear(t: &Theme, area: Rect, buf: &mut Buffer) -> bool {
+    Block::new().style(t.text).render(area, buf);
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        too_small(area, buf, t);
+        return false;
+    }
+    true
 }
 
 pub(crate) fn panel<'a>(t: &Theme, title: impl Into<Line<'a>>) -> ratatui::widgets::Block<'a> {
