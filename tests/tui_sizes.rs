@@ -91,15 +91,3 @@ fn the_grid_grows_with_the_room() {
         "a 200×60 screen draws a larger grid"
     );
 }
-
-#[test]
-#[ignore = "prints screens for review"]
-fn print_for_review() {
-    for (grid, arm, w, h) in [
-        ("25", false, 80, 24),
-        ("12", true, 120, 40),
-        ("15", true, 80, 24),
-    ] {
-        println!("{}", screen(&console(grid, arm), w, h));
-    }
-}

@@ -112,3 +112,52 @@ fn a_partial_theme_keeps_the_default_for_what_it_leaves_out() {
     assert_eq!(t.bad, Theme::default_theme().bad);
     assert_eq!(t.name, "partial");
 }
+
+/// WCAG 2 relative luminance of an sRGB colour.
+fn luminance(c: ratatui::style::Color) -> f64 {
+    let ratatui::style::Color::Rgb(r, g, b) = c else {
+        panic!("{c:?} is not an RGB colour");
+    };
+    let lin = |v: u8| {
+        let s = f64::from(v) / 255.0;
+        if s <= 0.04045 {
+            s / 12.92
+        } else {
+            ((s + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    0.2126 * lin(r) + 0.7152 * lin(g) + 0.0722 * lin(b)
+}
+
+/// WCAG 2 contrast ratio of two colours (1 to 21).
+fn contrast(a: ratatui::style::Color, b: ratatui::style::Color) -> f64 {
+    let (la, lb) = (luminance(a), luminance(b));
+    (la.max(lb) + 0.05) / (la.min(lb) + 0.05)
+}
+
+#[test]
+fn the_light_theme_paints_its_background_and_its_text_reads_on_it() {
+    let t = amps_lab::tui::theme::Theme::shipped("light").unwrap();
+    let bg = t
+        .text
+        .bg
+        .expect("the light theme paints its own background");
+    assert!(luminance(bg) > 0.9, "a light background");
+    // WCAG AA asks 4.5:1 for body text; secondary text is body text here.
+    for (slot, style) in [
+        ("text", t.text),
+        ("dim", t.dim),
+        ("good", t.good),
+        ("bad", t.bad),
+        ("accent", t.accent),
+    ] {
+        let fg = style.fg.unwrap();
+        let fg = if matches!(fg, ratatui::style::Color::Black) {
+            ratatui::style::Color::Rgb(0, 0, 0)
+        } else {
+            fg
+        };
+        let ratio = contrast(fg, bg);
+        assert!(ratio >= 4.5, "{slot}: {ratio:.2}:1");
+    }
+}
