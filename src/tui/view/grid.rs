@@ -5,7 +5,7 @@
 use super::{fit, panel};
 use crate::learner::{ExploreBranch, Learner};
 use crate::rng::RunStreams;
-use crate::task::{Action, Cell, Grid};
+use crate::task::{Action, ActionSet, Cell, Grid};
 use crate::tui::theme::Theme;
 use ratatui::buffer::Buffer;
 use ratatui::layout::Rect;
@@ -24,11 +24,10 @@ pub(crate) struct GridView<'a> {
 
 /// What the overlay shows for a cell: the action the robot would most likely take there on
 /// its own (unattended, exploiting), and that action's δ.
-fn likeliest(learner: &Learner, cell: Cell, tau: f64) -> (Action, i64) {
-    // The final distribution does not depend on the draws once the branch is fixed; the
-    // throwaway streams only feed the sampling, which is discarded.
-    let mut streams = RunStreams::new(0, 0);
-    let mut d = learner.decide(0, 0, cell, false, tau, &mut streams);
+/// The final distribution does not depend on the draws once the branch is fixed: `scratch`
+/// streams only feed the sampling, which is discarded.
+fn likeliest(learner: &Learner, cell: Cell, tau: f64, scratch: &mut RunStreams) -> (Action, i64) {
+    let mut d = learner.decide(0, 0, cell, false, tau, scratch);
     if d.explore.is_some() {
         d.explore = Some(ExploreBranch::Softmax);
     }
@@ -73,6 +72,7 @@ pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) 
     );
     // Centre the grid in the panel.
     let x0 = inner.x + (inner.width - cols * cw) / 2;
+    let mut scratch = RunStreams::new(0, 0);
     for r in 0..rows {
         for c in 0..cols {
             let cell = Cell::new(r0 + r, c0 + c);
@@ -92,7 +92,9 @@ pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) 
             let sx = x + cw.saturating_sub(1) / 2;
             buf.set_string(sx, y, sym, style);
             if let Some((learner, tau)) = v.overlay {
-                overlay_cell(t, learner, tau, cell, (x, y, cw, ch, sx), buf);
+                let (arrow, delta) = likeliest(learner, cell, tau, &mut scratch);
+                let good = learner.memory().good(cell);
+                overlay_cell(t, (arrow, delta, good), (x, y, cw, ch, sx), buf);
             }
         }
     }
@@ -140,14 +142,10 @@ pub(crate) fn grid_panel(t: &Theme, v: &GridView, area: Rect, buf: &mut Buffer) 
 /// needed), and a ✓ where some action was judged good.
 fn overlay_cell(
     t: &Theme,
-    learner: &Learner,
-    tau: f64,
-    cell: Cell,
+    (arrow, delta, good): (Action, i64, ActionSet),
     (x, y, cw, ch, sx): (u16, u16, u16, u16, u16),
     buf: &mut Buffer,
 ) {
-    let good = learner.memory().good(cell);
-    let (arrow, delta) = likeliest(learner, cell, tau);
     let arrow_style = if good.contains(arrow) {
         t.good
     } else {
