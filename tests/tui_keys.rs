@@ -593,3 +593,39 @@ fn a_recording_that_fails_is_shown_on_screen_and_the_session_goes_on() {
     let text = screen(&app, 160, 48);
     assert!(text.contains("recording stopped"), "{text}");
 }
+
+#[test]
+fn after_a_real_fault_r_restarts_the_episode_and_says_whether_it_runs() {
+    let mut arm = ScriptedArm::default();
+    arm.fail_next = true;
+    let mut app = teach_with(arm, &["--speed", "1"]);
+    app.paused = false;
+    while !matches!(app.driver().phase(), Phase::Faulted { .. }) {
+        app.tick(Duration::from_millis(300));
+    }
+    assert!(!app.stopped(), "a fault, not a stop");
+    assert!(app.paused, "a fault pauses");
+    assert!(
+        app.notice()
+            .unwrap()
+            .contains("r recovers (the episode restarts)")
+    );
+    press(&mut app, " ");
+    assert!(
+        app.notice().unwrap().contains("in fault: r recovers"),
+        "space says what to press: {:?}",
+        app.notice()
+    );
+    assert!(app.paused, "and does not pretend to run");
+    press(&mut app, "r");
+    let notice = app.notice().unwrap();
+    assert!(
+        notice.contains("episode restarts") && notice.ends_with("running"),
+        "it was running before the fault, and runs again: {notice}"
+    );
+    assert!(!app.paused);
+    let s = app.driver().session();
+    assert_eq!((s.cell(), s.step_in_episode()), (s.grid().start(), 0));
+    press(&mut app, "r");
+    assert_eq!(app.notice(), Some("nothing to recover: the arm is fine"));
+}

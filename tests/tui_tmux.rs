@@ -389,8 +389,13 @@ fn recorded_lines(dir: &Path) -> usize {
 #[test]
 fn keys_during_arm_moves_are_shown_pending_then_applied() {
     let dir = tempfile::tempdir().unwrap();
-    // One step per episode: every step is followed by the return-and-grip.
-    let Some(t) = Tmux::start("pending", dir.path(), "teach --paused --max-steps 1") else {
+    // One step per episode: every step is followed by the return-and-grip. Long cells make
+    // a push last seconds, so the pane is read well before it ends.
+    let Some(t) = Tmux::start(
+        "pending",
+        dir.path(),
+        "teach --paused --max-steps 1 --grid 4 --cell-length 0.12",
+    ) else {
         return;
     };
     t.wait_for("holding", 30);

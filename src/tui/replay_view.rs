@@ -330,13 +330,13 @@ fn input_spans(t: &Theme, a: &Applied) -> Vec<Span<'static>> {
             t.text,
         )],
         Input::RestartEpisode => vec![Span::styled("episode restarted", t.text)],
-        Input::LabelUndone => {
-            let target = a
-                .target
-                .map(|s| format!(" on step {}", s.index + 1))
-                .unwrap_or_default();
-            vec![Span::styled(format!("label taken back{target}"), t.text)]
-        }
+        Input::LabelUndone => vec![Span::styled(
+            match a.target {
+                Some(s) => format!("label taken back from {} {}", s.cell, s.action.arrow()),
+                None => "label taken back".into(),
+            },
+            t.text,
+        )],
         Input::Teacher { teacher } => {
             vec![Span::styled(format!("teacher: {teacher}"), t.text)]
         }
