@@ -196,6 +196,10 @@ fn flags_that_cannot_work_are_usage_errors_naming_the_flag() {
             "--paused, --theme do nothing",
         ),
         (
+            vec!["autoplay", "--headless", "--participant"],
+            "--participant does nothing with --headless",
+        ),
+        (
             vec!["autoplay", "--headless", "--sim-faults", "1,0"],
             "below 1",
         ),

@@ -227,6 +227,18 @@ pub struct ConsoleArgs {
     pub log: Option<PathBuf>,
 }
 
+/// How a live console runs its session (`teach`, `autoplay`), beside [`ConsoleArgs`].
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct LiveConsoleArgs {
+    /// Pause after each episode with a one-line summary (space starts the next).
+    #[arg(long)]
+    pub pause_between_episodes: bool,
+    /// Teaching for a study participant: the grid, the arm, attention and good/bad buttons
+    /// (clickable), with the learner's internals hidden (teach only).
+    #[arg(long)]
+    pub participant: bool,
+}
+
 /// A speed in steps per second, or `max` (infinity).
 pub fn parse_speed(s: &str) -> Result<f64, String> {
     if s == "max" {
@@ -260,9 +272,13 @@ impl ConsoleArgs {
         given
     }
 
-    /// Refuse console flags in a mode with no screen (`why` says which).
-    pub fn refuse(&self, why: &str) -> Result<(), UsageError> {
-        match self.given().as_slice() {
+    /// Refuse console flags in a mode with no screen (`why` says which), with any
+    /// `extra` flags given that also need one.
+    pub fn refuse(&self, extra: &[&'static str], why: &str) -> Result<(), UsageError> {
+        let mut given = self.given();
+        given.extend_from_slice(extra);
+        given.sort_unstable();
+        match given.as_slice() {
             [] => Ok(()),
             flags => Err(UsageError::new(format!(
                 "{} {} nothing {why}",
@@ -279,6 +295,17 @@ impl ConsoleArgs {
         config: &UserConfig,
         default_speed: f64,
     ) -> Result<crate::tui::ConsoleOptions, UsageError> {
+        self.live_options(config, default_speed, &LiveConsoleArgs::default())
+    }
+
+    /// [`ConsoleArgs::options`] for a live session, with how it runs its episodes.
+    #[cfg(feature = "tui")]
+    pub fn live_options(
+        &self,
+        config: &UserConfig,
+        default_speed: f64,
+        live: &LiveConsoleArgs,
+    ) -> Result<crate::tui::ConsoleOptions, UsageError> {
         let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
         let theme_name = self.theme.as_deref().or(config.theme.as_deref());
         let theme = crate::tui::theme::Theme::select(theme_name, no_color)
@@ -288,7 +315,23 @@ impl ConsoleArgs {
             paused: self.paused,
             theme,
             log: self.log.clone(),
+            pause_between_episodes: live.pause_between_episodes,
+            participant: live.participant,
         })
+    }
+}
+
+impl LiveConsoleArgs {
+    /// The flags given, by name (see [`ConsoleArgs::given`]).
+    pub fn given(&self) -> Vec<&'static str> {
+        let mut given = Vec::new();
+        if self.pause_between_episodes {
+            given.push("--pause-between-episodes");
+        }
+        if self.participant {
+            given.push("--participant");
+        }
+        given
     }
 }
 
@@ -312,8 +355,13 @@ mod tests {
             paused: true,
             ..ConsoleArgs::default()
         };
-        let e = c.refuse("with --headless").unwrap_err().to_string();
-        assert_eq!(e, "--speed, --paused do nothing with --headless");
-        assert!(ConsoleArgs::default().refuse("here").is_ok());
+        let e = c.refuse(&[], "with --headless").unwrap_err().to_string();
+        assert_eq!(e, "--paused, --speed do nothing with --headless");
+        let e = ConsoleArgs::default()
+            .refuse(&["--participant"], "here")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "--participant does nothing here");
+        assert!(ConsoleArgs::default().refuse(&[], "here").is_ok());
     }
 }

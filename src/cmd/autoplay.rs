@@ -2,7 +2,7 @@
 //! `--headless`.
 
 use super::UsageError;
-use super::args::{ConsoleArgs, LiveArgs, RunArgs};
+use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, RunArgs};
 use super::config::UserConfig;
 use crate::arm::ArmKind;
 use crate::driver::{ArmTime, Driver, MAX_AUTO_RECOVERIES, Phase};
@@ -33,6 +33,8 @@ pub struct Args {
     pub headless: bool,
     #[command(flatten)]
     pub console: ConsoleArgs,
+    #[command(flatten)]
+    pub live_console: LiveConsoleArgs,
 }
 
 /// The console's default speed in autoplay: fast enough to watch learning happen.
@@ -60,14 +62,24 @@ impl Args {
 
 pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
     if args.headless {
-        args.console
-            .refuse("with --headless (there is no screen)")?;
+        args.console.refuse(
+            &args.live_console.given(),
+            "with --headless (there is no screen)",
+        )?;
         return run_headless(args.driver(config)?);
     }
     #[cfg(feature = "tui")]
     {
         // Every flag is checked before the terminal is, so a usage error is named as one.
-        let console = args.console.options(config, DEFAULT_SPEED)?;
+        if args.live_console.participant {
+            return Err(UsageError::new(
+                "--participant is a teaching view: use it with teach, where the participant labels",
+            )
+            .into());
+        }
+        let console = args
+            .console
+            .live_options(config, DEFAULT_SPEED, &args.live_console)?;
         args.run
             .config(args.algorithm, AttentionControl::Schedule, None)?;
         args.live.options(config)?;
@@ -126,7 +138,7 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
         trouble.restarts += report
             .applied
             .iter()
-            .filter(|a| matches!(a.input, Input::RestartEpisode))
+            .filter(|a| matches!(a.applied.input, Input::RestartEpisode))
             .count() as u32;
         trouble.failed_moves += driver.failures() - failures_seen;
         failures_seen = driver.failures();

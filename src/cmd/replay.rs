@@ -22,7 +22,8 @@ pub const DEFAULT_SPEED: f64 = 4.0;
 
 pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
     if args.verify {
-        args.console.refuse("with --verify (it needs no screen)")?;
+        args.console
+            .refuse(&[], "with --verify (it needs no screen)")?;
         return crate::record::cli::run_verify(&args.file);
     }
     #[cfg(feature = "tui")]

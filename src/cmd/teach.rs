@@ -1,7 +1,7 @@
 //! `amps-lab teach` (and `amps-lab` alone): live keyboard teaching in the console.
 
 use super::UsageError;
-use super::args::{ConsoleArgs, LiveArgs, RunArgs};
+use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, RunArgs};
 use super::config::UserConfig;
 use crate::learner::Algorithm;
 use crate::live::{Mode, prompt_password};
@@ -20,6 +20,8 @@ pub struct Args {
     pub live: LiveArgs,
     #[command(flatten)]
     pub console: ConsoleArgs,
+    #[command(flatten)]
+    pub live_console: LiveConsoleArgs,
 }
 
 /// The console's default speed when teaching: one step a second, slow enough to judge each.
@@ -47,7 +49,9 @@ impl Args {
                 Some(Teacher::Human),
             )?,
             live: self.live.options(config)?,
-            console: self.console.options(config, DEFAULT_SPEED)?,
+            console: self
+                .console
+                .live_options(config, DEFAULT_SPEED, &self.live_console)?,
         })
     }
 

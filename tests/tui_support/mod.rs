@@ -33,9 +33,10 @@ pub fn autoplay(args: &[&str]) -> App {
     };
     let console = a
         .console
-        .options(
+        .live_options(
             &UserConfig::default(),
             amps_lab::cmd::autoplay::DEFAULT_SPEED,
+            &a.live_console,
         )
         .unwrap();
     tui::build_app(
@@ -53,6 +54,11 @@ fn parse(cmd: &str, args: &[&str]) -> Command {
 
 /// A teach console driving [`ScriptedArm`].
 pub fn teach_with_arm(args: &[&str]) -> App {
+    teach_with(ScriptedArm::default(), args)
+}
+
+/// A teach console driving `arm`.
+pub fn teach_with(arm: ScriptedArm, args: &[&str]) -> App {
     let Command::Teach(a) = parse("teach", args) else {
         unreachable!()
     };
@@ -67,7 +73,7 @@ pub fn teach_with_arm(args: &[&str]) -> App {
     let session = amps_lab::session::Session::new(config).unwrap();
     App::new(
         Mode::Teach,
-        Driver::new(session, Some(Box::new(ScriptedArm::default())), None),
+        Driver::new(session, Some(Box::new(arm)), None),
         AppOptions {
             speed: 1.0,
             paused: true,
