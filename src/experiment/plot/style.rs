@@ -1,0 +1,397 @@
+//! What every figure shares: the bundled font, the colours, the canvas and its scale, integer
+//! ticks, a legend drawn beside the data (never on it), and the SVG and PNG outputs.
+
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
+use plotters::coord::{CoordTranslate, Shift};
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The family every figure asks for. The SVG names it, so a viewer uses its own sans-serif;
+/// text is measured and the PNG is drawn with DejaVu Sans, which the `dejavu` crate bundles
+/// (Bitstream Vera licence: free to embed and ship), so a machine without fonts draws text.
+pub(crate) const FAMILY: &str = "sans-serif";
+
+/// Colour-blind-safe series colours (Okabe–Ito), darkest first so that three series stay
+/// apart in greyscale too.
+pub(crate) const SERIES: [RGBColor; 6] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+];
+
+/// The shade behind the episodes in which the teacher attends.
+pub(crate) const ATTENTION: RGBColor = RGBColor(255, 236, 179);
+/// Grid lines: visible enough to read a value off, faint enough not to compete with data.
+pub(crate) const GRID: RGBColor = RGBColor(225, 225, 225);
+pub(crate) const INK: RGBColor = RGBColor(40, 40, 40);
+
+/// The colour of series `i`.
+pub(crate) fn series_colour(i: usize) -> RGBColor {
+    SERIES[i % SERIES.len()]
+}
+
+/// How many PNG pixels one SVG unit becomes: the PNG is drawn twice as fine, for print.
+pub const PNG_SCALE: u32 = 2;
+
+/// One figure in both formats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub svg: String,
+    /// An 8-bit RGB PNG, [`PNG_SCALE`] times the SVG's size.
+    pub png: Vec<u8>,
+}
+
+/// Why a figure could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error("nothing to draw: {0}")]
+    Empty(&'static str),
+    #[error("{what} is not a finite number ({value})")]
+    NotFinite { what: String, value: f64 },
+    #[error("the bundled font could not be loaded")]
+    Font,
+    #[error("drawing failed: {0}")]
+    Draw(String),
+    #[error("PNG encoding failed: {0}")]
+    Png(#[from] png::EncodingError),
+    #[error("cannot write {}: {error}", path.display())]
+    Write {
+        path: PathBuf,
+        error: std::io::Error,
+    },
+}
+
+/// Turn any plotters error into ours.
+pub(crate) fn draw_err(e: impl std::fmt::Display) -> FigureError {
+    FigureError::Draw(e.to_string())
+}
+
+pub(crate) fn finite(what: impl Into<String>, value: f64) -> Result<f64, FigureError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(FigureError::NotFinite {
+            what: what.into(),
+            value,
+        })
+    }
+}
+
+fn register_bundled_font() -> Result<(), FigureError> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED
+        .get_or_init(|| register_font(FAMILY, FontStyle::Normal, dejavu::sans::regular()).is_ok());
+    if ok { Ok(()) } else { Err(FigureError::Font) }
+}
+
+/// Sizes in SVG units, multiplied by the output's scale.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Scale(pub u32);
+
+impl Scale {
+    pub(crate) fn px(self, v: u32) -> u32 {
+        v * self.0
+    }
+    pub(crate) fn i(self, v: i32) -> i32 {
+        v * self.0 as i32
+    }
+    /// Text at `size` SVG units.
+    pub(crate) fn text(self, size: u32) -> TextStyle<'static> {
+        (FAMILY, f64::from(self.px(size))).into_font().color(&INK)
+    }
+}
+
+/// A figure's drawing, written once for any backend.
+pub(crate) trait Plot {
+    /// The canvas in SVG units.
+    fn size(&self) -> (u32, u32);
+    /// Check the data before anything is drawn.
+    fn check(&self) -> Result<(), FigureError>;
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: Scale,
+    ) -> Result<(), FigureError>;
+}
+
+/// Draw `plot` as SVG (at its size) and as PNG (at its size × [`PNG_SCALE`]).
+pub(crate) fn render(plot: &impl Plot) -> Result<Figure, FigureError> {
+    plot.check()?;
+    register_bundled_font()?;
+    let size = plot.size();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        plot.draw(&root, Scale(1))?;
+        root.present().map_err(draw_err)?;
+    }
+    let (w, h) = (size.0 * PNG_SCALE, size.1 * PNG_SCALE);
+    let mut rgb = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        plot.draw(&root, Scale(PNG_SCALE))?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(Figure {
+        svg,
+        png: encode_png(&rgb, w, h)?,
+    })
+}
+
+/// Only the SVG, for callers that write no PNG.
+pub(crate) fn render_svg_only(plot: &impl Plot) -> Result<String, FigureError> {
+    plot.check()?;
+    register_bundled_font()?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, plot.size()).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        plot.draw(&root, Scale(1))?;
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, FigureError> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    // 96 SVG units per inch, so the PNG prints at the SVG's size.
+    let per_metre = (96.0 * f64::from(PNG_SCALE) / 0.0254).round() as u32;
+    encoder.set_pixel_dims(Some(png::PixelDimensions {
+        xppu: per_metre,
+        yppu: per_metre,
+        unit: png::Unit::Meter,
+    }));
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(out)
+}
+
+impl Figure {
+    /// Write `STEM.svg` and `STEM.png` into `dir` (which must exist); returns both paths.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<[PathBuf; 2], FigureError> {
+        let write = |ext: &str, bytes: &[u8]| {
+            let path = dir.join(format!("{stem}.{ext}"));
+            std::fs::write(&path, bytes).map_err(|error| FigureError::Write {
+                path: path.clone(),
+                error,
+            })?;
+            Ok::<_, FigureError>(path)
+        };
+        Ok([write("svg", self.svg.as_bytes())?, write("png", &self.png)?])
+    }
+}
+
+/// A linear axis whose ticks are chosen here, not by plotters (whose choice prints `5.0` and
+/// can put a tick between two episodes).
+#[derive(Debug, Clone)]
+pub(crate) struct Axis {
+    pub range: Range<f64>,
+    pub ticks: Vec<f64>,
+}
+
+impl Ranged for Axis {
+    type ValueType = f64;
+    type FormatOption = DefaultFormatting;
+
+    fn map(&self, v: &f64, (from, to): (i32, i32)) -> i32 {
+        let share = (v - self.range.start) / (self.range.end - self.range.start);
+        (f64::from(from) + share * f64::from(to - from)).round() as i32
+    }
+
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        // Plotters asks for light lines with a larger hint; ours are the same points.
+        if hint.max_num_points() == 0 {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        self.range.clone()
+    }
+}
+
+/// A tick label: integers without a decimal point, other values with as few digits as show them.
+pub(crate) fn tick(v: f64) -> String {
+    let rounded = v.round();
+    if (v - rounded).abs() < 1e-9 {
+        format!("{}", rounded as i64)
+    } else {
+        let s = format!("{v:.2}");
+        s.trim_end_matches('0').to_string()
+    }
+}
+
+/// Round tick values (1, 2, 2.5 or 5 times a power of ten apart), at most about `max` of
+/// them, covering `lo..=hi`.
+pub(crate) fn nice_ticks(lo: f64, hi: f64, max: usize) -> Vec<f64> {
+    let span = (hi - lo).max(1e-9);
+    let raw = span / max.max(1) as f64;
+    let exponent = raw.log10().floor() as i32;
+    let power = 10f64.powi(exponent);
+    let multiple = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .into_iter()
+        .find(|&m| m * power >= raw)
+        .unwrap_or(10.0);
+    let step = multiple * power;
+    // k · multiple / 10^−e is exact where k · multiple · 10^e is not (0.6, not 0.6).
+    let value = |k: i64| {
+        if exponent < 0 {
+            k as f64 * multiple / 10f64.powi(-exponent)
+        } else {
+            k as f64 * step
+        }
+    };
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    (first..=last).map(value).collect()
+}
+
+/// A number in a label: two decimals, with a true minus sign.
+pub(crate) fn number(v: f64) -> String {
+    minus(&format!("{v:.2}"))
+}
+
+/// Typographic minus for negative numbers in labels.
+pub(crate) fn minus(s: &str) -> String {
+    s.replace('-', "−")
+}
+
+/// What stands beside a legend entry's text.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Swatch {
+    /// A line of the colour and width (SVG units).
+    Line { colour: RGBColor, width: u32 },
+    /// A line with a marker on it, as an interaction plot draws its traces.
+    Marked { colour: RGBColor, marker: Marker },
+    /// A filled block, for a shaded region.
+    Fill(RGBColor),
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct LegendEntry {
+    pub label: String,
+    pub swatch: Swatch,
+}
+
+/// Marker shapes, so traces stay apart without colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Marker {
+    Circle,
+    Triangle,
+    Square,
+    Diamond,
+}
+
+pub(crate) const MARKERS: [Marker; 4] = [
+    Marker::Circle,
+    Marker::Triangle,
+    Marker::Square,
+    Marker::Diamond,
+];
+
+/// Draw a marker centred at `at` (in `area`'s coordinates), `r` pixels from centre to edge.
+pub(crate) fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
+    area: &DrawingArea<DB, CT>,
+    marker: Marker,
+    at: CT::From,
+    r: i32,
+    colour: RGBColor,
+) -> Result<(), FigureError> {
+    let fill = colour.filled();
+    let centre = EmptyElement::at(at);
+    match marker {
+        Marker::Circle => area.draw(&(centre + Circle::new((0, 0), r, fill))),
+        Marker::Square => area.draw(&(centre + Rectangle::new([(-r, -r), (r, r)], fill))),
+        Marker::Triangle => {
+            area.draw(&(centre + Polygon::new(vec![(0, -r - 1), (-r - 1, r), (r + 1, r)], fill)))
+        }
+        Marker::Diamond => area.draw(
+            &(centre + Polygon::new(vec![(0, -r - 1), (r + 1, 0), (0, r + 1), (-r - 1, 0)], fill)),
+        ),
+    }
+    .map_err(draw_err)
+}
+
+/// Draw a legend in `area` (beside the plot), optionally under a title, one entry a line.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: Scale,
+    title: Option<&str>,
+    entries: &[LegendEntry],
+    top: i32,
+) -> Result<(), FigureError> {
+    let line_height = s.i(24);
+    let text_x = s.i(36);
+    let mut y = top;
+    if let Some(title) = title {
+        area.draw(&Text::new(title.to_string(), (s.i(4), y), s.text(14)))
+            .map_err(draw_err)?;
+        y += line_height;
+    }
+    for entry in entries {
+        let mid = y + s.i(8);
+        let (x0, x1) = (s.i(4), s.i(28));
+        match entry.swatch {
+            Swatch::Line { colour, width } => area.draw(&PathElement::new(
+                vec![(x0, mid), (x1, mid)],
+                colour.stroke_width(s.px(width)),
+            )),
+            Swatch::Marked { colour, marker } => {
+                area.draw(&PathElement::new(
+                    vec![(x0, mid), (x1, mid)],
+                    colour.stroke_width(s.px(2)),
+                ))
+                .map_err(draw_err)?;
+                draw_marker(area, marker, ((x0 + x1) / 2, mid), s.i(4), colour)?;
+                Ok(())
+            }
+            Swatch::Fill(colour) => area.draw(&Rectangle::new(
+                [(x0, mid - s.i(7)), (x1, mid + s.i(7))],
+                colour.filled(),
+            )),
+        }
+        .map_err(draw_err)?;
+        area.draw(&Text::new(entry.label.clone(), (text_x, y), s.text(14)))
+            .map_err(draw_err)?;
+        y += line_height;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_print_integers_without_a_decimal_point() {
+        assert_eq!(tick(5.0), "5");
+        assert_eq!(tick(-10.0), "-10");
+        assert_eq!(tick(2.5), "2.5");
+        assert_eq!(tick(0.25), "0.25");
+        assert_eq!(number(-2.581333), "−2.58");
+    }
+
+    #[test]
+    fn nice_ticks_are_round_and_cover_the_range() {
+        assert_eq!(nice_ticks(0.0, 29.7, 8), [0.0, 5.0, 10.0, 15.0, 20.0, 25.0]);
+        assert_eq!(
+            nice_ticks(-6.1, 13.0, 8),
+            [-5.0, -2.5, 0.0, 2.5, 5.0, 7.5, 10.0, 12.5]
+        );
+        assert_eq!(nice_ticks(0.0, 1.0, 5), [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+    }
+}
