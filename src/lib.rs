@@ -7,6 +7,7 @@
 pub mod arm;
 pub mod attention;
 pub mod cli;
+pub mod cmd;
 pub mod driver;
 pub mod experiment;
 pub mod feedback;
@@ -17,6 +18,7 @@ pub mod paper_results;
 pub mod policy;
 pub mod profile;
 pub mod record;
+pub mod reproduce;
 pub mod rng;
 pub mod session;
 pub mod stats;

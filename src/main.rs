@@ -41,6 +41,8 @@ enum Command {
     Autoplay(AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(amps_lab::experiment::cli::ExperimentArgs),
+    /// The paper's table from its raw data beside R's values, and by simulation, with verdicts.
+    Reproduce(amps_lab::cmd::reproduce::ReproduceArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
     Stats(amps_lab::stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
@@ -81,6 +83,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         .into()),
         Some(Command::Autoplay(a)) => autoplay(a),
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
+        Some(Command::Reproduce(a)) => amps_lab::cmd::reproduce::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
         #[cfg(feature = "tui")]

@@ -49,6 +49,7 @@ pub fn best_score(max_steps: u32, grid: u16) -> f64 {
 pub fn learning_curves(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> LearningCurves {
     LearningCurves {
         episodes: spec.episodes,
+        y_min: 0.0,
         y_max: best_score(spec.max_steps, spec.grid),
         y_label: format!(
             "Score ({} − steps if the goal was reached, else 0)",

@@ -15,7 +15,9 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearningCurves {
     pub episodes: u32,
-    /// The highest value the measure can take; the axis leaves room above it.
+    /// The range the measure can take: intervals are drawn clipped to it (a t interval of
+    /// few runs can reach below a score of 0), and the axis leaves room above `y_max`.
+    pub y_min: f64,
     pub y_max: f64,
     /// The y-axis title, e.g. "Score (40 − steps if the goal was reached, else 0)".
     pub y_label: String,
@@ -75,7 +77,7 @@ impl LearningCurves {
         let highest = self
             .series
             .iter()
-            .flat_map(|s| s.upper.iter().chain(&s.mean))
+            .flat_map(|s| &s.mean)
             .fold(self.y_max, |a, &b| a.max(b));
         // Headroom, so that no curve touches the frame.
         highest * 1.06
@@ -85,12 +87,12 @@ impl LearningCurves {
         let lowest = self
             .series
             .iter()
-            .flat_map(|s| s.lower.iter().chain(&s.mean))
-            .fold(0.0f64, |a, &b| a.min(b));
-        if lowest < 0.0 {
+            .flat_map(|s| &s.mean)
+            .fold(self.y_min, |a, &b| a.min(b));
+        if lowest < self.y_min {
             lowest - 0.06 * (self.y_top() - lowest)
         } else {
-            0.0
+            self.y_min
         }
     }
 
@@ -150,7 +152,11 @@ impl Plot for LearningCurves {
                 "a learning curve needs series and episodes",
             ));
         }
+        finite("y_min", self.y_min)?;
         finite("y_max", self.y_max)?;
+        if self.y_min >= self.y_max {
+            return Err(FigureError::Empty("y_min must be below y_max"));
+        }
         for s in &self.series {
             let n = self.episodes as usize;
             if s.mean.len() != n || s.lower.len() != n || s.upper.len() != n {
@@ -230,8 +236,12 @@ impl Plot for LearningCurves {
         for (i, series) in self.series.iter().enumerate() {
             let edge = series_colour(i).mix(0.7).stroke_width(s.px(1));
             for bound in [&series.lower, &series.upper] {
+                let clipped: Vec<f64> = bound
+                    .iter()
+                    .map(|v| v.clamp(self.y_min, self.y_max))
+                    .collect();
                 chart
-                    .draw_series(LineSeries::new(at(bound), edge))
+                    .draw_series(LineSeries::new(at(&clipped), edge))
                     .map_err(draw_err)?;
             }
         }

@@ -151,9 +151,10 @@ impl Plot for ForestPlot {
             ))
             .map_err(draw_err)?;
         let cap = 0.12;
+        // One colour: rows are one measure, not categories to tell apart.
+        let colour = series_colour(0);
         for (i, r) in self.rows.iter().enumerate() {
             let y = (n - 1 - i) as f64;
-            let colour = series_colour(i);
             let stroke = colour.stroke_width(s.px(2));
             for segment in [
                 [(r.lower, y), (r.upper, y)],

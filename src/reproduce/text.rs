@@ -1,0 +1,81 @@
+//! The reproduction as the text `amps-lab reproduce` prints: each table, then its verdicts.
+
+use super::{ALGORITHMS, AlgorithmRow, Reproduction, Verdict};
+use std::fmt;
+
+fn table(f: &mut fmt::Formatter<'_>, rows: &[AlgorithmRow], with_paper: bool) -> fmt::Result {
+    writeln!(
+        f,
+        "  {:<12} {:>5}  {:>20}  {:>16}  {:>20}",
+        "algorithm", "runs", "score per run M (SD)", "95% CI of M", "paper AUC M (SD)"
+    )?;
+    for (row, reference) in rows.iter().zip(&ALGORITHMS) {
+        writeln!(
+            f,
+            "  {:<12} {:>5}  {:>20}  {:>16}  {:>20}",
+            row.algorithm,
+            row.runs,
+            format!("{:.4} ({:.4})", row.per_run_mean, row.per_run_sd),
+            format!("[{:.2}, {:.2}]", row.interval.0, row.interval.1),
+            format!("{:.4} ({:.4})", row.auc_mean, row.auc_sd),
+        )?;
+        if with_paper {
+            writeln!(
+                f,
+                "  {:<12} {:>5}  {:>20}  {:>16}  {:>20}",
+                "  R / paper",
+                15,
+                format!(
+                    "{} ({})",
+                    reference.per_run_mean.value, reference.per_run_sd.value
+                ),
+                format!("[{}, {}]", reference.interval.0, reference.interval.1),
+                format!("{} ({})", reference.auc_mean.value, reference.auc_sd.value),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn verdicts(f: &mut fmt::Formatter<'_>, verdicts: &[Verdict]) -> fmt::Result {
+    for v in verdicts {
+        let answer = if v.holds { "yes" } else { "NO" };
+        writeln!(f, "  {}: {answer} (found {})", v.claim, v.found)?;
+    }
+    Ok(())
+}
+
+impl fmt::Display for Reproduction {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "The paper's table from its own raw results (embedded), beside the R reference values"
+        )?;
+        table(f, &self.paper.rows, true)?;
+        writeln!(f)?;
+        writeln!(
+            f,
+            "Verdicts (AUC and the paper's ANOVA, Tukey, Welch and Levene: 150 run-averaged \
+             episode values; per-run: 45 per-run mean scores)"
+        )?;
+        verdicts(f, &self.paper.verdicts)?;
+        for s in &self.simulations {
+            writeln!(f)?;
+            writeln!(
+                f,
+                "Simulation, profile {}: {} runs per algorithm, seed {}",
+                s.profile, s.runs, s.seed
+            )?;
+            table(f, &s.rows, false)?;
+            writeln!(f)?;
+            writeln!(f, "Verdicts")?;
+            verdicts(f, &s.verdicts)?;
+        }
+        writeln!(f)?;
+        writeln!(
+            f,
+            "{} of {} verdicts hold",
+            self.verdicts_holding, self.verdicts_total
+        )
+    }
+}
