@@ -23,7 +23,7 @@ pub use figures::FIGURE_STEMS;
 
 /// A value the paper reports and the number of significant digits it is compared to (as many
 /// as R printed, fewer where the last printed digits are below R's own accuracy).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
     pub value: f64,
     pub digits: i32,

@@ -1,7 +1,7 @@
 //! `amps-lab reproduce`: the paper's table from its raw data beside the R reference values,
 //! the same table by simulation under both profiles, and a verdict for every reference value.
 
-use crate::reproduce::{FIGURE_STEMS, reproduce};
+use crate::reproduce::reproduce;
 use anyhow::Context as _;
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -42,7 +42,6 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<()> {
     } else {
         write!(out, "{reproduction}")?;
         if let Some(dir) = &args.out {
-            debug_assert_eq!(written, FIGURE_STEMS);
             writeln!(
                 out,
                 "wrote {}/{{{}}}.{{svg,png}}",

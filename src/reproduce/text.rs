@@ -1,6 +1,7 @@
 //! The reproduction as the text `amps-lab reproduce` prints: each table, then its verdicts.
 
 use super::{ALGORITHMS, AlgorithmRow, Reproduction, Verdict};
+use crate::stats::Analysis;
 use std::fmt;
 
 fn table(f: &mut fmt::Formatter<'_>, rows: &[AlgorithmRow], with_paper: bool) -> fmt::Result {
@@ -37,6 +38,31 @@ fn table(f: &mut fmt::Formatter<'_>, rows: &[AlgorithmRow], with_paper: bool) ->
     Ok(())
 }
 
+/// The simulation's tests on per-run scores, one line each.
+fn statistics(f: &mut fmt::Formatter<'_>, a: &Analysis) -> fmt::Result {
+    let anova = &a.anova;
+    writeln!(
+        f,
+        "  per-run ANOVA F({}, {}) = {:.2}, p = {:.3e}; Welch F({:.0}, {:.2}) = {:.2}, p = {:.3e}",
+        anova.df_between,
+        anova.df_within,
+        anova.f,
+        anova.p,
+        a.welch.df1,
+        a.welch.df2,
+        a.welch.f,
+        a.welch.p
+    )?;
+    for c in &a.tukey {
+        writeln!(
+            f,
+            "  Tukey {} − {}: {:.4} [{:.4}, {:.4}], p = {:.3e}",
+            c.b, c.a, c.diff, c.lower, c.upper, c.p
+        )?;
+    }
+    Ok(())
+}
+
 fn verdicts(f: &mut fmt::Formatter<'_>, verdicts: &[Verdict]) -> fmt::Result {
     for v in verdicts {
         let answer = if v.holds { "yes" } else { "NO" };
@@ -67,6 +93,7 @@ impl fmt::Display for Reproduction {
                 s.profile, s.runs, s.seed
             )?;
             table(f, &s.rows, false)?;
+            statistics(f, &s.per_run_analysis)?;
             writeln!(f)?;
             writeln!(f, "Verdicts")?;
             verdicts(f, &s.verdicts)?;

@@ -122,17 +122,8 @@ pub(crate) trait Plot {
 
 /// Draw `plot` as SVG (at its size) and as PNG (at its size × [`PNG_SCALE`]).
 pub(crate) fn render(plot: &impl Plot) -> Result<Figure, FigureError> {
-    plot.check()?;
-    register_bundled_font()?;
-    let size = plot.size();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_err)?;
-        plot.draw(&root, Scale(1))?;
-        root.present().map_err(draw_err)?;
-    }
-    let (w, h) = (size.0 * PNG_SCALE, size.1 * PNG_SCALE);
+    let svg = render_svg_only(plot)?;
+    let (w, h) = (plot.size().0 * PNG_SCALE, plot.size().1 * PNG_SCALE);
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
