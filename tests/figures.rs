@@ -266,10 +266,10 @@ fn a_cell_has_the_t_interval_of_its_values() {
 fn figures_refuse_data_they_cannot_draw() {
     let mut empty = curves();
     empty.series.clear();
-    assert!(matches!(empty.render(), Err(FigureError::Empty(_))));
+    assert!(matches!(empty.render(), Err(FigureError::Invalid(_))));
     let mut short = curves();
     short.series[1].upper.pop();
-    assert!(matches!(short.render(), Err(FigureError::Empty(_))));
+    assert!(matches!(short.render(), Err(FigureError::Invalid(_))));
     let mut nan = curves();
     nan.series[0].mean[3] = f64::NAN;
     let e = nan.render().unwrap_err();
@@ -281,7 +281,7 @@ fn figures_refuse_data_they_cannot_draw() {
 
     let mut no_rows = forest();
     no_rows.rows.clear();
-    assert!(matches!(no_rows.render(), Err(FigureError::Empty(_))));
+    assert!(matches!(no_rows.render(), Err(FigureError::Invalid(_))));
     let mut infinite = forest();
     infinite.rows[2].upper = f64::INFINITY;
     assert!(matches!(
@@ -291,7 +291,7 @@ fn figures_refuse_data_they_cannot_draw() {
 
     let mut ragged = interaction();
     ragged.traces[0].cells.pop();
-    assert!(matches!(ragged.render(), Err(FigureError::Empty(_))));
+    assert!(matches!(ragged.render(), Err(FigureError::Invalid(_))));
 }
 
 #[test]

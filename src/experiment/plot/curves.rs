@@ -148,19 +148,19 @@ impl Plot for LearningCurves {
 
     fn check(&self) -> Result<(), FigureError> {
         if self.series.is_empty() || self.episodes == 0 {
-            return Err(FigureError::Empty(
+            return Err(FigureError::Invalid(
                 "a learning curve needs series and episodes",
             ));
         }
         finite("y_min", self.y_min)?;
         finite("y_max", self.y_max)?;
         if self.y_min >= self.y_max {
-            return Err(FigureError::Empty("y_min must be below y_max"));
+            return Err(FigureError::Invalid("y_min must be below y_max"));
         }
         for s in &self.series {
             let n = self.episodes as usize;
             if s.mean.len() != n || s.lower.len() != n || s.upper.len() != n {
-                return Err(FigureError::Empty(
+                return Err(FigureError::Invalid(
                     "every series needs one mean, lower and upper per episode",
                 ));
             }

@@ -81,7 +81,7 @@ impl Plot for ForestPlot {
 
     fn check(&self) -> Result<(), FigureError> {
         if self.rows.is_empty() {
-            return Err(FigureError::Empty("a forest plot needs at least one row"));
+            return Err(FigureError::Invalid("a forest plot needs at least one row"));
         }
         for r in &self.rows {
             for v in [r.diff, r.lower, r.upper] {

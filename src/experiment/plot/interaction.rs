@@ -85,13 +85,15 @@ impl Plot for Interaction {
 
     fn check(&self) -> Result<(), FigureError> {
         if self.traces.is_empty() || self.x_levels.is_empty() {
-            return Err(FigureError::Empty(
+            return Err(FigureError::Invalid(
                 "an interaction plot needs levels and traces",
             ));
         }
         for t in &self.traces {
             if t.cells.len() != self.x_levels.len() {
-                return Err(FigureError::Empty("every trace needs one cell per x level"));
+                return Err(FigureError::Invalid(
+                    "every trace needs one cell per x level",
+                ));
             }
             for c in &t.cells {
                 for v in [c.mean, c.lower, c.upper] {

@@ -50,8 +50,9 @@ pub struct Figure {
 /// Why a figure could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
-    #[error("nothing to draw: {0}")]
-    Empty(&'static str),
+    /// Data of the wrong shape: nothing to draw, lengths that disagree, an empty range.
+    #[error("cannot draw: {0}")]
+    Invalid(&'static str),
     #[error("{what} is not a finite number ({value})")]
     NotFinite { what: String, value: f64 },
     #[error("the bundled font could not be loaded")]
