@@ -17,6 +17,7 @@ pub mod paper_results;
 pub mod policy;
 pub mod profile;
 pub mod record;
+pub mod reproduce;
 pub mod rng;
 pub mod session;
 pub mod stats;

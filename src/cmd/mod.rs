@@ -9,6 +9,7 @@ pub mod autoplay;
 pub mod completions;
 pub mod config;
 pub mod replay;
+pub mod reproduce;
 pub mod stats;
 #[cfg(feature = "tui")]
 pub mod teach;
@@ -48,6 +49,9 @@ pub enum Command {
     Autoplay(autoplay::Args),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
     Experiment(crate::experiment::cli::ExperimentArgs),
+    /// The paper's table from its own raw results beside its R values, and the same table by
+    /// simulation under both profiles, with a verdict for every number.
+    Reproduce(reproduce::ReproduceArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
     Stats(stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
@@ -78,6 +82,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Teach(a)) => teach::run(a, &config),
         Some(Command::Autoplay(a)) => autoplay::run(a, &config),
         Some(Command::Experiment(a)) => crate::experiment::cli::run(a),
+        Some(Command::Reproduce(a)) => reproduce::run(a),
         Some(Command::Stats(a)) => stats::run(a),
         Some(Command::Replay(a)) => replay::run(a, &config),
         Some(Command::Sessions(a)) => crate::record::cli::run_sessions(&a),
