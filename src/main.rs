@@ -44,9 +44,9 @@ enum Command {
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
     Stats(amps_lab::stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
-    Replay(amps_lab::record::cli::ReplayArgs),
+    Replay(amps_lab::cmd::replay::ReplayArgs),
     /// List the recorded sessions in a folder.
-    Sessions(amps_lab::record::cli::SessionsArgs),
+    Sessions(amps_lab::cmd::sessions::SessionsArgs),
     /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
     Arm(amps_lab::arm::cli::ArmArgs),
     /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
@@ -65,7 +65,12 @@ fn autoplay(a: AutoplayArgs) -> anyhow::Result<()> {
     amps_lab::live::run_headless(driver)
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    if let Some(Command::Replay(a)) = &cli.command
+        && a.verify
+    {
+        return amps_lab::cmd::replay::run_verify(a);
+    }
     match cli.command {
         #[cfg(feature = "tui")]
         Some(Command::Teach(a)) => amps_lab::tui::run(Mode::Teach, &a.live, &a.console),
@@ -82,7 +87,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Autoplay(a)) => autoplay(a),
         Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
-        Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
         #[cfg(feature = "tui")]
         Some(Command::Replay(a)) => amps_lab::tui::run_replay(&a),
         #[cfg(not(feature = "tui"))]
@@ -90,10 +94,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             "this build has no console (built without the `tui` feature); use --verify",
         )
         .into()),
-        Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
+        Some(Command::Sessions(a)) => amps_lab::cmd::sessions::run(&a),
         Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
         Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),
     }
+    .map(|()| ExitCode::SUCCESS)
 }
 
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
@@ -106,7 +111,7 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         // A closed pipe (`amps-lab … | head`) is the reader's choice, not a failure.
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {

@@ -186,8 +186,11 @@ fn unknown_fields_and_events_from_newer_minor_versions_are_ignored() {
                 "{\"event\":\"step\",\"gaze\":0.5,",
                 1,
             ));
-            out.push('\n');
-            out.push_str("{\"event\":\"heartbeat\",\"t\":1}");
+            // Nothing may follow the end, not even an unknown event.
+            if !l.starts_with("{\"event\":\"end\"") {
+                out.push('\n');
+                out.push_str("{\"event\":\"heartbeat\",\"t\":1}");
+            }
         }
         out.push('\n');
     }

@@ -2,13 +2,13 @@
 //! boundaries and summaries, built in one streaming pass without parsing step lines (only the
 //! few that close an episode). Seeking to any step then reads at most one episode's lines.
 
-use super::reader::{ReadError, SessionReader, parse_event};
+use super::lines::{LineError, Lines, MAX_LINE};
+use super::reader::{Content, ReadError, SessionReader, open_regular, parse_event};
 use super::{EndReason, Event, Header};
 use crate::arm::ArmState;
 use crate::session::{Applied, EpisodeSummary, StepOutcome};
 use crate::task::Cell;
-use std::fs::File;
-use std::io::{BufRead, BufReader, Seek, SeekFrom};
+use std::io::{Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 /// One episode's place in the file.
@@ -44,6 +44,8 @@ pub struct SessionIndex {
     pub end: Option<EndInfo>,
     /// A last line cut off mid-write (its line number).
     pub truncated: Option<u64>,
+    /// Where the file is damaged, if it is; nothing after it is indexed.
+    pub damage: Option<Damage>,
 }
 
 /// Everything the replay screen shows at one step.
@@ -60,8 +62,19 @@ pub struct ReplayFrame {
     pub labels_given: u64,
 }
 
+/// Where a file stops being a valid session: the index holds what came before it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Damage {
+    /// 1-based line number.
+    pub line: u64,
+    /// The whole message, naming the file and the line (control characters escaped).
+    pub message: String,
+}
+
 impl SessionIndex {
-    /// Index a session file in one pass.
+    /// Index a session file in one pass. A file that cannot be opened or has no valid header
+    /// is an error; damage further on ends the index there and is kept in `damage`, so what
+    /// came before it can still be shown.
     pub fn build(path: &Path) -> Result<SessionIndex, ReadError> {
         let mut reader = SessionReader::open(path)?;
         let header = reader.header().clone();
@@ -77,59 +90,67 @@ impl SessionIndex {
             key_labels: 0,
             end: None,
             truncated: None,
+            damage: None,
         };
         let finder = memchr::memmem::Finder::new(b"\"episode_end\":");
         while let Some(raw) = reader.next_line() {
-            let raw = raw?;
-            match raw.kind() {
-                Some(b"step") => {
-                    if idx
-                        .episodes
-                        .last()
-                        .is_some_and(|e| e.first_step == idx.steps())
-                    {
-                        idx.episodes.last_mut().expect("never empty").first_line = raw.line;
-                    }
-                    idx.step_offsets.push(raw.offset);
-                    if let Some(at) = finder.find(raw.bytes) {
-                        let (line, bytes) = (raw.line, raw.bytes.to_vec());
-                        if let Some(summary) =
-                            episode_end(path, line, &bytes, at + finder.needle().len())?
-                        {
-                            let last = idx.episodes.last_mut().expect("never empty");
-                            last.summary = Some(summary);
-                            idx.episodes.push(EpisodeSpan {
-                                first_step: idx.steps(),
-                                first_line: line + 1,
-                                summary: None,
-                            });
-                        }
-                    }
-                }
-                Some(b"input") => {
-                    let (line, bytes) = (raw.line, raw.bytes.to_vec());
-                    if let Event::Input(a) = parse_event(path, line, &bytes)? {
-                        idx.key_labels += u64::from(is_verdict_label(&a));
-                    }
-                }
-                Some(b"end") => {
-                    let (line, bytes) = (raw.line, raw.bytes.to_vec());
-                    if let Event::End(super::EndRecord {
-                        reason,
-                        steps,
-                        episodes,
-                        labels,
-                    }) = parse_event(path, line, &bytes)?
-                    {
-                        idx.end = Some(EndInfo {
-                            reason,
-                            steps,
-                            episodes,
-                            labels,
+            let raw = match raw {
+                Ok(raw) => raw,
+                Err(e) => match e.damaged_line() {
+                    Some(line) => {
+                        idx.damage = Some(Damage {
+                            line,
+                            message: e.to_string(),
                         });
+                        break;
                     }
+                    None => return Err(e),
+                },
+            };
+            let summary = match raw.content {
+                Content::Step { .. } => match finder.find(raw.bytes) {
+                    Some(at) => episode_end(path, raw.line, raw.bytes, at + finder.needle().len()),
+                    None => Ok(None),
+                },
+                Content::Event(Event::Step(out)) => Ok(out.episode_end),
+                Content::Event(Event::Input(a)) => {
+                    idx.key_labels += u64::from(is_verdict_label(&a));
+                    continue;
                 }
-                _ => {}
+                Content::Event(Event::End(e)) => {
+                    idx.end = Some(EndInfo {
+                        reason: e.reason,
+                        steps: e.steps,
+                        episodes: e.episodes,
+                        labels: e.labels,
+                    });
+                    continue;
+                }
+                _ => continue,
+            };
+            let summary = match summary {
+                Ok(summary) => summary,
+                Err(e) => {
+                    idx.damage = Some(Damage {
+                        line: raw.line,
+                        message: e.to_string(),
+                    });
+                    break;
+                }
+            };
+            let steps = idx.steps();
+            let last = idx.episodes.last_mut().expect("never empty");
+            if last.first_step == steps {
+                last.first_line = raw.line;
+            }
+            idx.step_offsets.push(raw.offset);
+            if let Some(summary) = summary {
+                idx.episodes.last_mut().expect("never empty").summary = Some(summary);
+                idx.episodes.push(EpisodeSpan {
+                    first_step: idx.steps(),
+                    first_line: raw.line + 1,
+                    summary: None,
+                });
             }
         }
         idx.truncated = reader.truncated();
@@ -178,38 +199,43 @@ impl SessionIndex {
             .filter_map(|s| s.summary)
             .map(|s| u64::from(s.labels))
             .sum();
-        let file = File::open(&self.path).map_err(|source| ReadError::Io {
+        let io = |source| ReadError::Io {
             path: self.path.clone(),
             source,
-        })?;
-        let mut r = BufReader::new(file);
+        };
+        let mut file = open_regular(&self.path)?;
         let offset = self.step_offsets.get(first as usize).copied().unwrap_or(0);
-        r.seek(SeekFrom::Start(offset))
-            .map_err(|source| ReadError::Io {
-                path: self.path.clone(),
-                source,
-            })?;
+        file.seek(SeekFrom::Start(offset)).map_err(io)?;
+        let mut lines = Lines::new(file, offset);
         let mut frame: Option<ReplayFrame> = None;
         // Every episode starts at the grid's start, (0, 0).
         let mut trail = vec![Cell::new(0, 0)];
         let mut labels = labels_before;
         let mut inputs = Vec::new();
-        let mut buf = Vec::new();
         let mut step = first;
         let mut line = self.episodes[e].first_line;
         loop {
-            buf.clear();
-            let n = r
-                .read_until(b'\n', &mut buf)
-                .map_err(|source| ReadError::Io {
+            let read = match lines.next_line() {
+                Ok(Some(l)) if l.newline => parse_event(
+                    &self.path,
+                    line,
+                    l.bytes.strip_suffix(b"\r").unwrap_or(l.bytes),
+                ),
+                Ok(_) => break,
+                Err(LineError::Io(source)) => Err(io(source)),
+                Err(LineError::TooLong) => Err(ReadError::Damaged {
                     path: self.path.clone(),
-                    source,
-                })?;
-            if n == 0 || buf.last() != Some(&b'\n') {
-                break;
-            }
-            let event = parse_event(&self.path, line, &buf[..buf.len() - 1])?;
+                    line,
+                    what: format!("a line longer than {MAX_LINE} bytes"),
+                }),
+            };
             line += 1;
+            let event = match read {
+                Ok(event) => event,
+                // The step was found; what follows it is not needed.
+                Err(_) if frame.is_some() => break,
+                Err(e) => return Err(e),
+            };
             match event {
                 Event::Step(out) => {
                     if frame.is_some() {
@@ -253,10 +279,10 @@ impl SessionIndex {
                 _ => {}
             }
         }
-        frame.ok_or_else(|| ReadError::BadLine {
+        frame.ok_or_else(|| ReadError::NoSuchStep {
             path: self.path.clone(),
-            line: 0,
-            message: format!("step {k} is not in the file ({} steps)", self.steps()),
+            step: k,
+            steps: self.steps(),
         })
     }
 }

@@ -2,11 +2,12 @@
 //! happen so a crash loses at most the event being written. The format is documented in
 //! `sessions/README.md`.
 //!
-//! Versioning: `version` is `MAJOR.MINOR`. A reader accepts any minor version of its major
-//! (unknown fields and unknown event kinds are ignored) and refuses a newer major.
+//! Versioning: `version` is `MAJOR.MINOR`, parsed strictly. A reader accepts any minor version
+//! of its major (unknown fields and unknown event kinds are ignored) and refuses another major.
 
-pub mod cli;
 pub mod index;
+pub mod lines;
+pub mod listing;
 pub mod reader;
 pub mod verify;
 pub mod writer;
@@ -144,6 +145,30 @@ pub fn encode_step(out: &StepOutcome, buf: &mut Vec<u8>) {
     buf.push(b'\n');
 }
 
+/// `text` with its control characters (C0, DEL, C1: what a terminal acts on) written as
+/// escapes, for anything that prints what a file holds.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// A path for a message: lossy UTF-8 with control characters escaped.
+pub fn shown(path: &std::path::Path) -> String {
+    escape_controls(&path.to_string_lossy()).into_owned()
+}
+
 /// RFC 3339 UTC with seconds, from the system clock (headers and file names only — nothing a
 /// result depends on).
 pub fn utc_timestamp(t: std::time::SystemTime) -> String {
@@ -192,6 +217,21 @@ mod tests {
             encode_step(&out, &mut b);
             assert_eq!(a, b);
         }
+    }
+
+    #[test]
+    fn control_characters_are_escaped_and_other_text_kept() {
+        assert_eq!(
+            escape_controls("\u{1b}]0;pwned\u{7}\u{1b}[2J"),
+            "\\u{1b}]0;pwned\\u{7}\\u{1b}[2J"
+        );
+        assert_eq!(escape_controls("a\nb\tc\rd"), "a\\nb\\tc\\rd");
+        // DEL and the C1 CSI (U+009B) act on terminals too.
+        assert_eq!(escape_controls("\u{7f}\u{9b}"), "\\u{7f}\\u{9b}");
+        assert!(matches!(
+            escape_controls("paper-amps é 7×7"),
+            std::borrow::Cow::Borrowed("paper-amps é 7×7")
+        ));
     }
 
     #[test]

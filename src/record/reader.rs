@@ -1,37 +1,78 @@
-//! Reading session files, streamed line by line (a 2 GB file is never held in memory).
-//! Errors name the file, the line and, for a malformed event, the field.
+//! Reading session files as a stream of checked events, one bounded line at a time (a 2 GB
+//! file is never held in memory, nor a line longer than [`MAX_LINE`]).
+//!
+//! Every line is checked as it is read: it must be an event (a cut-off **last** line is what a
+//! crash leaves and only stops the reading), and the events must follow the order the recorder
+//! writes them in (see [`Sequence`]). Anything else is [`ReadError::Damaged`], naming the line.
+//! Errors name the file, and whatever they quote from it has its control characters escaped.
 
-use super::{Event, FORMAT, Header, MAJOR};
+use super::lines::{LineError, Lines, MAX_LINE};
+use super::{Event, FORMAT, Header, MAJOR, escape_controls, shown};
 use std::fs::File;
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-/// A session file that cannot be read.
+/// A session file that cannot be read, or is damaged.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {}: {source}", shown(.path))]
     Io {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{path} is empty: not a session file")]
+    #[error("{} is {kind}, not a regular file: only regular files are read as sessions", shown(.path))]
+    NotRegular { path: PathBuf, kind: &'static str },
+    #[error("{} is empty: not a session file", shown(.path))]
     Empty { path: PathBuf },
-    #[error("{path} is not an amps-lab session file: {why}")]
+    #[error("{} is not an amps-lab session file: {why}", shown(.path))]
     NotASession { path: PathBuf, why: String },
     #[error(
-        "{path} was written by a newer amps-lab (session format {found}); this build reads format {MAJOR}.x"
+        "{} was written by a newer amps-lab (session format {found}); this build reads format {MAJOR}.x",
+        shown(.path)
     )]
     NewerMajor { path: PathBuf, found: String },
-    #[error("{path}, line {line}: {message}")]
-    BadLine {
+    /// A line that is not a valid event where one must be, or events out of order.
+    #[error("{} is damaged at line {line}: {what}", shown(.path))]
+    Damaged {
         path: PathBuf,
+        /// 1-based; the header is line 1.
         line: u64,
-        message: String,
+        what: String,
+    },
+    /// A replay asked for a step past the indexed ones (`step` is the 0-based index).
+    #[error("{}: step {} is not in the file ({steps} steps)", shown(.path), .step + 1)]
+    NoSuchStep {
+        path: PathBuf,
+        step: u64,
+        steps: u64,
     },
 }
 
-/// One raw event line.
-#[derive(Debug, Clone, Copy)]
+impl ReadError {
+    /// The damaged line, when the file is a session that is damaged.
+    pub fn damaged_line(&self) -> Option<u64> {
+        match self {
+            ReadError::Damaged { line, .. } => Some(*line),
+            _ => None,
+        }
+    }
+}
+
+/// What a checked line holds. Not boxed: the common variant is the small one, and a box would
+/// cost an allocation for every other line.
+#[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum Content {
+    /// A step line in the layout this build writes, not parsed (readers compare or scan its
+    /// bytes); its index, read from the line's start, is in order.
+    Step { index: u64 },
+    /// Any other event, parsed (a step in another layout too).
+    Event(Event),
+    /// An event kind from a newer minor version: valid JSON, ignored.
+    Unknown,
+}
+
+/// One checked event line.
+#[derive(Debug, Clone)]
 pub struct RawLine<'a> {
     /// 1-based line number in the file (the header is line 1).
     pub line: u64,
@@ -39,103 +80,346 @@ pub struct RawLine<'a> {
     pub offset: u64,
     /// The line without its newline.
     pub bytes: &'a [u8],
+    pub content: Content,
 }
 
-impl RawLine<'_> {
-    /// The event kind from the line's prefix, without parsing (`{"event":"step",…`).
-    pub fn kind(&self) -> Option<&[u8]> {
-        let rest = self.bytes.strip_prefix(b"{\"event\":\"")?;
-        let end = memchr::memchr(b'"', rest)?;
-        Some(&rest[..end])
-    }
+/// The start of every step line this build writes; the index follows.
+const STEP_PREFIX: &[u8] = b"{\"event\":\"step\",\"index\":";
+
+/// The event kind from a line's prefix, without parsing (`{"event":"step",…`).
+pub fn kind_of(bytes: &[u8]) -> Option<&[u8]> {
+    let rest = bytes.strip_prefix(b"{\"event\":\"")?;
+    let end = memchr::memchr(b'"', rest)?;
+    Some(&rest[..end])
 }
 
-/// Parse one event line; the message names the field that is wrong. Each kind is read as
-/// its own struct (the `event` key is ignored there), which keeps field paths in errors.
+/// Parse one event line; the message names the field that is wrong. Each kind is read as its
+/// own struct (the `event` key is ignored there), which keeps field paths in errors.
 pub fn parse_event(path: &Path, line: u64, bytes: &[u8]) -> Result<Event, ReadError> {
-    let kind = RawLine {
-        line,
-        offset: 0,
-        bytes,
+    let damaged = |what| damaged(path, line, what);
+    match kind_of(bytes) {
+        Some(b"step") => parse_as(bytes).map(Event::Step),
+        Some(b"input") => parse_as(bytes).map(Event::Input),
+        Some(b"step-failed") => parse_as(bytes).map(Event::StepFailed),
+        Some(b"arm") => parse_as(bytes).map(Event::Arm),
+        Some(b"arm-fault") => parse_as(bytes).map(Event::ArmFault),
+        Some(b"end") => parse_as(bytes).map(Event::End),
+        _ => parse_as(bytes),
     }
-    .kind()
-    .map(<[u8]>::to_vec);
-    match kind.as_deref() {
-        Some(b"step") => parse_as(path, line, bytes).map(Event::Step),
-        Some(b"input") => parse_as(path, line, bytes).map(Event::Input),
-        Some(b"step-failed") => parse_as(path, line, bytes).map(Event::StepFailed),
-        Some(b"arm") => parse_as(path, line, bytes).map(Event::Arm),
-        Some(b"arm-fault") => parse_as(path, line, bytes).map(Event::ArmFault),
-        Some(b"end") => parse_as(path, line, bytes).map(Event::End),
-        _ => parse_as(path, line, bytes),
-    }
+    .map_err(damaged)
 }
 
-fn parse_as<T: serde::de::DeserializeOwned>(
-    path: &Path,
-    line: u64,
-    bytes: &[u8],
-) -> Result<T, ReadError> {
+/// Deserialize `bytes` as a `T`; the error names the field that is wrong.
+fn parse_as<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
     let de = &mut serde_json::Deserializer::from_slice(bytes);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
-        let message = if field.is_empty() || field == "." {
+        if inner.is_syntax() || inner.is_eof() {
+            format!("not JSON ({inner})")
+        } else if field.is_empty() || field == "." {
             inner.to_string()
         } else {
             format!("field '{field}': {inner}")
-        };
-        ReadError::BadLine {
-            path: path.into(),
-            line,
-            message,
         }
     })
 }
 
-/// Streams the events of a session file after its header.
+fn damaged(path: &Path, line: u64, what: String) -> ReadError {
+    ReadError::Damaged {
+        path: path.into(),
+        line,
+        what: escape_controls(&what).into_owned(),
+    }
+}
+
+/// Open `path` if it is a regular file (a FIFO would block, a device never end).
+pub fn open_regular(path: &Path) -> Result<File, ReadError> {
+    let io = |source| ReadError::Io {
+        path: path.into(),
+        source,
+    };
+    let not_regular = |t: std::fs::FileType| ReadError::NotRegular {
+        path: path.into(),
+        kind: file_kind(t),
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_regular(meta.file_type()));
+    }
+    let file = File::open(path).map_err(io)?;
+    // Checked again on the open file, in case the name was replaced in between.
+    let meta = file.metadata().map_err(io)?;
+    if !meta.is_file() {
+        return Err(not_regular(meta.file_type()));
+    }
+    Ok(file)
+}
+
+/// What a file that is not a regular file is, for messages.
+pub fn file_kind(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// The order the recorder writes events in, checked line by line: step indices count up from
+/// 0; in a session with an arm each step is followed by exactly one `arm` event with the new
+/// step count, and a session without one has no arm events; inputs, failed steps and arm
+/// faults come between steps and count the steps before them; `end` counts every step, and
+/// nothing follows it.
+#[derive(Debug, Clone)]
+pub struct Sequence {
+    has_arm: bool,
+    steps: u64,
+    /// The line of a step whose `arm` event is still to come.
+    arm_due: Option<u64>,
+    /// The line of the `end` event.
+    ended: Option<u64>,
+}
+
+impl Sequence {
+    pub fn new(header: &Header) -> Sequence {
+        Sequence {
+            has_arm: header.arm.kind != "none",
+            steps: 0,
+            arm_due: None,
+            ended: None,
+        }
+    }
+
+    /// Steps seen so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn step(&mut self, line: u64, index: u64) -> Result<(), String> {
+        self.between_steps()?;
+        if index != self.steps {
+            return Err(format!(
+                "a step with index {index} where index {} comes next (a missing, repeated or moved step)",
+                self.steps
+            ));
+        }
+        self.steps += 1;
+        if self.has_arm {
+            self.arm_due = Some(line);
+        }
+        Ok(())
+    }
+
+    fn arm(&mut self, steps: u64) -> Result<(), String> {
+        if !self.has_arm {
+            return Err("an arm event in a session the header says had no arm".into());
+        }
+        if self.arm_due.take().is_none() {
+            return Err("an arm event that follows no step (a repeated or moved line)".into());
+        }
+        if steps != self.steps {
+            return Err(format!(
+                "an arm event counting {steps} steps after {} steps",
+                self.steps
+            ));
+        }
+        Ok(())
+    }
+
+    /// An event that comes between steps and counts the steps before it (if `steps` is given).
+    fn counted(&mut self, what: &str, steps: Option<u64>) -> Result<(), String> {
+        self.between_steps()?;
+        match steps {
+            Some(s) if s != self.steps => Err(format!(
+                "{what} counting {s} steps after {} step lines",
+                self.steps
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn between_steps(&self) -> Result<(), String> {
+        match self.arm_due {
+            Some(line) => Err(format!(
+                "the arm event of the step on line {line} is missing"
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Check one event in order.
+    fn check(&mut self, line: u64, content: &Content) -> Result<(), String> {
+        match content {
+            Content::Step { index } => self.step(line, *index),
+            Content::Event(Event::Step(s)) => self.step(line, s.index),
+            Content::Event(Event::Arm(a)) => self.arm(a.steps),
+            Content::Event(Event::Input(_)) => self.counted("an input", None),
+            Content::Event(Event::StepFailed(f)) => {
+                self.arm_event_allowed("a failed push")?;
+                self.counted("a failed step", Some(f.steps))
+            }
+            Content::Event(Event::ArmFault(f)) => {
+                self.arm_event_allowed("an arm fault")?;
+                self.counted("an arm fault", Some(f.steps))
+            }
+            Content::Event(Event::End(e)) => {
+                self.counted("the end event", Some(e.steps))?;
+                self.ended = Some(line);
+                Ok(())
+            }
+            Content::Unknown => Ok(()),
+        }
+    }
+
+    fn arm_event_allowed(&self, what: &str) -> Result<(), String> {
+        if self.has_arm {
+            Ok(())
+        } else {
+            Err(format!("{what} in a session the header says had no arm"))
+        }
+    }
+}
+
+/// Why a line was not taken.
+enum Refused {
+    /// The file's last line, cut off mid-write.
+    CutOff,
+    Damaged(String),
+}
+
+/// Check one line: what it holds, and that it comes in order.
+fn check_line(
+    sequence: &mut Sequence,
+    line: u64,
+    bytes: &[u8],
+    newline: bool,
+) -> Result<Content, Refused> {
+    if let Some(end) = sequence.ended {
+        let what = if bytes.starts_with(b"{\"format\":") {
+            "a second session's header"
+        } else {
+            "data"
+        };
+        return Err(Refused::Damaged(format!(
+            "{what} after the end event on line {end} (nothing may follow it)"
+        )));
+    }
+    if newline && let Some(index) = step_index(bytes) {
+        let content = Content::Step { index };
+        sequence.check(line, &content).map_err(Refused::Damaged)?;
+        return Ok(content);
+    }
+    if !newline && serde_json::from_slice::<serde::de::IgnoredAny>(bytes).is_err() {
+        return Err(Refused::CutOff);
+    }
+    let content = classify(bytes).map_err(Refused::Damaged)?;
+    sequence.check(line, &content).map_err(Refused::Damaged)?;
+    Ok(content)
+}
+
+/// The index of a step line in this build's layout (`{"event":"step","index":N,…}`), without
+/// parsing the rest.
+fn step_index(bytes: &[u8]) -> Option<u64> {
+    let rest = bytes.strip_prefix(STEP_PREFIX)?;
+    let digits = rest.iter().take_while(|b| b.is_ascii_digit()).count();
+    if digits == 0 || rest.get(digits) != Some(&b',') || bytes.last() != Some(&b'}') {
+        return None;
+    }
+    std::str::from_utf8(&rest[..digits]).ok()?.parse().ok()
+}
+
+/// Parse a line that is not a step in this build's layout.
+fn classify(bytes: &[u8]) -> Result<Content, String> {
+    if bytes.is_empty() {
+        return Err("an empty line".into());
+    }
+    let known = match kind_of(bytes) {
+        Some(kind) => is_known_kind(kind),
+        // Another layout: find the kind the slow way.
+        None => {
+            let value: serde_json::Value = parse_as(bytes)?;
+            if value.get("format").is_some() {
+                return Err("a second session's header (two sessions in one file)".into());
+            }
+            match value.get("event").and_then(serde_json::Value::as_str) {
+                Some(kind) => is_known_kind(kind.as_bytes()),
+                None => return Err("not an event (it has no \"event\" field)".into()),
+            }
+        }
+    };
+    if known {
+        parse_as::<Event>(bytes).map(Content::Event)
+    } else {
+        parse_as::<serde::de::IgnoredAny>(bytes).map(|_| Content::Unknown)
+    }
+}
+
+/// Event kinds this build understands.
+pub fn is_known_kind(kind: &[u8]) -> bool {
+    matches!(
+        kind,
+        b"step" | b"input" | b"step-failed" | b"arm" | b"arm-fault" | b"end"
+    )
+}
+
+/// Streams the checked events of a session file after its header.
 #[derive(Debug)]
 pub struct SessionReader {
     path: PathBuf,
-    reader: BufReader<File>,
+    lines: Lines<File>,
     header: Header,
-    buf: Vec<u8>,
+    sequence: Sequence,
     line: u64,
-    offset: u64,
     /// Set when the last line was cut off mid-write; reading stops there.
     truncated: Option<u64>,
+    /// Reading ended (the end of the file, a cut-off line, or an error).
+    done: bool,
 }
 
 impl SessionReader {
+    /// Open a regular file and read its header.
     pub fn open(path: &Path) -> Result<SessionReader, ReadError> {
-        let file = File::open(path).map_err(|source| ReadError::Io {
-            path: path.into(),
-            source,
-        })?;
-        Self::from_file(file, path)
-    }
-
-    pub fn from_file(file: File, path: &Path) -> Result<SessionReader, ReadError> {
-        let mut reader = BufReader::with_capacity(1 << 16, file);
-        let mut buf = Vec::new();
-        let n = reader
-            .read_until(b'\n', &mut buf)
-            .map_err(|source| ReadError::Io {
-                path: path.into(),
-                source,
-            })?;
-        if n == 0 {
-            return Err(ReadError::Empty { path: path.into() });
-        }
-        let header = parse_header(path, trim_newline(&buf))?;
+        let file = open_regular(path)?;
+        let mut lines = Lines::new(file, 0);
+        let header = match lines.next_line() {
+            Ok(None) => return Err(ReadError::Empty { path: path.into() }),
+            Ok(Some(first)) => parse_header(path, trim_cr(first.bytes))?,
+            Err(LineError::TooLong) => {
+                return Err(ReadError::NotASession {
+                    path: path.into(),
+                    why: format!("its first line is longer than {MAX_LINE} bytes"),
+                });
+            }
+            Err(LineError::Io(source)) => {
+                return Err(ReadError::Io {
+                    path: path.into(),
+                    source,
+                });
+            }
+        };
         Ok(SessionReader {
             path: path.into(),
-            reader,
+            lines,
+            sequence: Sequence::new(&header),
             header,
-            buf,
             line: 1,
-            offset: n as u64,
             truncated: None,
+            done: false,
         })
     }
 
@@ -149,79 +433,100 @@ impl SessionReader {
     pub fn truncated(&self) -> Option<u64> {
         self.truncated
     }
+    /// The order checks so far (the steps seen).
+    pub fn sequence(&self) -> &Sequence {
+        &self.sequence
+    }
 
-    /// The next raw line, or `None` at the end (or at a truncated last line).
+    /// The next checked line, or `None` at the end (or at a cut-off last line). After an
+    /// error, reading stops.
     pub fn next_line(&mut self) -> Option<Result<RawLine<'_>, ReadError>> {
-        loop {
-            self.buf.clear();
-            let n = match self.reader.read_until(b'\n', &mut self.buf) {
-                Ok(0) => return None,
-                Ok(n) => n,
-                Err(source) => {
-                    return Some(Err(ReadError::Io {
-                        path: self.path.clone(),
-                        source,
-                    }));
-                }
-            };
-            self.line += 1;
-            let offset = self.offset;
-            self.offset += n as u64;
-            let complete = self.buf.last() == Some(&b'\n');
-            let bytes = trim_newline(&self.buf);
-            if bytes.iter().all(u8::is_ascii_whitespace) {
-                if complete {
-                    continue;
-                }
+        if self.done {
+            return None;
+        }
+        self.line += 1;
+        let line = self.line;
+        let path = &self.path;
+        let got = match self.lines.next_line() {
+            Ok(Some(got)) => got,
+            Ok(None) => {
+                self.done = true;
                 return None;
             }
-            if !complete && serde_json::from_slice::<serde::de::IgnoredAny>(bytes).is_err() {
-                self.truncated = Some(self.line);
-                return None;
+            Err(LineError::TooLong) => {
+                self.done = true;
+                return Some(Err(damaged(
+                    path,
+                    line,
+                    format!("a line longer than {MAX_LINE} bytes"),
+                )));
             }
-            let line = self.line;
-            return Some(Ok(RawLine {
+            Err(LineError::Io(source)) => {
+                self.done = true;
+                return Some(Err(ReadError::Io {
+                    path: path.clone(),
+                    source,
+                }));
+            }
+        };
+        let bytes = trim_cr(got.bytes);
+        match check_line(&mut self.sequence, line, bytes, got.newline) {
+            Ok(content) => Some(Ok(RawLine {
                 line,
-                offset,
-                bytes: trim_newline(&self.buf),
-            }));
+                offset: got.offset,
+                bytes,
+                content,
+            })),
+            Err(Refused::CutOff) => {
+                self.done = true;
+                self.truncated = Some(line);
+                None
+            }
+            Err(Refused::Damaged(what)) => {
+                self.done = true;
+                Some(Err(damaged(path, line, what)))
+            }
         }
     }
 
-    /// The next event parsed; unknown event kinds (from newer minor versions) are skipped.
+    /// The next event parsed (a step too); unknown event kinds are skipped.
     pub fn next_event(&mut self) -> Option<Result<(u64, Event), ReadError>> {
         loop {
             let path = self.path.clone();
             let raw = match self.next_line()? {
-                Ok(r) => r,
+                Ok(raw) => raw,
                 Err(e) => return Some(Err(e)),
             };
-            if raw.kind().is_some_and(|k| !is_known_kind(k)) {
-                continue;
-            }
-            let line = raw.line;
-            return Some(parse_event(&path, line, raw.bytes).map(|e| (line, e)));
+            let event = match raw.content {
+                Content::Step { .. } => parse_event(&path, raw.line, raw.bytes),
+                Content::Event(event) => Ok(event),
+                Content::Unknown => continue,
+            };
+            return Some(event.map(|e| (raw.line, e)));
         }
     }
 }
 
-/// Event kinds this build understands.
-pub fn is_known_kind(kind: &[u8]) -> bool {
-    matches!(
-        kind,
-        b"step" | b"input" | b"step-failed" | b"arm" | b"arm-fault" | b"end"
-    )
+fn trim_cr(b: &[u8]) -> &[u8] {
+    b.strip_suffix(b"\r").unwrap_or(b)
 }
 
-fn trim_newline(b: &[u8]) -> &[u8] {
-    let b = b.strip_suffix(b"\n").unwrap_or(b);
-    b.strip_suffix(b"\r").unwrap_or(b)
+/// `"MAJOR.MINOR"`: two unsigned integers and one dot, nothing else.
+pub fn parse_version(version: &str) -> Option<(u32, u32)> {
+    let (major, minor) = version.split_once('.')?;
+    let number = |s: &str| {
+        if s.is_empty() || !s.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        s.parse::<u32>().ok()
+    };
+    Some((number(major)?, number(minor)?))
 }
 
 fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, ReadError> {
     let not = |why: String| ReadError::NotASession {
         path: path.into(),
-        why,
+        why: escape_controls(&why).into_owned(),
     };
     let value: serde_json::Value = serde_json::from_slice(bytes)
         .map_err(|e| not(format!("the first line is not JSON ({e})")))?;
@@ -231,22 +536,84 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, ReadError> {
             "the first line has no \"format\": \"{FORMAT}\""
         )));
     }
-    let version = value.get("version").and_then(|v| v.as_str()).unwrap_or("");
-    let major: u32 = version
-        .split('.')
-        .next()
-        .and_then(|m| m.parse().ok())
-        .ok_or_else(|| not(format!("its version '{version}' is not MAJOR.MINOR")))?;
-    if major > MAJOR {
-        return Err(ReadError::NewerMajor {
-            path: path.into(),
-            found: version.into(),
-        });
+    let version = match value.get("version") {
+        Some(serde_json::Value::String(v)) => v.clone(),
+        Some(other) => other.to_string(),
+        None => String::new(),
+    };
+    match parse_version(&version) {
+        None => {
+            return Err(not(format!(
+                "its version \"{version}\" is not MAJOR.MINOR (two whole numbers and a dot, like \"{MAJOR}.0\")"
+            )));
+        }
+        Some((major, _)) if major > MAJOR => {
+            return Err(ReadError::NewerMajor {
+                path: path.into(),
+                found: escape_controls(&version).into_owned(),
+            });
+        }
+        Some((major, _)) if major < MAJOR => {
+            return Err(not(format!(
+                "its version \"{version}\" is older than any amps-lab session format (this build reads {MAJOR}.x)"
+            )));
+        }
+        Some(_) => {}
     }
     let de = &mut serde_json::Deserializer::from_slice(bytes);
-    serde_path_to_error::deserialize(de).map_err(|e| ReadError::BadLine {
-        path: path.into(),
-        line: 1,
-        message: format!("header field '{}': {}", e.path(), e.inner()),
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        damaged(
+            path,
+            1,
+            format!("header field '{}': {}", e.path(), e.inner()),
+        )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn versions_are_two_whole_numbers_and_one_dot() {
+        assert_eq!(parse_version("1.0"), Some((1, 0)));
+        assert_eq!(parse_version("1.12"), Some((1, 12)));
+        assert_eq!(parse_version("0.1"), Some((0, 1)));
+        for bad in [
+            "1",
+            "1.0.0",
+            " 1.0",
+            "1.0 ",
+            "1.",
+            ".0",
+            "+1.0",
+            "-1.0",
+            "1.-0",
+            "1.0a",
+            "",
+            "1,0",
+            "99999999999.0",
+            "١.٠",
+        ] {
+            assert_eq!(parse_version(bad), None, "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn step_indices_are_read_only_from_the_written_layout() {
+        assert_eq!(
+            step_index(b"{\"event\":\"step\",\"index\":42,\"x\":1}"),
+            Some(42)
+        );
+        assert_eq!(step_index(b"{\"event\":\"step\",\"index\":42}"), None);
+        assert_eq!(
+            step_index(b"{\"event\":\"step\",\"index\":-1,\"x\":1}"),
+            None
+        );
+        assert_eq!(step_index(b"{\"event\":\"step\",\"index\":4,\"x\":1"), None);
+        assert_eq!(
+            step_index(b"{\"event\":\"step\",\"index\":99999999999999999999999,\"x\":1}"),
+            None
+        );
+    }
 }

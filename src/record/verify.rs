@@ -1,52 +1,64 @@
 //! `replay --verify`: re-run the learner from the header's parameters and seeds, feeding the
 //! recorded inputs and arm outcomes at the recorded points, and compare every decision.
 //!
-//! The fast path re-encodes each recomputed step and compares bytes with the recorded line;
-//! only a line that differs (or was written by another version) is parsed and compared field
-//! by field.
+//! The reader checks that every line is an event in order; here each recomputed step is
+//! re-encoded and compared byte for byte with the recorded line, and only a line that differs
+//! (or was written by another version) is parsed and compared field by field.
 
-use super::reader::{ReadError, SessionReader, parse_event};
-use super::{Event, encode_step};
-use crate::session::{ConfigError, Session};
+use super::reader::{Content, ReadError, SessionReader, parse_event};
+use super::{EndRecord, Event, StepFailed, encode_step, escape_controls, shown};
+use crate::session::Session;
 use serde::Serialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// The outcome of a verification that ran to the end.
+/// A verification that reproduced every recorded step.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct VerifyReport {
     pub steps: u64,
     pub inputs: u64,
     pub failed_steps: u64,
     pub episodes: u32,
-    /// The file ended without an `end` event (a crash or a kill).
+    /// The file stops without an `end` event (a crash, a kill, a header with no steps): the
+    /// outcome is "identical but incomplete".
     pub incomplete: bool,
-    /// The line number of a truncated last line that was skipped.
+    /// The line number of a cut-off last line that was left out.
     pub truncated_line: Option<u64>,
 }
 
-/// Why a session does not verify.
+/// Why a session does not verify: [`VerifyError::Mismatch`] is a well-formed file the learner
+/// does not reproduce ("different"); every other variant means it is not a valid session.
 #[derive(Debug, thiserror::Error)]
 pub enum VerifyError {
     #[error(transparent)]
     Read(#[from] ReadError),
-    #[error("the header's parameters cannot make a run: {0}")]
-    Config(#[from] ConfigError),
-    #[error(
-        "line {line} (step {step}, episode {episode}, step {in_episode} of the episode): {what}"
-    )]
+    #[error("{} is damaged: the header's parameters cannot make a run: {message}", shown(.path))]
+    Config { path: PathBuf, message: String },
+    /// `episode` and `step` are 1-based, as people count.
+    #[error("{}, line {line} (episode {episode}, step {step}): {what}", shown(.path))]
     Mismatch {
+        path: PathBuf,
         line: u64,
-        step: u64,
         episode: u32,
-        in_episode: u32,
+        step: u32,
         what: String,
     },
+}
+
+impl VerifyError {
+    /// The file is a valid session that the learner does not reproduce.
+    pub fn is_difference(&self) -> bool {
+        matches!(self, VerifyError::Mismatch { .. })
+    }
 }
 
 /// Verify one session file.
 pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
     let mut reader = SessionReader::open(path)?;
-    let mut session = Session::new(reader.header().config.clone())?;
+    let mut session =
+        Session::new(reader.header().config.clone()).map_err(|e| VerifyError::Config {
+            path: path.into(),
+            message: escape_controls(&e.to_string()).into_owned(),
+        })?;
     let mut report = VerifyReport {
         steps: 0,
         inputs: 0,
@@ -56,18 +68,19 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
         truncated_line: None,
     };
     let mut buf = Vec::with_capacity(1024);
+    // At the session's position: the step about to be taken, 1-based.
     let mismatch = |s: &Session, line: u64, what: String| VerifyError::Mismatch {
+        path: path.into(),
         line,
-        step: s.steps_taken(),
-        episode: s.episode(),
-        in_episode: s.step_in_episode(),
-        what,
+        episode: s.episode() + 1,
+        step: s.step_in_episode() + 1,
+        what: escape_controls(&what).into_owned(),
     };
     while let Some(raw) = reader.next_line() {
         let raw = raw?;
         let line = raw.line;
-        match raw.kind() {
-            Some(b"step") => {
+        match raw.content {
+            Content::Step { .. } | Content::Event(Event::Step(_)) => {
                 let Some(out) = session.step() else {
                     return Err(mismatch(
                         &session,
@@ -75,29 +88,37 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                         "the file has more steps than the run's episodes allow".into(),
                     ));
                 };
-                buf.clear();
-                encode_step(out, &mut buf);
                 let out = *out;
-                if buf[..buf.len() - 1] != *raw.bytes {
-                    let bytes = raw.bytes.to_vec();
-                    let recorded = parse_event(reader.path(), line, &bytes)?;
-                    if recorded != Event::Step(out) {
-                        return Err(mismatch_at(
-                            &out.index,
-                            &out.decision,
-                            line,
-                            first_difference(&recorded, &Event::Step(out)),
-                        ));
+                let recorded = match raw.content {
+                    Content::Event(Event::Step(recorded)) => Some(recorded),
+                    _ => {
+                        buf.clear();
+                        encode_step(&out, &mut buf);
+                        if buf[..buf.len() - 1] == *raw.bytes {
+                            None
+                        } else {
+                            match parse_event(path, line, raw.bytes)? {
+                                Event::Step(recorded) => Some(recorded),
+                                _ => unreachable!("the reader took it for a step"),
+                            }
+                        }
                     }
+                };
+                if let Some(recorded) = recorded
+                    && recorded != out
+                {
+                    return Err(VerifyError::Mismatch {
+                        path: path.into(),
+                        line,
+                        episode: out.decision.episode + 1,
+                        step: out.decision.step + 1,
+                        what: escape_controls(&first_difference(&recorded, &out)).into_owned(),
+                    });
                 }
                 report.steps += 1;
-                report.episodes += u32::from(session.summaries().len() as u32 > report.episodes);
+                report.episodes = session.summaries().len() as u32;
             }
-            Some(b"input") => {
-                let bytes = raw.bytes.to_vec();
-                let Event::Input(recorded) = parse_event(reader.path(), line, &bytes)? else {
-                    unreachable!("kind checked")
-                };
+            Content::Event(Event::Input(recorded)) => {
                 let applied = session.apply(recorded.input).map_err(|e| {
                     mismatch(
                         &session,
@@ -109,18 +130,12 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                     return Err(mismatch(
                         &session,
                         line,
-                        first_difference(&Event::Input(recorded), &Event::Input(applied)),
+                        first_difference(&recorded, &applied),
                     ));
                 }
                 report.inputs += 1;
             }
-            Some(b"step-failed") => {
-                let bytes = raw.bytes.to_vec();
-                let Event::StepFailed(super::StepFailed { decision, .. }) =
-                    parse_event(reader.path(), line, &bytes)?
-                else {
-                    unreachable!("kind checked")
-                };
+            Content::Event(Event::StepFailed(StepFailed { decision, .. })) => {
                 let Some(d) = session.decide().copied() else {
                     return Err(mismatch(
                         &session,
@@ -134,41 +149,36 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                 session.abandon_pending();
                 report.failed_steps += 1;
             }
-            Some(b"end") => {
-                let bytes = raw.bytes.to_vec();
-                if let Event::End(super::EndRecord { steps, .. }) =
-                    parse_event(reader.path(), line, &bytes)?
-                    && steps != session.steps_taken()
-                {
-                    return Err(mismatch(
-                        &session,
-                        line,
-                        format!(
-                            "the end event counts {steps} steps, the file has {}",
-                            session.steps_taken()
-                        ),
-                    ));
-                }
+            Content::Event(Event::End(end)) => {
+                check_end(&session, &end).map_err(|what| mismatch(&session, line, what))?;
                 report.incomplete = false;
-                break;
             }
-            // Arm states and faults are given, not recomputed; unknown kinds come from newer
-            // minor versions.
-            _ => {}
+            // Arm states and faults are given, not recomputed (the reader checked their
+            // place); unknown kinds come from newer minor versions.
+            Content::Event(Event::Arm(_) | Event::ArmFault(_)) | Content::Unknown => {}
         }
     }
     report.truncated_line = reader.truncated();
     Ok(report)
 }
 
-fn mismatch_at(index: &u64, d: &crate::learner::Decision, line: u64, what: String) -> VerifyError {
-    VerifyError::Mismatch {
-        line,
-        step: *index,
-        episode: d.episode,
-        in_episode: d.step,
-        what,
+/// The end event's totals against the run's (the reader checked its step count).
+fn check_end(session: &Session, end: &EndRecord) -> Result<(), String> {
+    let episodes = session.summaries().len() as u32;
+    if end.episodes != episodes {
+        return Err(format!(
+            "the end event counts {} episodes, the run finished {episodes}",
+            end.episodes
+        ));
     }
+    if end.labels != session.labels_given() {
+        return Err(format!(
+            "the end event counts {} labels, the run was given {}",
+            end.labels,
+            session.labels_given()
+        ));
+    }
+    Ok(())
 }
 
 /// The first field where two values differ, as `path: recorded X, recomputed Y`.
@@ -180,31 +190,30 @@ pub fn first_difference<T: Serialize>(recorded: &T, recomputed: &T) -> String {
 
 fn diff(a: &serde_json::Value, b: &serde_json::Value, path: String) -> Option<String> {
     use serde_json::Value;
+    let field = |k: &str| {
+        if path.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
     match (a, b) {
         (Value::Object(x), Value::Object(y)) => {
             for (k, va) in x {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
                 match y.get(k) {
                     Some(vb) => {
-                        if let Some(d) = diff(va, vb, p) {
+                        if let Some(d) = diff(va, vb, field(k)) {
                             return Some(d);
                         }
                     }
-                    None => return Some(format!("{p}: recorded {va}, recomputed nothing")),
+                    None => {
+                        return Some(format!("{}: recorded {va}, recomputed nothing", field(k)));
+                    }
                 }
             }
-            y.iter().find(|(k, _)| !x.contains_key(*k)).map(|(k, vb)| {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                format!("{p}: recorded nothing, recomputed {vb}")
-            })
+            y.iter()
+                .find(|(k, _)| !x.contains_key(*k))
+                .map(|(k, vb)| format!("{}: recorded nothing, recomputed {vb}", field(k)))
         }
         (Value::Array(x), Value::Array(y)) if x.len() == y.len() => x
             .iter()

@@ -2,21 +2,33 @@
 //! survives a kill at any moment. A write error (a full disk, a vanished directory) stops the
 //! recording, is kept for the screen to show, and never stops the session.
 
-use super::{Event, Header, encode, encode_step};
+use super::{Event, Header, encode, encode_step, shown};
 use crate::session::StepOutcome;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A recording that could not start.
+/// A recording that could not start. No file is left behind by a recording that did not start.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("cannot create session file {path}: {source}")]
+    #[error("cannot create session file {}: {source}", shown(.path))]
     Create {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("cannot write session header to {path}: {source}")]
+    #[error("cannot record to {}: it already exists (a recording never overwrites a file)", shown(.path))]
+    Exists { path: PathBuf },
+    #[error(
+        "cannot record to {}: it is a symbolic link to {}, which does not exist (a recording never follows a link)",
+        shown(.path),
+        shown(.target)
+    )]
+    DanglingLink { path: PathBuf, target: PathBuf },
+    #[error("cannot record in {}: it is {kind}, not a folder", shown(.dir))]
+    NotAFolder { dir: PathBuf, kind: &'static str },
+    #[error("cannot record in {}: every name from {} on is taken", shown(.dir), shown(.first))]
+    NoFreeName { dir: PathBuf, first: PathBuf },
+    #[error("cannot write session header to {}: {source}", shown(.path))]
     Header {
         path: PathBuf,
         source: std::io::Error,
@@ -29,8 +41,38 @@ pub struct RecorderStatus {
     pub path: PathBuf,
     /// Events written (the header not counted).
     pub events: u64,
+    /// Step events among them: the steps the file holds.
+    pub steps: u64,
     /// Why recording stopped, if it did.
     pub error: Option<String>,
+}
+
+/// A recording that lost data: the command that made it should exit 1 with this message.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "the recording {} is incomplete: {why}; it keeps the header and {events} events ({steps} steps)",
+    shown(.path)
+)]
+pub struct RecordingFailed {
+    pub path: PathBuf,
+    pub events: u64,
+    pub steps: u64,
+    pub why: String,
+}
+
+impl RecorderStatus {
+    /// `Ok` when every event reached the file; otherwise what was kept and why the rest was not.
+    pub fn check(&self) -> Result<(), RecordingFailed> {
+        match &self.error {
+            None => Ok(()),
+            Some(why) => Err(RecordingFailed {
+                path: self.path.clone(),
+                events: self.events,
+                steps: self.steps,
+                why: why.clone(),
+            }),
+        }
+    }
 }
 
 /// Writes one session file.
@@ -40,6 +82,7 @@ pub struct Recorder {
     file: Option<Box<dyn Write + Send>>,
     buf: Vec<u8>,
     events: u64,
+    steps: u64,
     error: Option<String>,
 }
 
@@ -48,30 +91,38 @@ impl std::fmt::Debug for Recorder {
         f.debug_struct("Recorder")
             .field("path", &self.path)
             .field("events", &self.events)
+            .field("steps", &self.steps)
             .field("error", &self.error)
             .finish()
     }
 }
 
 impl Recorder {
-    /// Create `path` (and its folder) and write the header. An existing file is never
-    /// overwritten.
+    /// Create `path` (and its folder) and write the header. An existing file, or a link, is
+    /// never overwritten or followed; if the header cannot be written the new file is removed.
     pub fn create(path: &Path, header: &Header) -> Result<Recorder, RecordError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| RecordError::Create {
+            make_folder(dir).map_err(|source| RecordError::Create {
                 path: path.into(),
                 source,
             })?;
         }
-        let file = OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-            .map_err(|source| RecordError::Create {
-                path: path.into(),
-                source,
-            })?;
-        Self::from_file(file, path, header)
+        let file = match OpenOptions::new().write(true).create_new(true).open(path) {
+            Ok(file) => file,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                return Err(existing(path));
+            }
+            Err(source) => {
+                return Err(RecordError::Create {
+                    path: path.into(),
+                    source,
+                });
+            }
+        };
+        Self::from_file(file, path, header).inspect_err(|_| {
+            // Created just now by this call (`create_new`), so it is ours to remove.
+            let _ = std::fs::remove_file(path);
+        })
     }
 
     /// Record into an already open file.
@@ -96,6 +147,7 @@ impl Recorder {
             file: Some(out),
             buf: Vec::with_capacity(1024),
             events: 0,
+            steps: 0,
             error: None,
         })
     }
@@ -111,16 +163,21 @@ impl Recorder {
     pub fn write_step(&mut self, out: &StepOutcome) {
         self.buf.clear();
         encode_step(out, &mut self.buf);
-        self.write_line();
+        if self.write_line() {
+            self.steps += 1;
+        }
     }
 
-    /// One `write` call for the line in `buf`.
-    fn write_line(&mut self) {
+    /// One `write` call for the line in `buf`; whether it was written.
+    fn write_line(&mut self) -> bool {
         let Some(file) = self.file.as_mut() else {
-            return;
+            return false;
         };
         match file.write_all(&self.buf) {
-            Ok(()) => self.events += 1,
+            Ok(()) => {
+                self.events += 1;
+                true
+            }
             Err(e) => {
                 tracing::error!(path = %self.path.display(), error = %e, "recording stopped");
                 self.error = Some(format!(
@@ -128,6 +185,7 @@ impl Recorder {
                     self.events
                 ));
                 self.file = None;
+                false
             }
         }
     }
@@ -136,6 +194,7 @@ impl Recorder {
         RecorderStatus {
             path: self.path.clone(),
             events: self.events,
+            steps: self.steps,
             error: self.error.clone(),
         }
     }
@@ -157,29 +216,103 @@ impl Recorder {
     }
 }
 
-/// Record into a new file in `dir` named by [`default_path`] (with `-2`, `-3`… if taken).
+/// Why a path could not be created: it exists, or it is a link to nothing.
+fn existing(path: &Path) -> RecordError {
+    match (std::fs::read_link(path), path.exists()) {
+        (Ok(target), false) => RecordError::DanglingLink {
+            path: path.into(),
+            target,
+        },
+        _ => RecordError::Exists { path: path.into() },
+    }
+}
+
+/// Create `dir` and its parents, saying what is in the way when it is not a folder.
+fn make_folder(dir: &Path) -> std::io::Result<()> {
+    match std::fs::create_dir_all(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            let what = match std::fs::metadata(dir) {
+                Ok(meta) => format!(
+                    "it is {}, not a folder",
+                    super::reader::file_kind(meta.file_type())
+                ),
+                Err(_) => "it is a symbolic link to something that does not exist".into(),
+            };
+            Err(std::io::Error::new(e.kind(), what))
+        }
+        other => other,
+    }
+}
+
+/// The longest profile name that goes into a file name, in characters.
+const NAME_PART: usize = 64;
+
+/// Record into a new file in `dir` named by [`default_path`], with `-2`, `-3`… when the name
+/// is taken (several recordings started in the same second).
 pub fn create_in(dir: &Path, header: &Header) -> Result<Recorder, RecordError> {
+    if let Ok(meta) = std::fs::metadata(dir)
+        && !meta.is_dir()
+    {
+        return Err(RecordError::NotAFolder {
+            dir: dir.into(),
+            kind: super::reader::file_kind(meta.file_type()),
+        });
+    }
+    if std::fs::metadata(dir).is_err() && std::fs::symlink_metadata(dir).is_ok() {
+        return Err(RecordError::DanglingLink {
+            path: dir.into(),
+            target: std::fs::read_link(dir).unwrap_or_default(),
+        });
+    }
     let first = default_path(dir, header);
-    let mut path = first.clone();
-    for n in 2.. {
+    let stem = first.with_extension("");
+    for n in 1..=MAX_SUFFIX {
+        let path = if n == 1 {
+            first.clone()
+        } else {
+            let mut name = stem.clone().into_os_string();
+            name.push(format!("-{n}.jsonl"));
+            PathBuf::from(name)
+        };
         match Recorder::create(&path, header) {
-            Err(RecordError::Create { source, .. })
-                if source.kind() == std::io::ErrorKind::AlreadyExists && n < 100 =>
-            {
-                path = first.with_extension(format!("{n}.jsonl"));
-            }
+            Err(RecordError::Exists { .. } | RecordError::DanglingLink { .. }) => {}
             other => return other,
         }
     }
-    unreachable!("the loop returns")
+    Err(RecordError::NoFreeName {
+        dir: dir.into(),
+        first,
+    })
 }
 
-/// `sessions/2026-12-14T02-30-00Z-teach-paper-amps-seed0.jsonl`: sortable and descriptive.
+/// How many names [`create_in`] tries before giving up.
+const MAX_SUFFIX: u32 = 100_000;
+
+/// `sessions/2026-12-14T02-30-00Z-teach-paper-amps-seed0.jsonl`: sortable and descriptive. The
+/// name is made of `[A-Za-z0-9._-]` only (anything else in the profile's name becomes `_`), so
+/// it always lands in `dir` and never carries a control character.
 pub fn default_path(dir: &Path, header: &Header) -> PathBuf {
-    let stamp = header.created.replace(':', "-");
     let c = &header.config;
-    dir.join(format!(
-        "{stamp}-{}-{}-{}-seed{}.jsonl",
-        header.mode, c.profile.name, c.algorithm, c.seed
-    ))
+    let profile: String = c.profile.name.chars().take(NAME_PART).collect();
+    let name = format!(
+        "{}-{}-{profile}-{}-seed{}.jsonl",
+        header.created.replace(':', "-"),
+        header.mode,
+        c.algorithm,
+        c.seed
+    );
+    dir.join(sanitise_file_name(&name))
+}
+
+/// Every character outside `[A-Za-z0-9._-]` replaced by `_`.
+fn sanitise_file_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }

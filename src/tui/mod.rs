@@ -11,8 +11,8 @@ pub mod theme;
 pub mod view;
 
 use crate::cli::UsageError;
+use crate::cmd::replay::ReplayArgs;
 use crate::live::LiveArgs;
-use crate::record::cli::ReplayArgs;
 use anyhow::Context;
 use app::{App, AppOptions, Mode};
 use clap::Parser;

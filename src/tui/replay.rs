@@ -7,7 +7,7 @@ use super::app::{MAX_CHUNK, SPEEDS, speed_index};
 use super::keys::{self, Console, Intent};
 use super::theme::Theme;
 use crate::cli::UsageError;
-use crate::record::cli::ReplayArgs;
+use crate::cmd::replay::ReplayArgs;
 use crate::record::index::{ReplayFrame, SessionIndex};
 use crate::record::reader::ReadError;
 use crate::session::EpisodeSummary;
