@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 /// List the recorded sessions in a folder.
 #[derive(Debug, clap::Args)]
-pub struct SessionsArgs {
+pub struct Args {
     /// The folder to list.
     #[arg(default_value = "sessions")]
     pub dir: PathBuf,
@@ -18,7 +18,7 @@ pub struct SessionsArgs {
     pub json: bool,
 }
 
-pub fn run(args: &SessionsArgs) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> anyhow::Result<()> {
     let listing = list(&args.dir)?;
     for s in &listing.skipped {
         // stderr may be closed; the listing itself goes on.

@@ -139,7 +139,7 @@ fn row(path: &Path) -> SessionRow {
                 mode: idx.header.mode.clone(),
                 profile: idx.header.config.profile.name.clone(),
                 algorithm: idx.header.config.algorithm.to_string(),
-                arm: idx.header.arm.kind.clone(),
+                arm: idx.header.arm.kind.to_string(),
                 steps: idx.steps(),
                 episodes: idx.finished_episodes().count(),
                 labels: idx.labels(),

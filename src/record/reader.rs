@@ -198,7 +198,7 @@ pub struct Sequence {
 impl Sequence {
     pub fn new(header: &Header) -> Sequence {
         Sequence {
-            has_arm: header.arm.kind != "none",
+            has_arm: header.arm.kind != crate::arm::ArmKind::None,
             steps: 0,
             arm_due: None,
             ended: None,
