@@ -76,6 +76,17 @@ impl SessionIndex {
     /// is an error; damage further on ends the index there and is kept in `damage`, so what
     /// came before it can still be shown.
     pub fn build(path: &Path) -> Result<SessionIndex, ReadError> {
+        Self::build_with(path, false)
+    }
+
+    /// [`SessionIndex::build`], parsing every step line too, so that damage inside a step's
+    /// fields is found here and not when the step is shown (for `sessions`, which reads each
+    /// file once and shows no steps).
+    pub fn build_checked(path: &Path) -> Result<SessionIndex, ReadError> {
+        Self::build_with(path, true)
+    }
+
+    fn build_with(path: &Path, parse_steps: bool) -> Result<SessionIndex, ReadError> {
         let mut reader = SessionReader::open(path)?;
         let header = reader.header().clone();
         let mut idx = SessionIndex {
@@ -108,6 +119,12 @@ impl SessionIndex {
                 },
             };
             let summary = match raw.content {
+                Content::Step { .. } if parse_steps => match parse_event(path, raw.line, raw.bytes)
+                {
+                    Ok(Event::Step(out)) => Ok(out.episode_end),
+                    Ok(_) => unreachable!("the reader took it for a step"),
+                    Err(e) => Err(e),
+                },
                 Content::Step { .. } => match finder.find(raw.bytes) {
                     Some(at) => episode_end(path, raw.line, raw.bytes, at + finder.needle().len()),
                     None => Ok(None),

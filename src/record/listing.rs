@@ -118,7 +118,7 @@ fn file_name(path: &Path) -> String {
 
 fn row(path: &Path) -> SessionRow {
     let file = file_name(path);
-    match SessionIndex::build(path) {
+    match SessionIndex::build_checked(path) {
         Ok(idx) => {
             let (status, damaged_line, error) = match (&idx.damage, idx.end) {
                 (Some(d), _) => (Status::Damaged, Some(d.line), Some(d.message.clone())),

@@ -96,17 +96,25 @@ pub fn kind_of(bytes: &[u8]) -> Option<&[u8]> {
 /// Parse one event line; the message names the field that is wrong. Each kind is read as its
 /// own struct (the `event` key is ignored there), which keeps field paths in errors.
 pub fn parse_event(path: &Path, line: u64, bytes: &[u8]) -> Result<Event, ReadError> {
-    let damaged = |what| damaged(path, line, what);
-    match kind_of(bytes) {
-        Some(b"step") => parse_as(bytes).map(Event::Step),
-        Some(b"input") => parse_as(bytes).map(Event::Input),
-        Some(b"step-failed") => parse_as(bytes).map(Event::StepFailed),
-        Some(b"arm") => parse_as(bytes).map(Event::Arm),
-        Some(b"arm-fault") => parse_as(bytes).map(Event::ArmFault),
-        Some(b"end") => parse_as(bytes).map(Event::End),
+    let parsed = match kind_of(bytes) {
+        Some(kind) if is_known_kind(kind) => parse_known(kind, bytes),
+        _ => parse_as(bytes),
+    };
+    parsed.map_err(|what| damaged(path, line, what))
+}
+
+/// Parse a line of a known kind as that kind's own struct (a tagged enum would lose the
+/// field's path).
+fn parse_known(kind: &[u8], bytes: &[u8]) -> Result<Event, String> {
+    match kind {
+        b"step" => parse_as(bytes).map(Event::Step),
+        b"input" => parse_as(bytes).map(Event::Input),
+        b"step-failed" => parse_as(bytes).map(Event::StepFailed),
+        b"arm" => parse_as(bytes).map(Event::Arm),
+        b"arm-fault" => parse_as(bytes).map(Event::ArmFault),
+        b"end" => parse_as(bytes).map(Event::End),
         _ => parse_as(bytes),
     }
-    .map_err(damaged)
 }
 
 /// Deserialize `bytes` as a `T`; the error names the field that is wrong.
@@ -348,22 +356,23 @@ fn classify(bytes: &[u8]) -> Result<Content, String> {
     if bytes.is_empty() {
         return Err("an empty line".into());
     }
-    let known = match kind_of(bytes) {
-        Some(kind) => is_known_kind(kind),
+    let value;
+    let kind = match kind_of(bytes) {
+        Some(kind) => kind,
         // Another layout: find the kind the slow way.
         None => {
-            let value: serde_json::Value = parse_as(bytes)?;
+            value = parse_as::<serde_json::Value>(bytes)?;
             if value.get("format").is_some() {
                 return Err("a second session's header (two sessions in one file)".into());
             }
             match value.get("event").and_then(serde_json::Value::as_str) {
-                Some(kind) => is_known_kind(kind.as_bytes()),
+                Some(kind) => kind.as_bytes(),
                 None => return Err("not an event (it has no \"event\" field)".into()),
             }
         }
     };
-    if known {
-        parse_as::<Event>(bytes).map(Content::Event)
+    if is_known_kind(kind) {
+        parse_known(kind, bytes).map(Content::Event)
     } else {
         parse_as::<serde::de::IgnoredAny>(bytes).map(|_| Content::Unknown)
     }
@@ -537,11 +546,15 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, ReadError> {
         )));
     }
     let version = match value.get("version") {
-        Some(serde_json::Value::String(v)) => v.clone(),
-        Some(other) => other.to_string(),
-        None => String::new(),
+        Some(serde_json::Value::String(v)) => v.as_str(),
+        Some(other) => {
+            return Err(not(format!(
+                "its version {other} is not a string \"MAJOR.MINOR\""
+            )));
+        }
+        None => return Err(not("its header has no version".into())),
     };
-    match parse_version(&version) {
+    match parse_version(version) {
         None => {
             return Err(not(format!(
                 "its version \"{version}\" is not MAJOR.MINOR (two whole numbers and a dot, like \"{MAJOR}.0\")"
@@ -550,7 +563,7 @@ fn parse_header(path: &Path, bytes: &[u8]) -> Result<Header, ReadError> {
         Some((major, _)) if major > MAJOR => {
             return Err(ReadError::NewerMajor {
                 path: path.into(),
-                found: escape_controls(&version).into_owned(),
+                found: escape_controls(version).into_owned(),
             });
         }
         Some((major, _)) if major < MAJOR => {
