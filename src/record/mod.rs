@@ -9,6 +9,7 @@ pub mod index;
 pub mod lines;
 pub mod listing;
 pub mod reader;
+pub mod sequence;
 pub mod verify;
 pub mod writer;
 

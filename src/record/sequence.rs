@@ -1,0 +1,125 @@
+//! The order of a session's events, as the recorder writes them: what the reader checks on
+//! every line besides its own validity.
+
+use super::reader::Content;
+use super::{Event, Header};
+
+/// The order the recorder writes events in, checked line by line: step indices count up from
+/// 0; in a session with an arm each step is followed by exactly one `arm` event with the new
+/// step count, and a session without one has no arm events; inputs, failed steps and arm
+/// faults come between steps and count the steps before them; `end` counts every step, and
+/// nothing follows it.
+#[derive(Debug, Clone)]
+pub struct Sequence {
+    has_arm: bool,
+    steps: u64,
+    /// The line of a step whose `arm` event is still to come.
+    arm_due: Option<u64>,
+    /// The line of the `end` event.
+    ended: Option<u64>,
+}
+
+impl Sequence {
+    pub fn new(header: &Header) -> Sequence {
+        Sequence {
+            has_arm: header.arm.kind != crate::arm::ArmKind::None,
+            steps: 0,
+            arm_due: None,
+            ended: None,
+        }
+    }
+
+    /// Steps seen so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The line of the `end` event, once it was seen.
+    pub fn ended(&self) -> Option<u64> {
+        self.ended
+    }
+
+    fn step(&mut self, line: u64, index: u64) -> Result<(), String> {
+        self.between_steps()?;
+        if index != self.steps {
+            return Err(format!(
+                "a step with index {index} where index {} comes next (a missing, repeated or moved step)",
+                self.steps
+            ));
+        }
+        self.steps += 1;
+        if self.has_arm {
+            self.arm_due = Some(line);
+        }
+        Ok(())
+    }
+
+    fn arm(&mut self, steps: u64) -> Result<(), String> {
+        if !self.has_arm {
+            return Err("an arm event in a session the header says had no arm".into());
+        }
+        if self.arm_due.take().is_none() {
+            return Err("an arm event that follows no step (a repeated or moved line)".into());
+        }
+        if steps != self.steps {
+            return Err(format!(
+                "an arm event counting {steps} steps after {} steps",
+                self.steps
+            ));
+        }
+        Ok(())
+    }
+
+    /// An event that comes between steps and counts the steps before it (if `steps` is given).
+    fn counted(&mut self, what: &str, steps: Option<u64>) -> Result<(), String> {
+        self.between_steps()?;
+        match steps {
+            Some(s) if s != self.steps => Err(format!(
+                "{what} counting {s} steps after {} step lines",
+                self.steps
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn between_steps(&self) -> Result<(), String> {
+        match self.arm_due {
+            Some(line) => Err(format!(
+                "the arm event of the step on line {line} is missing"
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Check one event in order.
+    pub(super) fn check(&mut self, line: u64, content: &Content) -> Result<(), String> {
+        match content {
+            Content::Step { index } => self.step(line, *index),
+            Content::Event(Event::Step(s)) => self.step(line, s.index),
+            Content::Event(Event::Arm(a)) => self.arm(a.steps),
+            Content::Event(Event::Input(_)) => self.counted("an input", None),
+            Content::Event(Event::StepFailed(f)) => {
+                self.arm_event_allowed("a failed push")?;
+                self.counted("a failed step", Some(f.steps))
+            }
+            Content::Event(Event::ArmFault(f)) => {
+                self.arm_event_allowed("an arm fault")?;
+                self.counted("an arm fault", Some(f.steps))
+            }
+            Content::Event(Event::End(e)) => {
+                self.counted("the end event", Some(e.steps))?;
+                self.ended = Some(line);
+                Ok(())
+            }
+            Content::Unknown => Ok(()),
+        }
+    }
+
+    fn arm_event_allowed(&self, what: &str) -> Result<(), String> {
+        if self.has_arm {
+            Ok(())
+        } else {
+            Err(format!("{what} in a session the header says had no arm"))
+        }
+    }
+}
