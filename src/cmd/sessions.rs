@@ -50,7 +50,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 fn table(out: &mut impl Write, rows: &[SessionRow]) -> std::io::Result<()> {
     writeln!(
         out,
-        "{:<20}  {:<8}  {:<9}  {:<14}  {:<6}  {:>7}  {:>8}  {:>6}  {:>5}  {:<11}  file",
+        "{:<20}  {:<8}  {:<9}  {:<14}  {:<6}  {:>7}  {:>8}  {:>6}  {:>5}  {:<18}  file",
         "date",
         "mode",
         "profile",
@@ -66,7 +66,7 @@ fn table(out: &mut impl Write, rows: &[SessionRow]) -> std::io::Result<()> {
         let e = |s: &str| escape_controls(s).into_owned();
         writeln!(
             out,
-            "{:<20}  {:<8}  {:<9}  {:<14}  {:<6}  {:>7}  {:>8}  {:>6}  {:>5}  {:<11}  {}",
+            "{:<20}  {:<8}  {:<9}  {:<14}  {:<6}  {:>7}  {:>8}  {:>6}  {:>5}  {:<18}  {}",
             e(&r.created),
             e(&r.mode),
             e(&r.profile),

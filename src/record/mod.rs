@@ -150,10 +150,42 @@ enum StepRef<'a> {
     Step(&'a StepOutcome),
 }
 
-/// Append a step event as one line to `buf` (the hot path of recording and verification).
+/// Append a step event as one line to `buf` (the hot path of recording).
 pub fn encode_step(out: &StepOutcome, buf: &mut Vec<u8>) {
     serde_json::to_writer(&mut *buf, &StepRef::Step(out)).expect("steps serialize to JSON");
     buf.push(b'\n');
+}
+
+/// Whether `line` (without its newline) is the bytes [`encode_step`] writes for `out`: the hot
+/// path of verification. The encoding is compared as it is produced, never stored, and stops
+/// at the first byte that differs.
+pub fn is_encoding_of(out: &StepOutcome, line: &[u8]) -> bool {
+    let mut rest = SameAs { rest: line };
+    serde_json::to_writer(&mut rest, &StepRef::Step(out)).is_ok() && rest.rest.is_empty()
+}
+
+/// A writer that accepts only the bytes it expects next, in order.
+struct SameAs<'a> {
+    rest: &'a [u8],
+}
+
+impl std::io::Write for SameAs<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.write_all(buf)?;
+        Ok(buf.len())
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        match self.rest.strip_prefix(buf) {
+            Some(rest) => {
+                self.rest = rest;
+                Ok(())
+            }
+            None => Err(std::io::ErrorKind::InvalidData.into()),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// `text` with its control characters (C0, DEL, C1: what a terminal acts on) written as
@@ -227,6 +259,14 @@ mod tests {
             encode(&Event::Step(out), &mut a);
             encode_step(&out, &mut b);
             assert_eq!(a, b);
+            let line = &a[..a.len() - 1];
+            assert!(is_encoding_of(&out, line));
+            // One byte off, one byte short, one byte more: not the encoding.
+            let mut changed = line.to_vec();
+            changed[line.len() / 2] ^= 1;
+            assert!(!is_encoding_of(&out, &changed));
+            assert!(!is_encoding_of(&out, &line[..line.len() - 1]));
+            assert!(!is_encoding_of(&out, &a));
         }
     }
 

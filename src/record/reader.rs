@@ -124,12 +124,18 @@ fn parse_as<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
     serde_path_to_error::deserialize(de).map_err(|e| {
         let field = e.path().to_string();
         let inner = e.into_inner();
+        // serde_json's own position counts lines within this one line: give the column only.
+        let text = inner.to_string();
+        let text = match text.rsplit_once(" at line ") {
+            Some((what, _)) => format!("{what} at column {}", inner.column()),
+            None => text,
+        };
         if inner.is_syntax() || inner.is_eof() {
-            format!("not JSON ({inner})")
+            format!("not JSON ({text})")
         } else if field.is_empty() || field == "." {
-            inner.to_string()
+            text
         } else {
-            format!("field '{field}': {inner}")
+            format!("field '{field}': {text}")
         }
     })
 }

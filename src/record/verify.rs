@@ -1,12 +1,12 @@
 //! `replay --verify`: re-run the learner from the header's parameters and seeds, feeding the
 //! recorded inputs and arm outcomes at the recorded points, and compare every decision.
 //!
-//! The reader checks that every line is an event in order; here each recomputed step is
-//! re-encoded and compared byte for byte with the recorded line, and only a line that differs
+//! The reader checks that every line is an event in order; here each recomputed step's encoding
+//! is compared byte for byte with the recorded line as it is produced, and only a line that differs
 //! (or was written by another version) is parsed and compared field by field.
 
 use super::reader::{Content, ReadError, SessionReader, parse_event};
-use super::{EndRecord, Event, StepFailed, encode_step, escape_controls, shown};
+use super::{EndRecord, Event, StepFailed, escape_controls, is_encoding_of, shown};
 use crate::session::Session;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -67,7 +67,6 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
         incomplete: true,
         truncated_line: None,
     };
-    let mut buf = Vec::with_capacity(1024);
     // At the session's position: the step about to be taken, 1-based.
     let mismatch = |s: &Session, line: u64, what: String| VerifyError::Mismatch {
         path: path.into(),
@@ -79,7 +78,7 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
     while let Some(raw) = reader.next_line() {
         let raw = raw?;
         let line = raw.line;
-        match raw.content {
+        match &raw.content {
             Content::Step { .. } | Content::Event(Event::Step(_)) => {
                 let Some(out) = session.step() else {
                     return Err(mismatch(
@@ -88,37 +87,30 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                         "the file has more steps than the run's episodes allow".into(),
                     ));
                 };
-                let out = *out;
-                let recorded = match raw.content {
-                    Content::Event(Event::Step(recorded)) => Some(recorded),
-                    _ => {
-                        buf.clear();
-                        encode_step(&out, &mut buf);
-                        if buf[..buf.len() - 1] == *raw.bytes {
-                            None
-                        } else {
-                            match parse_event(path, line, raw.bytes)? {
-                                Event::Step(recorded) => Some(recorded),
-                                _ => unreachable!("the reader took it for a step"),
-                            }
-                        }
-                    }
+                let recorded = match &raw.content {
+                    Content::Event(Event::Step(recorded)) => Some(*recorded),
+                    _ if is_encoding_of(out, raw.bytes) => None,
+                    _ => match parse_event(path, line, raw.bytes)? {
+                        Event::Step(recorded) => Some(recorded),
+                        _ => unreachable!("the reader took it for a step"),
+                    },
                 };
                 if let Some(recorded) = recorded
-                    && recorded != out
+                    && recorded != *out
                 {
                     return Err(VerifyError::Mismatch {
                         path: path.into(),
                         line,
                         episode: out.decision.episode + 1,
                         step: out.decision.step + 1,
-                        what: escape_controls(&first_difference(&recorded, &out)).into_owned(),
+                        what: escape_controls(&first_difference(&recorded, out)).into_owned(),
                     });
                 }
                 report.steps += 1;
                 report.episodes = session.summaries().len() as u32;
             }
             Content::Event(Event::Input(recorded)) => {
+                let recorded = *recorded;
                 let applied = session.apply(recorded.input).map_err(|e| {
                     mismatch(
                         &session,
@@ -136,6 +128,7 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                 report.inputs += 1;
             }
             Content::Event(Event::StepFailed(StepFailed { decision, .. })) => {
+                let decision = *decision;
                 let Some(d) = session.decide().copied() else {
                     return Err(mismatch(
                         &session,
@@ -150,7 +143,7 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
                 report.failed_steps += 1;
             }
             Content::Event(Event::End(end)) => {
-                check_end(&session, &end).map_err(|what| mismatch(&session, line, what))?;
+                check_end(&session, end).map_err(|what| mismatch(&session, line, what))?;
                 report.incomplete = false;
             }
             // Arm states and faults are given, not recomputed (the reader checked their
