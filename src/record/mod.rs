@@ -175,13 +175,25 @@ impl std::io::Write for SameAs<'_> {
         Ok(buf.len())
     }
     fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        match self.rest.strip_prefix(buf) {
-            Some(rest) => {
-                self.rest = rest;
-                Ok(())
-            }
-            None => Err(std::io::ErrorKind::InvalidData.into()),
+        let Some((expected, rest)) = self.rest.split_at_checked(buf.len()) else {
+            return Err(std::io::ErrorKind::InvalidData.into());
+        };
+        // Most pieces are a few bytes (a quote, a colon, a key): compared in place, as a call
+        // to `memcmp` for each would cost more than the comparison.
+        let same = if buf.len() <= 16 {
+            expected
+                .iter()
+                .zip(buf)
+                .fold(0, |diff, (a, b)| diff | (a ^ b))
+                == 0
+        } else {
+            expected == buf
+        };
+        if !same {
+            return Err(std::io::ErrorKind::InvalidData.into());
         }
+        self.rest = rest;
+        Ok(())
     }
     fn flush(&mut self) -> std::io::Result<()> {
         Ok(())
