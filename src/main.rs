@@ -1,7 +1,7 @@
 //! The `amps-lab` command: parse the command line, run it, and turn the outcome into an exit
 //! code (docs/conventions.md). Everything else is in the command layer, `amps_lab::cmd`.
 
-use amps_lab::cmd::{Cli, UsageError, run};
+use amps_lab::cmd::{Cli, Outcome, UsageError, run};
 use clap::Parser as _;
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -17,8 +17,12 @@ fn is_broken_pipe(e: &anyhow::Error) -> bool {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+    let Err(e) = run(cli) else {
+        return ExitCode::SUCCESS;
+    };
+    match e.downcast::<Outcome>() {
+        // Already said on stdout.
+        Ok(Outcome(code)) => ExitCode::from(code),
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             // stderr may be a terminal that hung up: report if we can, never panic.

@@ -132,9 +132,14 @@ pub struct Applied {
 }
 
 impl Applied {
-    /// A good or bad label (what "labels given" counts).
-    pub fn is_verdict_label(&self) -> bool {
-        matches!(self.input, Input::Label { value, .. } if value.is_verdict())
+    /// How the input changed the count of labels given: +1 for a good or bad label, −1 for
+    /// an undo (which takes back one), 0 otherwise.
+    pub fn labels_change(&self) -> i64 {
+        match self.input {
+            Input::Label { value, .. } if value.is_verdict() => 1,
+            Input::LabelUndone => -1,
+            _ => 0,
+        }
     }
 }
 
@@ -162,8 +167,12 @@ impl Trail {
         if out.episode_end.is_some() {
             self.restart();
         } else {
-            self.cells.push(out.next);
+            self.push(out.next);
         }
+    }
+    /// The cup moved to `cell` (a replay shows an episode's last cell too).
+    pub fn push(&mut self, cell: Cell) {
+        self.cells.push(cell);
     }
     /// An applied input: a restart puts the cup back at the start.
     pub fn input(&mut self, applied: &Applied) {

@@ -400,7 +400,9 @@ fn keys_during_arm_moves_are_shown_pending_then_applied() {
     };
     t.wait_for("holding", 30);
     // Three presses during one push: attention flips once; pending is shown before the move ends.
-    t.keys(&[".", "a", "a", "a"]);
+    t.keys(&["."]);
+    t.wait_for("(this push)", 10);
+    t.keys(&["a", "a", "a"]);
     let p = t.wait_for("attention OFF ", 5);
     assert!(p.contains("ATTENTION ON"), "not yet applied:\n{p}");
     let p = t.wait_for("ATTENTION OFF", 10);

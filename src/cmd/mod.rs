@@ -10,6 +10,7 @@ pub mod completions;
 pub mod config;
 pub mod replay;
 pub mod reproduce;
+pub mod sessions;
 pub mod stats;
 #[cfg(feature = "tui")]
 pub mod teach;
@@ -57,7 +58,7 @@ pub enum Command {
     /// Play a recorded session back in the console, or verify it with --verify.
     Replay(replay::Args),
     /// List the recorded sessions in a folder.
-    Sessions(crate::record::cli::SessionsArgs),
+    Sessions(sessions::Args),
     /// Calibration checks: joint angles and tool pose of a cell, or forward kinematics.
     Arm(arm::ArmArgs),
     /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
@@ -85,7 +86,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Reproduce(a)) => reproduce::run(a),
         Some(Command::Stats(a)) => stats::run(a),
         Some(Command::Replay(a)) => replay::run(a, &config),
-        Some(Command::Sessions(a)) => crate::record::cli::run_sessions(&a),
+        Some(Command::Sessions(a)) => sessions::run(&a),
         Some(Command::Arm(a)) => arm::run(a),
         Some(Command::Gen3Serve(a)) => crate::kortex::server::run(a),
         Some(Command::Completions(a)) => completions::run(&a),
@@ -147,6 +148,12 @@ pub fn run_console(
         None => Ok(()),
     }
 }
+
+/// A command that ended with an outcome other than success and has said so on stdout (`replay
+/// --verify`: incomplete 3, different 4): exit with this code and print nothing more.
+#[derive(Debug, thiserror::Error)]
+#[error("exit code {0}")]
+pub struct Outcome(pub u8);
 
 /// An error in how the program was invoked (a bad flag or value, an unknown name, a flag that
 /// does nothing in this mode): exit code 2. Every other failure exits with 1.

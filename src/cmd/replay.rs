@@ -1,9 +1,14 @@
 //! `amps-lab replay FILE`: play a recorded session back in the console, or `--verify` it with
-//! no screen.
+//! no screen: one line and an exit code (docs/conventions.md: identical 0, damaged 1,
+//! identical but incomplete 3, different 4).
 
+use super::Outcome;
 use super::args::ConsoleArgs;
 use super::config::UserConfig;
-use std::path::PathBuf;
+use crate::record::shown;
+use crate::record::verify::{VerifyError, VerifyReport, verify};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 
 /// Play a recorded session back, or verify it.
 #[derive(Debug, Clone, clap::Args)]
@@ -11,6 +16,7 @@ pub struct Args {
     /// The session file (JSON Lines).
     pub file: PathBuf,
     /// Re-run the learner on the recorded inputs and compare every decision; no terminal.
+    /// Exits 0 identical, 1 damaged, 3 identical but incomplete, 4 different.
     #[arg(long)]
     pub verify: bool,
     #[command(flatten)]
@@ -24,7 +30,7 @@ pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
     if args.verify {
         args.console
             .refuse(&[], "with --verify (it needs no screen)")?;
-        return crate::record::cli::run_verify(&args.file);
+        return run_verify(&args.file);
     }
     #[cfg(feature = "tui")]
     {
@@ -42,4 +48,49 @@ pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
         )
         .into())
     }
+}
+
+/// The exit code of a file that verifies but stops without an `end` event.
+const INCOMPLETE: u8 = 3;
+/// The exit code of a well-formed file the learner does not reproduce.
+const DIFFERENT: u8 = 4;
+
+/// Verify and print the outcome's line on stdout. A file that is not a valid session is an
+/// error (exit 1, said on stderr by `main`).
+fn run_verify(file: &Path) -> anyhow::Result<()> {
+    let (line, code) = match verify(file) {
+        Ok(report) => outcome(file, &report),
+        Err(e @ VerifyError::Mismatch { .. }) => (format!("different: {e}"), DIFFERENT),
+        Err(e) => return Err(e.into()),
+    };
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")?;
+    out.flush()?;
+    match code {
+        0 => Ok(()),
+        code => Err(Outcome(code).into()),
+    }
+}
+
+/// The line and exit code of a verification that reproduced every recorded step.
+fn outcome(file: &Path, r: &VerifyReport) -> (String, u8) {
+    let counts = format!(
+        "{}: {} steps, {} episodes, {} inputs, {} failed steps",
+        shown(file),
+        r.steps,
+        r.episodes,
+        r.inputs,
+        r.failed_steps
+    );
+    if !r.incomplete {
+        return (format!("identical: {counts}"), 0);
+    }
+    let why = match r.truncated_line {
+        Some(line) => format!("line {line} was cut off mid-write and left out"),
+        None => "the file stops without an end event".into(),
+    };
+    (
+        format!("identical but incomplete: {counts}; {why}"),
+        INCOMPLETE,
+    )
 }

@@ -2,12 +2,14 @@
 //! happen so a crash loses at most the event being written. The format is documented in
 //! `sessions/README.md`.
 //!
-//! Versioning: `version` is `MAJOR.MINOR`. A reader accepts any minor version of its major
-//! (unknown fields and unknown event kinds are ignored) and refuses a newer major.
+//! Versioning: `version` is `MAJOR.MINOR`, parsed strictly. A reader accepts any minor version
+//! of its major (unknown fields and unknown event kinds are ignored) and refuses another major.
 
-pub mod cli;
 pub mod index;
+pub mod lines;
+pub mod listing;
 pub mod reader;
+pub mod sequence;
 pub mod verify;
 pub mod writer;
 
@@ -20,8 +22,9 @@ use serde::{Deserialize, Serialize};
 pub const FORMAT: &str = "amps-lab-session";
 /// The major version this build writes and reads.
 pub const MAJOR: u32 = 1;
-/// The minor version this build writes.
-pub const MINOR: u32 = 0;
+/// The minor version this build writes. 1.1 adds the `label-undone` input; a 1.0 file means
+/// what it always meant (docs/conventions.md).
+pub const MINOR: u32 = 1;
 
 /// The first line of a session file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -148,10 +151,78 @@ enum StepRef<'a> {
     Step(&'a StepOutcome),
 }
 
-/// Append a step event as one line to `buf` (the hot path of recording and verification).
+/// Append a step event as one line to `buf` (the hot path of recording).
 pub fn encode_step(out: &StepOutcome, buf: &mut Vec<u8>) {
     serde_json::to_writer(&mut *buf, &StepRef::Step(out)).expect("steps serialize to JSON");
     buf.push(b'\n');
+}
+
+/// Whether `line` (without its newline) is the bytes [`encode_step`] writes for `out`: the hot
+/// path of verification. The encoding is compared as it is produced, never stored, and stops
+/// at the first byte that differs.
+pub fn is_encoding_of(out: &StepOutcome, line: &[u8]) -> bool {
+    let mut rest = SameAs { rest: line };
+    serde_json::to_writer(&mut rest, &StepRef::Step(out)).is_ok() && rest.rest.is_empty()
+}
+
+/// A writer that accepts only the bytes it expects next, in order.
+struct SameAs<'a> {
+    rest: &'a [u8],
+}
+
+impl std::io::Write for SameAs<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.write_all(buf)?;
+        Ok(buf.len())
+    }
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        let Some((expected, rest)) = self.rest.split_at_checked(buf.len()) else {
+            return Err(std::io::ErrorKind::InvalidData.into());
+        };
+        // Most pieces are a few bytes (a quote, a colon, a key): compared in place, as a call
+        // to `memcmp` for each would cost more than the comparison.
+        let same = if buf.len() <= 16 {
+            expected
+                .iter()
+                .zip(buf)
+                .fold(0, |diff, (a, b)| diff | (a ^ b))
+                == 0
+        } else {
+            expected == buf
+        };
+        if !same {
+            return Err(std::io::ErrorKind::InvalidData.into());
+        }
+        self.rest = rest;
+        Ok(())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// `text` with its control characters (C0, DEL, C1: what a terminal acts on) written as
+/// escapes, for anything that prints what a file holds.
+pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// A path for a message: lossy UTF-8 with control characters escaped.
+pub fn shown(path: &std::path::Path) -> String {
+    escape_controls(&path.to_string_lossy()).into_owned()
 }
 
 /// RFC 3339 UTC with seconds, from the system clock (headers and file names only — nothing a
@@ -201,7 +272,30 @@ mod tests {
             encode(&Event::Step(out), &mut a);
             encode_step(&out, &mut b);
             assert_eq!(a, b);
+            let line = &a[..a.len() - 1];
+            assert!(is_encoding_of(&out, line));
+            // One byte off, one byte short, one byte more: not the encoding.
+            let mut changed = line.to_vec();
+            changed[line.len() / 2] ^= 1;
+            assert!(!is_encoding_of(&out, &changed));
+            assert!(!is_encoding_of(&out, &line[..line.len() - 1]));
+            assert!(!is_encoding_of(&out, &a));
         }
+    }
+
+    #[test]
+    fn control_characters_are_escaped_and_other_text_kept() {
+        assert_eq!(
+            escape_controls("\u{1b}]0;pwned\u{7}\u{1b}[2J"),
+            "\\u{1b}]0;pwned\\u{7}\\u{1b}[2J"
+        );
+        assert_eq!(escape_controls("a\nb\tc\rd"), "a\\nb\\tc\\rd");
+        // DEL and the C1 CSI (U+009B) act on terminals too.
+        assert_eq!(escape_controls("\u{7f}\u{9b}"), "\\u{7f}\\u{9b}");
+        assert!(matches!(
+            escape_controls("paper-amps é 7×7"),
+            std::borrow::Cow::Borrowed("paper-amps é 7×7")
+        ));
     }
 
     #[test]

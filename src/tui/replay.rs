@@ -78,15 +78,20 @@ impl Replay {
         } else {
             Some(index.frame(0)?)
         };
-        let warning = match (index.truncated, index.end) {
-            (Some(line), _) => Some(format!(
+        let warning = match (&index.damage, index.truncated, index.end) {
+            (Some(d), _, _) => Some(format!(
+                "{} — the {} steps before it replay",
+                d.message,
+                index.steps()
+            )),
+            (None, Some(line), _) => Some(format!(
                 "line {line} was cut off mid-write: the {} steps before it replay",
                 index.steps()
             )),
-            (None, None) => {
+            (None, None, None) => {
                 Some("the file has no end line: the session did not finish cleanly".into())
             }
-            (None, Some(_)) => None,
+            (None, None, Some(_)) => None,
         };
         let mut notice = Notice::default();
         if let Some(w) = warning {
