@@ -51,7 +51,7 @@ enum Command {
     Arm(amps_lab::arm::cli::ArmArgs),
     /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
     #[command(name = "gen3-serve")]
-    Gen3Serve(amps_lab::kortex::server::ServeArgs),
+    Gen3Serve(amps_lab::cmd::gen3_serve::Gen3ServeArgs),
 }
 
 fn autoplay(a: AutoplayArgs) -> anyhow::Result<()> {
@@ -92,7 +92,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         .into()),
         Some(Command::Sessions(a)) => amps_lab::record::cli::run_sessions(&a),
         Some(Command::Arm(a)) => amps_lab::arm::cli::run(a),
-        Some(Command::Gen3Serve(a)) => amps_lab::kortex::server::run(a),
+        Some(Command::Gen3Serve(a)) => amps_lab::cmd::gen3_serve::run(a),
     }
 }
 

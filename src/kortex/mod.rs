@@ -10,31 +10,64 @@ pub mod frame;
 pub mod messages;
 pub mod server;
 
-/// Function UIDs: `(service id << 16) | rpc id`.
+/// Function UIDs: `(service id << 16) | rpc id` (Kinova's `Base`, `BaseCyclic`,
+/// `DeviceConfig` and `DeviceManager` services, kortex_api 2.6).
 pub mod uid {
     pub const CREATE_SESSION: u32 = 0x1_0001;
     pub const CLOSE_SESSION: u32 = 0x1_0002;
     pub const KEEP_ALIVE: u32 = 0x1_0003;
 
+    pub const CREATE_USER_PROFILE: u32 = 0x2_0001;
+    pub const DELETE_USER_PROFILE: u32 = 0x2_0004;
+    pub const CREATE_SEQUENCE: u32 = 0x2_0008;
+    pub const PLAY_SEQUENCE: u32 = 0x2_000f;
     pub const READ_ALL_ACTIONS: u32 = 0x2_002c;
     pub const EXECUTE_ACTION_FROM_REFERENCE: u32 = 0x2_002f;
     pub const EXECUTE_ACTION: u32 = 0x2_0030;
     pub const UNSUBSCRIBE: u32 = 0x2_0061;
+    pub const ON_NOTIFICATION_CONFIGURATION_CHANGE_TOPIC: u32 = 0x2_0062;
+    pub const ON_NOTIFICATION_SEQUENCE_INFO_TOPIC: u32 = 0x2_0066;
     pub const ON_NOTIFICATION_ACTION_TOPIC: u32 = 0x2_006a;
     pub const STOP: u32 = 0x2_0070;
     pub const GET_MEASURED_CARTESIAN_POSE: u32 = 0x2_0073;
+    pub const SEND_TWIST_COMMAND: u32 = 0x2_0079;
+    /// Deprecated by Kinova, still used by its joint-speeds example.
+    pub const PLAY_JOINT_TRAJECTORY: u32 = 0x2_007c;
     pub const GET_MEASURED_JOINT_ANGLES: u32 = 0x2_007e;
+    pub const SEND_JOINT_SPEEDS_COMMAND: u32 = 0x2_0084;
     pub const SEND_GRIPPER_COMMAND: u32 = 0x2_0088;
     pub const GET_MEASURED_GRIPPER_MOVEMENT: u32 = 0x2_0089;
+    pub const APPLY_EMERGENCY_STOP: u32 = 0x2_0091;
     pub const CLEAR_FAULTS: u32 = 0x2_0092;
     pub const SET_SERVOING_MODE: u32 = 0x2_0098;
+    pub const GET_SERVOING_MODE: u32 = 0x2_0099;
+    pub const GET_ACTUATOR_COUNT: u32 = 0x2_00ab;
     pub const GET_ARM_STATE: u32 = 0x2_00af;
+    pub const GET_PRODUCT_CONFIGURATION: u32 = 0x2_00c6;
+    pub const EXECUTE_WAYPOINT_TRAJECTORY: u32 = 0x2_00e2;
+    pub const COMPUTE_FORWARD_KINEMATICS: u32 = 0x2_00e9;
+    pub const COMPUTE_INVERSE_KINEMATICS: u32 = 0x2_00ea;
+    pub const VALIDATE_WAYPOINT_LIST: u32 = 0x2_00eb;
 
+    pub const REFRESH: u32 = 0x3_0001;
     pub const REFRESH_FEEDBACK: u32 = 0x3_0003;
+
+    pub const GET_DEVICE_TYPE: u32 = 0x9_0003;
+    pub const GET_FIRMWARE_VERSION: u32 = 0x9_0004;
+    pub const GET_BOOTLOADER_VERSION: u32 = 0x9_0005;
+    pub const GET_MODEL_NUMBER: u32 = 0x9_0006;
+    pub const GET_PART_NUMBER: u32 = 0x9_0007;
+    pub const GET_SERIAL_NUMBER: u32 = 0x9_0008;
+    pub const GET_MAC_ADDRESS: u32 = 0x9_0009;
+    pub const GET_PART_NUMBER_REVISION: u32 = 0x9_000c;
+
+    pub const READ_ALL_DEVICES: u32 = 0x17_0001;
 
     /// The service that sends action notifications.
     pub const BASE_SERVICE: u32 = 2;
 }
 
-/// The TCP port of the Kortex API.
+/// The TCP port of the Kortex API (Kinova's examples' `DeviceConnection.TCP_PORT`).
 pub const DEFAULT_PORT: u16 = 10000;
+/// The UDP port of the real-time BaseCyclic service (`DeviceConnection.UDP_PORT`).
+pub const DEFAULT_UDP_PORT: u16 = 10001;

@@ -4,6 +4,11 @@
 //! [`super::enums`] (re-exported here).
 
 pub use super::enums::*;
+pub use device::*;
+pub use motion::*;
+
+mod device;
+mod motion;
 
 /// The envelope of every message on the TCP stream.
 #[derive(Clone, PartialEq, prost::Message)]
@@ -129,23 +134,31 @@ pub struct Action {
     pub name: String,
     #[prost(string, tag = "3")]
     pub application_data: String,
-    #[prost(oneof = "ActionParameters", tags = "9, 10, 36, 38")]
+    #[prost(oneof = "ActionParameters", tags = "4, 7, 9, 10, 31, 36, 38, 41")]
     pub action_parameters: Option<ActionParameters>,
 }
 
 #[derive(Clone, PartialEq, prost::Oneof)]
 pub enum ActionParameters {
+    #[prost(message, tag = "4")]
+    SendTwistCommand(TwistCommand),
+    #[prost(message, tag = "7")]
+    SendJointSpeeds(JointSpeeds),
     #[prost(message, tag = "9")]
     ReachPose(ConstrainedPose),
     #[prost(message, tag = "10")]
     ReachJointAngles(ConstrainedJointAngles),
     #[prost(message, tag = "36")]
     SendGripperCommand(GripperCommand),
+    #[prost(message, tag = "31")]
+    ApplyEmergencyStop(Stop),
     #[prost(message, tag = "38")]
     StopAction(Stop),
+    #[prost(message, tag = "41")]
+    ExecuteWaypointList(WaypointList),
 }
 
-/// The `stop_action` parameters: none.
+/// The `stop_action` and `apply_emergency_stop` parameters: none.
 #[derive(Clone, Copy, PartialEq, Eq, prost::Message)]
 pub struct Stop {}
 

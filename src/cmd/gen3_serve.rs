@@ -1,0 +1,76 @@
+//! `amps-lab gen3-serve`: the simulated Gen3 served over Kortex until SIGINT or SIGTERM.
+
+use crate::arm::sim::SimConfig;
+use crate::kortex::client::Credentials;
+use crate::kortex::server::{Gen3Server, ServerConfig};
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::thread;
+use std::time::Duration;
+
+/// `amps-lab gen3-serve`: the simulated Gen3 over Kortex.
+#[derive(Debug, clap::Args)]
+pub struct Gen3ServeArgs {
+    /// Address to listen on. Loopback by default; anything else exposes the robot to the network.
+    #[arg(long, default_value = "127.0.0.1:10000")]
+    pub listen: SocketAddr,
+    /// The user name clients must log in with.
+    #[arg(long, default_value = "admin")]
+    pub user: String,
+    /// The password clients must log in with.
+    #[arg(
+        long,
+        env = "KORTEX_SERVE_PASSWORD",
+        default_value = "admin",
+        hide_env_values = true
+    )]
+    pub password: String,
+    /// Most simultaneous connections; more are reset as they arrive.
+    #[arg(long, default_value_t = 8)]
+    pub max_connections: usize,
+    /// Simulated seconds per real second (rehearsals and tests run faster than a real arm).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// The grid the simulated table is laid out for.
+    #[arg(long, default_value_t = 7)]
+    pub grid: u16,
+    /// Cell length on the table, metres.
+    #[arg(long, default_value_t = 0.03)]
+    pub cell_length: f64,
+}
+
+/// Serves until SIGINT or SIGTERM.
+pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
+    let calibration =
+        crate::arm::calibration::Calibration::centred_with(args.grid, args.cell_length, 0.05)
+            .map_err(|e| crate::cli::UsageError::new(format!("--grid/--cell-length: {e}")))?;
+    let mut sim = SimConfig::new(calibration);
+    if !(args.speed.is_finite() && args.speed > 0.0) {
+        return Err(crate::cli::UsageError::new(format!(
+            "--speed {} must be a positive number",
+            args.speed
+        ))
+        .into());
+    }
+    sim.speed = args.speed;
+    let config = ServerConfig {
+        credentials: Credentials::new(args.user, args.password),
+        max_connections: args.max_connections,
+        sim: Some(sim),
+        ..ServerConfig::default()
+    };
+    let server = Gen3Server::bind(args.listen, config)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))?;
+    signal_hook::flag::register(signal_hook::consts::SIGTERM, Arc::clone(&stop))?;
+    eprintln!(
+        "simulated Gen3 (Kortex API 2.6) serving on TCP {}",
+        server.local_addr()
+    );
+    while !stop.load(Ordering::Relaxed) {
+        thread::sleep(Duration::from_millis(50));
+    }
+    server.shutdown();
+    Ok(())
+}

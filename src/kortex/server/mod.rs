@@ -1,0 +1,308 @@
+//! The simulated Gen3 served over the Kortex protocol (`amps-lab gen3-serve`), so the client
+//! is tested end to end and Kinova's own programs can practise without hardware. It follows
+//! Kinova's kortex_api 2.6 (TCP port 10000): see docs/kortex.md for what it serves.
+//!
+//! One thread accepts connections, one thread per connection reads requests and answers them
+//! ([`protocol`]), and one ticker thread advances the simulated arm ([`plant`]) and the job
+//! it executes ([`robot`]) in real time, sending the notifications.
+//!
+//! No silence where a real robot answers, and no slot held for nothing: a connection beyond
+//! [`ServerConfig::max_connections`] is reset at once (the client's first call fails instead
+//! of timing out), a connection that has not logged in within
+//! [`ServerConfig::login_window`] is closed, and each failed login on a connection waits
+//! twice as long as the one before. Without a session nothing but CreateSession is answered,
+//! as on the real robot.
+
+mod actions;
+mod catalog;
+mod plant;
+mod protocol;
+mod robot;
+
+use super::client::Credentials;
+use super::frame::{FrameDecoder, FrameError, Packet};
+use super::messages::Action;
+use crate::arm::calibration::Calibration;
+use crate::arm::sim::{SimArm, SimConfig};
+use plant::Plant;
+use protocol::Connection;
+use robot::{Outbox, Robot};
+use std::io::{self, Read, Write};
+use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
+use std::thread::{self, JoinHandle};
+use std::time::{Duration, Instant};
+
+/// How often the ticker advances the simulated arm.
+const TICK: Duration = Duration::from_millis(1);
+/// How often a connection thread wakes to check its timers and the shutdown flag.
+const READ_POLL: Duration = Duration::from_millis(20);
+
+/// How the simulated robot behaves.
+#[derive(Debug, Clone)]
+pub struct ServerConfig {
+    pub credentials: Credentials,
+    /// Connections beyond this are reset as they arrive.
+    pub max_connections: usize,
+    /// A connection without a session after this long is closed.
+    pub login_window: Duration,
+    /// The wait before answering the first failed login on a connection; each further
+    /// failure doubles it, up to `login_delay_max`.
+    pub login_delay: Duration,
+    pub login_delay_max: Duration,
+    /// Never send action notifications (a robot whose completion reports get lost), for
+    /// testing the client's timeouts.
+    pub swallow_notifications: bool,
+    /// The simulated arm; `None` is the default 7×7 placement.
+    pub sim: Option<SimConfig>,
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        ServerConfig {
+            credentials: Credentials::new("admin", "admin"),
+            max_connections: 8,
+            login_window: Duration::from_secs(10),
+            login_delay: Duration::from_millis(100),
+            login_delay_max: Duration::from_secs(5),
+            swallow_notifications: false,
+            sim: None,
+        }
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A connection's write half, shared with the ticker for notifications.
+#[derive(Debug)]
+struct Conn {
+    stream: Mutex<TcpStream>,
+}
+
+impl Conn {
+    fn send(&self, packet: &Packet) -> io::Result<()> {
+        lock(&self.stream).write_all(&packet.encode())
+    }
+}
+
+#[derive(Debug)]
+struct Shared {
+    config: ServerConfig,
+    robot: Mutex<Robot>,
+    shutdown: AtomicBool,
+    connections: AtomicUsize,
+}
+
+impl Shared {
+    fn deliver(&self, notes: Outbox) {
+        if self.config.swallow_notifications {
+            return;
+        }
+        for (conn, packet) in notes {
+            // A subscriber that cannot take it has a dead connection; its reader cleans up.
+            let _ = conn.send(&packet);
+        }
+    }
+}
+
+/// A running simulated Gen3. Dropping it without [`Gen3Server::shutdown`] leaves it serving
+/// until the process ends.
+#[derive(Debug)]
+pub struct Gen3Server {
+    shared: Arc<Shared>,
+    local_addr: SocketAddr,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl Gen3Server {
+    /// Starts serving on `addr` (port 0 picks a free port; see [`Gen3Server::local_addr`]).
+    pub fn bind(addr: impl ToSocketAddrs, config: ServerConfig) -> io::Result<Gen3Server> {
+        let sim_config = match &config.sim {
+            Some(c) => c.clone(),
+            None => SimConfig::new(Calibration::centred(7).map_err(io::Error::other)?),
+        };
+        let plant = Plant::new(SimArm::new(sim_config).map_err(io::Error::other)?);
+        let listener = TcpListener::bind(addr)?;
+        let local_addr = listener.local_addr()?;
+        let shared = Arc::new(Shared {
+            config,
+            robot: Mutex::new(Robot::new(plant)),
+            shutdown: AtomicBool::new(false),
+            connections: AtomicUsize::new(0),
+        });
+        let accept = {
+            let shared = Arc::clone(&shared);
+            thread::Builder::new()
+                .name("gen3-accept".into())
+                .spawn(move || accept_loop(&shared, &listener))?
+        };
+        let ticker = {
+            let shared = Arc::clone(&shared);
+            thread::Builder::new()
+                .name("gen3-ticker".into())
+                .spawn(move || tick_loop(&shared))?
+        };
+        Ok(Gen3Server {
+            shared,
+            local_addr,
+            threads: vec![accept, ticker],
+        })
+    }
+
+    pub fn local_addr(&self) -> SocketAddr {
+        self.local_addr
+    }
+
+    /// Every action the robot started, in order (for checking that nothing was sent twice).
+    pub fn executed_actions(&self) -> Vec<Action> {
+        lock(&self.shared.robot).executed.clone()
+    }
+
+    /// Open connections (each has a thread; a thread that died without cleaning up would leak
+    /// one here).
+    pub fn connections(&self) -> usize {
+        self.shared.connections.load(Ordering::Relaxed)
+    }
+
+    /// Whether the simulated arm is executing a motion.
+    pub fn is_moving(&self) -> bool {
+        let robot = lock(&self.shared.robot);
+        robot.is_busy() || robot.plant.is_moving()
+    }
+
+    /// Stops serving: closes every connection (motions stop) and joins the threads.
+    pub fn shutdown(mut self) {
+        self.shared.shutdown.store(true, Ordering::Relaxed);
+        // Wake the accept loop, which blocks in accept.
+        let _ = TcpStream::connect_timeout(&self.local_addr, Duration::from_secs(1));
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+        while self.shared.connections.load(Ordering::Relaxed) > 0 {
+            thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
+/// Accepts until shutdown (woken by a connection to itself). A connection beyond the cap is
+/// reset at once: the client's first send fails instead of waiting for an answer.
+fn accept_loop(shared: &Arc<Shared>, listener: &TcpListener) {
+    for incoming in listener.incoming() {
+        if shared.shutdown.load(Ordering::Relaxed) {
+            return;
+        }
+        let stream = match incoming {
+            Ok(s) => s,
+            Err(e) => {
+                tracing::warn!("accept failed: {e}");
+                thread::sleep(Duration::from_millis(50));
+                continue;
+            }
+        };
+        let peer = stream
+            .peer_addr()
+            .map_or_else(|_| "?".to_owned(), |p| p.to_string());
+        if shared.connections.load(Ordering::Relaxed) >= shared.config.max_connections {
+            tracing::warn!(%peer, "connection refused: all {} slots taken", shared.config.max_connections);
+            let _ = socket2::SockRef::from(&stream).set_linger(Some(Duration::ZERO));
+            drop(stream);
+            continue;
+        }
+        shared.connections.fetch_add(1, Ordering::Relaxed);
+        let shared2 = Arc::clone(shared);
+        let spawned = thread::Builder::new()
+            .name("gen3-conn".into())
+            .spawn(move || {
+                if let Err(e) = serve_connection(&shared2, stream, &peer) {
+                    tracing::debug!(%peer, "connection ended: {e}");
+                }
+                shared2.connections.fetch_sub(1, Ordering::Relaxed);
+            });
+        if spawned.is_err() {
+            shared.connections.fetch_sub(1, Ordering::Relaxed);
+        }
+    }
+}
+
+fn tick_loop(shared: &Shared) {
+    let mut last = Instant::now();
+    while !shared.shutdown.load(Ordering::Relaxed) {
+        thread::sleep(TICK);
+        let now = Instant::now();
+        let dt = now - last;
+        last = now;
+        let notes = {
+            let mut robot = lock(&shared.robot);
+            match robot.plant.advance(dt) {
+                Some(ended) => robot.step_ended(ended),
+                None => Vec::new(),
+            }
+        };
+        shared.deliver(notes);
+    }
+}
+
+fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Result<()> {
+    stream.set_nodelay(true)?;
+    stream.set_read_timeout(Some(READ_POLL))?;
+    stream.set_write_timeout(Some(Duration::from_secs(2)))?;
+    let conn = Arc::new(Conn {
+        stream: Mutex::new(stream.try_clone()?),
+    });
+    let mut reader = stream;
+    let mut state = Connection::new(peer);
+    let mut decoder = FrameDecoder::new();
+    let mut buf = vec![0u8; 16 * 1024];
+    let result = loop {
+        if shared.shutdown.load(Ordering::Relaxed) {
+            break Ok(());
+        }
+        match reader.read(&mut buf) {
+            Ok(0) => break Ok(()),
+            Ok(n) => {
+                state.heard();
+                let mut requests = Vec::new();
+                let fed = decoder.feed(&buf[..n], |frame| match frame {
+                    Ok(p) => requests.push(p),
+                    Err(e) => tracing::debug!("undecodable frame dropped: {e}"),
+                });
+                for request in requests {
+                    // Notifications a request causes go out after its response, as the robot does.
+                    let mut later = Vec::new();
+                    if let Some(reply) =
+                        protocol::handle(shared, &conn, &mut state, &request, &mut later)
+                    {
+                        conn.send(&reply)?;
+                    }
+                    shared.deliver(later);
+                }
+                match fed {
+                    Ok(()) => {}
+                    Err(e @ FrameError::BadMagic(_)) => tracing::debug!("{e}; buffer dropped"),
+                    Err(e @ FrameError::TooLong(_)) => {
+                        break Err(io::Error::new(io::ErrorKind::InvalidData, e));
+                    }
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock
+                        | io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                ) => {}
+            Err(e) => break Err(e),
+        }
+        if let Some(reason) = state.expired(shared) {
+            tracing::info!(peer, "{reason}");
+            break Ok(());
+        }
+    };
+    let notes = state.close(shared);
+    shared.deliver(notes);
+    let _ = reader.shutdown(Shutdown::Both);
+    result
+}

@@ -1,0 +1,321 @@
+//! The simulated arm as the served robot drives it. [`SimArm`] moves along planned paths;
+//! on top of it this adapter keeps what a Kortex robot does that a planned path does not:
+//! velocity commands (twist and joint speeds, integrated every tick until Stop or a zero
+//! command), the gripper's speed mode, and the emergency stop, which holds the arm in fault
+//! until ClearFaults.
+//!
+//! A velocity command moves the arm by placing it, each tick, where the commanded velocity
+//! takes it: an instant move of the simulator to the integrated joint angles.
+
+use super::super::messages::SubErrorCode;
+use crate::arm::kinematics::{self, Joints};
+use crate::arm::sim::{self, SimArm};
+use crate::arm::{Arm, Pose, Progress};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::time::Duration;
+
+/// Peak of the simulator's quintic time law relative to its average speed: a joint move
+/// capped at `distance × QUINTIC_PEAK / duration` takes `duration`.
+const QUINTIC_PEAK: f64 = 1.875;
+
+/// Why the robot refuses a command: Kinova's sub-error code and a sentence.
+pub(super) type Refusal = (SubErrorCode, String);
+
+fn invalid(why: impl Into<String>) -> Refusal {
+    (SubErrorCode::InvalidParam, why.into())
+}
+
+/// One planned motion.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Step {
+    /// Kortex degrees; with a duration the move takes that long (unless the speed cap
+    /// makes it longer), with a speed its fastest joint goes at most that fast (deg/s).
+    Joints {
+        target_deg: [f64; 6],
+        duration: Option<f64>,
+        speed: Option<f64>,
+    },
+    /// A straight line of the tool to the pose.
+    Pose {
+        pose: Pose,
+        speed: Option<sim::CartesianSpeed>,
+    },
+    /// Gripper closure 0 (open) … 1 (closed).
+    Gripper(f64),
+}
+
+/// A velocity command in force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Velocity {
+    /// rad/s per joint.
+    Joints(Joints),
+    /// Linear m/s and angular rad/s; `tool_linear` / `tool_angular` say whether each is
+    /// expressed in the tool frame (else the base frame).
+    Twist {
+        linear: Vector3<f64>,
+        angular: Vector3<f64>,
+        tool_linear: bool,
+        tool_angular: bool,
+    },
+}
+
+#[derive(Debug)]
+pub(super) struct Plant {
+    pub(super) sim: SimArm,
+    velocity: Option<(Velocity, Option<f64>)>,
+    /// Fraction of the stroke per second; positive opens (as Kinova's gripper example uses it).
+    gripper_speed: f64,
+    emergency_stop: bool,
+}
+
+impl Plant {
+    pub(super) fn new(sim: SimArm) -> Plant {
+        Plant {
+            sim,
+            velocity: None,
+            gripper_speed: 0.0,
+            emergency_stop: false,
+        }
+    }
+
+    /// Why no new motion may start, if one may not.
+    pub(super) fn not_ready(&self) -> Option<Refusal> {
+        if self.emergency_stop {
+            return Some((
+                SubErrorCode::RobotInEmergencyStop,
+                "the arm is in emergency stop: clear the faults first".into(),
+            ));
+        }
+        self.sim.fault().map(|f| {
+            (
+                SubErrorCode::RobotInFault,
+                format!("the arm is in fault ({f}): clear the faults first"),
+            )
+        })
+    }
+
+    pub(super) fn in_fault(&self) -> bool {
+        self.emergency_stop || self.sim.fault().is_some()
+    }
+
+    /// Whether anything moves: a planned step, a velocity command or the gripper.
+    pub(super) fn is_moving(&self) -> bool {
+        self.sim.is_busy() || self.velocity.is_some() || self.gripper_speed != 0.0
+    }
+
+    /// Stops everything where it is.
+    pub(super) fn stop(&mut self) {
+        self.velocity = None;
+        self.gripper_speed = 0.0;
+        if self.sim.is_busy() {
+            self.sim.stop();
+        }
+    }
+
+    pub(super) fn emergency_stop(&mut self) {
+        self.stop();
+        self.emergency_stop = true;
+    }
+
+    pub(super) fn clear_faults(&mut self) -> Result<(), Refusal> {
+        self.emergency_stop = false;
+        self.sim
+            .clear_faults()
+            .map_err(|e| (SubErrorCode::MethodFailed, e.to_string()))
+    }
+
+    /// Starts `step`, replacing whatever moved.
+    pub(super) fn begin(&mut self, step: &Step) -> Result<(), Refusal> {
+        if let Some(r) = self.not_ready() {
+            return Err(r);
+        }
+        self.stop();
+        let started = match step {
+            Step::Joints {
+                target_deg,
+                duration,
+                speed,
+            } => {
+                let cap = match (duration, speed) {
+                    (Some(d), _) if *d > 0.0 => {
+                        let now = self.joints_deg();
+                        let widest = now
+                            .iter()
+                            .zip(target_deg)
+                            .map(|(a, b)| kinematics::wrap_deg(b - a).abs())
+                            .fold(0.0, f64::max);
+                        (widest > 0.0).then(|| widest * QUINTIC_PEAK / d)
+                    }
+                    (_, Some(s)) if *s > 0.0 => Some(*s),
+                    _ => None,
+                };
+                self.sim.begin_reach_joints_deg(*target_deg, cap)
+            }
+            Step::Pose { pose, speed } => self.sim.begin_reach_pose(*pose, *speed),
+            Step::Gripper(closure) => self.sim.begin_gripper(*closure),
+        };
+        started.map_err(|e| {
+            (
+                SubErrorCode::ControlOutsideWorkspace,
+                format!("cannot start the move: {e}"),
+            )
+        })
+    }
+
+    /// Puts a velocity command in force for `seconds` (`None`: until stopped); a zero
+    /// command stops.
+    pub(super) fn set_velocity(
+        &mut self,
+        velocity: Velocity,
+        seconds: Option<f64>,
+    ) -> Result<(), Refusal> {
+        if let Some(r) = self.not_ready() {
+            return Err(r);
+        }
+        self.stop();
+        let zero = match velocity {
+            Velocity::Joints(v) => v.iter().all(|x| *x == 0.0),
+            Velocity::Twist {
+                linear, angular, ..
+            } => linear.norm() == 0.0 && angular.norm() == 0.0,
+        };
+        if !zero {
+            self.velocity = Some((velocity, seconds));
+        }
+        Ok(())
+    }
+
+    /// Gripper speed mode: `speed` is −1 … 1 of the full stroke speed, positive opening.
+    pub(super) fn set_gripper_speed(&mut self, speed: f64) -> Result<(), Refusal> {
+        if let Some(r) = self.not_ready() {
+            return Err(r);
+        }
+        if !(-1.0..=1.0).contains(&speed) {
+            return Err(invalid(format!("gripper speed {speed} is outside -1…1")));
+        }
+        if self.sim.is_busy() {
+            self.sim.stop();
+        }
+        self.gripper_speed = speed;
+        Ok(())
+    }
+
+    /// The gripper's measured speed, signed as commanded (0 once it stopped).
+    pub(super) fn gripper_speed(&self) -> f64 {
+        self.gripper_speed
+    }
+
+    /// Advances by `dt` of real time; `Some` when a planned step ended this tick (or why it
+    /// failed).
+    pub(super) fn advance(&mut self, dt: Duration) -> Option<Result<(), String>> {
+        let virtual_dt = dt.as_secs_f64() * self.sim.config().speed;
+        if self.velocity.is_some() {
+            self.integrate_velocity(virtual_dt);
+        }
+        if self.gripper_speed != 0.0 {
+            self.integrate_gripper(virtual_dt);
+        }
+        let was_busy = self.sim.is_busy();
+        let progress = self.sim.poll(dt);
+        if !was_busy || self.sim.is_busy() {
+            return None;
+        }
+        Some(match progress {
+            Progress::Failed(f) => Err(f.to_string()),
+            _ => Ok(()),
+        })
+    }
+
+    fn integrate_velocity(&mut self, dt: f64) {
+        let Some((velocity, left)) = self.velocity else {
+            return;
+        };
+        let dt = left.map_or(dt, |l| dt.min(l));
+        let q = self.sim.joints();
+        let next = match velocity {
+            Velocity::Joints(v) => Some(std::array::from_fn(|i| q[i] + v[i] * dt)),
+            Velocity::Twist {
+                linear,
+                angular,
+                tool_linear,
+                tool_angular,
+            } => {
+                let tool = self.sim.tool();
+                let dp = if tool_linear {
+                    tool.rotation * linear
+                } else {
+                    linear
+                } * dt;
+                let turn = UnitQuaternion::from_scaled_axis(angular * dt);
+                let rotation = if tool_angular {
+                    tool.rotation * turn
+                } else {
+                    turn * tool.rotation
+                };
+                let target = Isometry3::from_parts(
+                    Translation3::from(tool.translation.vector + dp),
+                    rotation,
+                );
+                kinematics::inverse(&target, &q).ok()
+            }
+        };
+        // A command that runs into a joint limit or out of the workspace stops there.
+        let placed = next.is_some_and(|q| self.place(&q));
+        self.velocity = match (placed, left) {
+            (false, _) => None,
+            (true, Some(l)) if l - dt <= 0.0 => None,
+            (true, l) => Some((velocity, l.map(|l| l - dt))),
+        };
+    }
+
+    fn integrate_gripper(&mut self, dt: f64) {
+        let stroke = self.sim.config().gripper_stroke_s;
+        let now = self.gripper();
+        let target = (now - self.gripper_speed * dt / stroke).clamp(0.0, 1.0);
+        let reached_end = target == 0.0 || target == 1.0;
+        self.sim.set_instant(true);
+        let moved = self.sim.begin_gripper(target).is_ok();
+        if moved {
+            self.sim.poll(Duration::ZERO);
+        }
+        self.sim.set_instant(false);
+        // Closed on the cup, the fingers stop short of the target.
+        let blocked = (self.gripper() - target).abs() > 1e-9;
+        if !moved || reached_end || blocked {
+            self.gripper_speed = 0.0;
+        }
+    }
+
+    /// Moves the simulator to `q` at once; false if the angles are outside the limits.
+    fn place(&mut self, q: &Joints) -> bool {
+        let deg = q.map(kinematics::to_kortex_deg);
+        self.sim.set_instant(true);
+        let ok = self.sim.begin_reach_joints_deg(deg, None).is_ok();
+        if ok {
+            self.sim.poll(Duration::ZERO);
+        }
+        self.sim.set_instant(false);
+        ok
+    }
+
+    pub(super) fn gripper(&self) -> f64 {
+        self.sim.state().gripper
+    }
+
+    /// Joint angles as Kortex reports them: degrees, 0…360.
+    pub(super) fn joints_deg(&self) -> [f64; 6] {
+        self.sim.joints().map(kinematics::to_kortex_deg)
+    }
+
+    /// deg/s: the commanded speeds under a joint-speed command, else the planned motion's.
+    pub(super) fn joint_velocities_deg(&self) -> [f64; 6] {
+        match self.velocity {
+            Some((Velocity::Joints(v), _)) => v.map(f64::to_degrees),
+            _ => self.sim.joint_velocities().map(f64::to_degrees),
+        }
+    }
+
+    pub(super) fn tool_pose(&self) -> Pose {
+        kinematics::pose_from_isometry(&self.sim.tool())
+    }
+}

@@ -1,0 +1,719 @@
+//! One connection's side of the protocol: its session and timers, and the answer to each
+//! request. Requests before CreateSession get no answer (as on the real robot); every other
+//! request is answered at once, with Kinova's error codes when it fails, and a function this
+//! robot does not serve answers UNSUPPORTED_METHOD.
+
+use super::actions::{self, ACTUATOR_COUNT, FULL_PERMISSION, Plan};
+use super::catalog;
+use super::plant::{Refusal, Step};
+use super::robot::{ABORT_STOPPED, JobStep, Origin, Outbox, Robot, Topic};
+use super::{Conn, Shared, lock};
+use crate::kortex::frame::{FrameType, HeaderFields, Packet};
+use crate::kortex::messages::{
+    Action, ActionHandle, ActionList, ActionType, ActuatorFeedback, ActuatorInformation, ArmState,
+    ArmStateInformation, BaseFeedback, ConfigurationChange, ConfigurationEvent,
+    ConstrainedJointAngles, CreateSessionInfo, DeviceTypeInfo, Error as ErrorPayload, ErrorCode,
+    Feedback, Finger, FullUserProfile, Gripper, GripperCommand, GripperMode, GripperRequest,
+    IkData, JointAngles, JointSpeeds, MacAddress, NotificationHandle, Pose, RequestedActionType,
+    Sequence, SequenceHandle, ServoingMode, ServoingModeInformation, SubErrorCode, Text,
+    TrajectoryErrorReport, TwistCommand, UserProfileHandle, Version, WaypointList,
+    WaypointValidationReport,
+};
+use crate::kortex::uid;
+use prost::Message;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// A failed request: the error code, Kinova's sub-code and a sentence for the client.
+struct Failure(ErrorCode, SubErrorCode, String);
+
+impl From<Refusal> for Failure {
+    fn from((sub, text): Refusal) -> Failure {
+        Failure(ErrorCode::ErrorDevice, sub, text)
+    }
+}
+
+fn decode<M: Message + Default>(payload: &[u8]) -> Result<M, Failure> {
+    M::decode(payload).map_err(|e| {
+        Failure(
+            ErrorCode::ErrorProtocolClient,
+            SubErrorCode::PayloadDecodingErr,
+            e.to_string(),
+        )
+    })
+}
+
+#[derive(Debug)]
+struct Session {
+    id: u16,
+    session_timeout: Duration,
+    connection_timeout: Duration,
+    /// The connection timer expired and the session's motions were stopped.
+    connection_expired: bool,
+}
+
+/// One connection's state.
+#[derive(Debug)]
+pub(super) struct Connection {
+    peer: String,
+    session: Option<Session>,
+    /// Since when the connection has been without a session.
+    unauthenticated_since: Instant,
+    last_heard: Instant,
+    failed_logins: u32,
+}
+
+impl Connection {
+    pub(super) fn new(peer: &str) -> Connection {
+        let now = Instant::now();
+        Connection {
+            peer: peer.to_owned(),
+            session: None,
+            unauthenticated_since: now,
+            last_heard: now,
+            failed_logins: 0,
+        }
+    }
+
+    pub(super) fn heard(&mut self) {
+        self.last_heard = Instant::now();
+        if let Some(s) = &mut self.session {
+            s.connection_expired = false;
+        }
+    }
+
+    /// Checks the timers: `Some(reason)` when the connection must close. An expired
+    /// connection timer stops the session's motions (and the session stays).
+    pub(super) fn expired(&mut self, shared: &Shared) -> Option<String> {
+        let Some(s) = &mut self.session else {
+            let waited = self.unauthenticated_since.elapsed();
+            return (waited > shared.config.login_window)
+                .then(|| format!("closed: no session created within {waited:?}"));
+        };
+        let quiet = self.last_heard.elapsed();
+        if quiet > s.session_timeout {
+            return Some(format!(
+                "session {} closed after {quiet:?} of silence",
+                s.id
+            ));
+        }
+        if quiet > s.connection_timeout && !s.connection_expired {
+            tracing::info!(
+                session = s.id,
+                "connection silent for {quiet:?}: motions stopped"
+            );
+            s.connection_expired = true;
+            let notes = lock(&shared.robot).abort(Some(s.id), ABORT_STOPPED);
+            shared.deliver(notes);
+        }
+        None
+    }
+
+    /// The connection is going: its session ends.
+    pub(super) fn close(&mut self, shared: &Shared) -> Outbox {
+        match self.session.take() {
+            Some(s) => lock(&shared.robot).end_session(s.id),
+            None => Vec::new(),
+        }
+    }
+
+    fn end_session(&mut self, shared: &Shared) -> Outbox {
+        self.unauthenticated_since = Instant::now();
+        self.close(shared)
+    }
+}
+
+fn response(request: &HeaderFields, session: u16, payload: Vec<u8>) -> Packet {
+    let mut h = HeaderFields::new(FrameType::Response, request.function_uid);
+    h.message_id = request.message_id;
+    h.session_id = session;
+    h.device_id = request.device_id;
+    Packet::new(h, payload)
+}
+
+fn error_response(request: &HeaderFields, session: u16, failure: &Failure) -> Packet {
+    let Failure(code, sub_code, text) = failure;
+    let mut p = response(
+        request,
+        session,
+        ErrorPayload {
+            error_code: *code as i32,
+            error_sub_code: u32::from(sub_code.header_bits()),
+            error_sub_string: text.clone(),
+        }
+        .encode_to_vec(),
+    );
+    p.header.error_code = code.header_bits();
+    p.header.error_sub_code = sub_code.header_bits();
+    p
+}
+
+/// The answer to one frame, if it gets one; notifications it causes go to `later`.
+pub(super) fn handle(
+    shared: &Shared,
+    conn: &Arc<Conn>,
+    state: &mut Connection,
+    request: &Packet,
+    later: &mut Outbox,
+) -> Option<Packet> {
+    let h = &request.header;
+    if h.frame_type != FrameType::Request {
+        return None;
+    }
+    if h.function_uid == uid::CREATE_SESSION {
+        return Some(create_session(shared, state, request, later));
+    }
+    // Without a session the robot answers nothing else.
+    let sid = state.session.as_ref()?.id;
+    let answer = match h.function_uid {
+        uid::KEEP_ALIVE => Ok(Vec::new()),
+        uid::CLOSE_SESSION => {
+            later.extend(state.end_session(shared));
+            Ok(Vec::new())
+        }
+        function => serve(shared, conn, sid, h, function, &request.payload, later),
+    };
+    Some(match answer {
+        Ok(payload) => response(h, sid, payload),
+        Err(failure) => error_response(h, sid, &failure),
+    })
+}
+
+fn create_session(
+    shared: &Shared,
+    state: &mut Connection,
+    request: &Packet,
+    later: &mut Outbox,
+) -> Packet {
+    let h = &request.header;
+    let current = state.session.as_ref().map_or(0, |s| s.id);
+    let info: CreateSessionInfo = match decode(&request.payload) {
+        Ok(info) => info,
+        Err(failure) => return error_response(h, current, &failure),
+    };
+    let expected = &shared.config.credentials;
+    if info.username != expected.username || info.password != expected.password() {
+        state.failed_logins += 1;
+        let doublings = (state.failed_logins - 1).min(16);
+        let delay =
+            (shared.config.login_delay * (1u32 << doublings)).min(shared.config.login_delay_max);
+        tracing::warn!(
+            peer = state.peer,
+            user = info.username,
+            failures = state.failed_logins,
+            "failed login; answering in {delay:?}"
+        );
+        std::thread::sleep(delay);
+        let sub = if info.username == expected.username {
+            SubErrorCode::InvalidPassword
+        } else {
+            SubErrorCode::UserNotFound
+        };
+        let failure = Failure(
+            ErrorCode::ErrorDevice,
+            sub,
+            "wrong user name or password".into(),
+        );
+        return error_response(h, current, &failure);
+    }
+    later.extend(state.end_session(shared));
+    let id = {
+        let mut robot = lock(&shared.robot);
+        let id = robot.next_session;
+        robot.next_session = robot.next_session.checked_add(1).unwrap_or(1);
+        id
+    };
+    // A zero timeout means "never" for the session and Kinova's default for the connection.
+    let ms =
+        |v: u32, default: u64| Duration::from_millis(if v == 0 { default } else { u64::from(v) });
+    state.session = Some(Session {
+        id,
+        session_timeout: ms(info.session_inactivity_timeout, u64::MAX / 4),
+        connection_timeout: ms(info.connection_inactivity_timeout, 2000),
+        connection_expired: false,
+    });
+    response(h, id, Vec::new())
+}
+
+fn encoded(m: &impl Message) -> Result<Vec<u8>, Failure> {
+    Ok(m.encode_to_vec())
+}
+
+/// Every request of a session but the session's own.
+fn serve(
+    shared: &Shared,
+    conn: &Arc<Conn>,
+    sid: u16,
+    h: &HeaderFields,
+    function: u32,
+    payload: &[u8],
+    later: &mut Outbox,
+) -> Result<Vec<u8>, Failure> {
+    let mut guard = lock(&shared.robot);
+    let robot = &mut *guard;
+    let none = Ok(Vec::new());
+    match function {
+        uid::SET_SERVOING_MODE => {
+            let info: ServoingModeInformation = decode(payload)?;
+            robot.servoing_mode = match info.servoing_mode() {
+                ServoingMode::UnspecifiedServoingMode => {
+                    return Err(Refusal::from((
+                        SubErrorCode::InvalidParam,
+                        "no servoing mode".into(),
+                    ))
+                    .into());
+                }
+                mode => mode,
+            };
+            none
+        }
+        uid::GET_SERVOING_MODE => encoded(&ServoingModeInformation {
+            servoing_mode: robot.servoing_mode as i32,
+        }),
+        uid::READ_ALL_ACTIONS => {
+            let req: RequestedActionType = decode(payload)?;
+            let wanted = req.action_type();
+            encoded(&ActionList {
+                action_list: actions::stored_actions()
+                    .into_iter()
+                    .filter(|a| {
+                        wanted == ActionType::UnspecifiedAction
+                            || a.handle.is_some_and(|h| h.action_type() == wanted)
+                    })
+                    .collect(),
+            })
+        }
+        uid::EXECUTE_ACTION_FROM_REFERENCE => {
+            let handle: ActionHandle = decode(payload)?;
+            let action = actions::stored_actions()
+                .into_iter()
+                .find(|a| a.handle.is_some_and(|s| s.identifier == handle.identifier))
+                .ok_or_else(|| {
+                    Failure(
+                        ErrorCode::ErrorDevice,
+                        SubErrorCode::EntityNotFound,
+                        format!("no stored action {}", handle.identifier),
+                    )
+                })?;
+            execute(robot, sid, action, later)?;
+            none
+        }
+        uid::EXECUTE_ACTION => {
+            execute(robot, sid, decode(payload)?, later)?;
+            none
+        }
+        uid::PLAY_JOINT_TRAJECTORY => {
+            let cj: ConstrainedJointAngles = decode(payload)?;
+            let action = Action {
+                name: "PlayJointTrajectory".into(),
+                action_parameters: Some(
+                    crate::kortex::messages::ActionParameters::ReachJointAngles(cj),
+                ),
+                ..Action::default()
+            };
+            execute(robot, sid, action, later)?;
+            none
+        }
+        uid::EXECUTE_WAYPOINT_TRAJECTORY => {
+            let list: WaypointList = decode(payload)?;
+            let action = Action {
+                name: "ExecuteWaypointTrajectory".into(),
+                action_parameters: Some(
+                    crate::kortex::messages::ActionParameters::ExecuteWaypointList(list),
+                ),
+                ..Action::default()
+            };
+            execute(robot, sid, action, later)?;
+            none
+        }
+        uid::VALIDATE_WAYPOINT_LIST => {
+            let list: WaypointList = decode(payload)?;
+            let errors = actions::validate_waypoints(&list, &robot.plant.sim.joints());
+            encoded(&WaypointValidationReport {
+                trajectory_error_report: Some(TrajectoryErrorReport {
+                    trajectory_error_elements: errors,
+                }),
+                optimal_waypoint_list: None,
+            })
+        }
+        uid::STOP => {
+            later.extend(robot.abort(None, ABORT_STOPPED));
+            none
+        }
+        uid::APPLY_EMERGENCY_STOP => {
+            later.extend(robot.abort(None, SubErrorCode::RobotInEmergencyStop));
+            robot.plant.emergency_stop();
+            tracing::warn!("emergency stop: the arm stays in fault until ClearFaults");
+            none
+        }
+        uid::CLEAR_FAULTS => {
+            robot.plant.clear_faults()?;
+            none
+        }
+        uid::SEND_TWIST_COMMAND => {
+            let (v, s) = actions::twist(&decode::<TwistCommand>(payload)?)?;
+            later.extend(robot.abort(None, ABORT_STOPPED));
+            robot.plant.set_velocity(v, s)?;
+            none
+        }
+        uid::SEND_JOINT_SPEEDS_COMMAND => {
+            let (v, s) = actions::joint_speeds(&decode::<JointSpeeds>(payload)?)?;
+            later.extend(robot.abort(None, ABORT_STOPPED));
+            robot.plant.set_velocity(v, s)?;
+            none
+        }
+        uid::SEND_GRIPPER_COMMAND => {
+            let cmd: GripperCommand = decode(payload)?;
+            send_gripper(robot, &cmd)?;
+            none
+        }
+        uid::GET_MEASURED_GRIPPER_MOVEMENT => {
+            let req: GripperRequest = decode(payload)?;
+            let value = match req.mode() {
+                GripperMode::GripperPosition => robot.plant.gripper(),
+                GripperMode::GripperSpeed => robot.plant.gripper_speed(),
+                other => {
+                    return Err(Refusal::from((
+                        SubErrorCode::InvalidParam,
+                        format!("the gripper does not measure {other:?}"),
+                    ))
+                    .into());
+                }
+            };
+            #[allow(clippy::cast_possible_truncation)] // the wire carries f32
+            encoded(&Gripper {
+                finger: vec![Finger {
+                    finger_identifier: 1,
+                    value: value as f32,
+                }],
+            })
+        }
+        uid::GET_MEASURED_JOINT_ANGLES => {
+            encoded(&actions::to_joint_angles(&robot.plant.joints_deg()))
+        }
+        uid::GET_MEASURED_CARTESIAN_POSE => encoded(&Pose::from(&robot.plant.tool_pose())),
+        uid::REFRESH_FEEDBACK | uid::REFRESH => encoded(&feedback(robot)),
+        uid::GET_ARM_STATE => encoded(&ArmStateInformation {
+            active_state: arm_state(robot) as i32,
+        }),
+        uid::GET_ACTUATOR_COUNT => encoded(&ActuatorInformation {
+            count: ACTUATOR_COUNT as u32,
+        }),
+        uid::GET_PRODUCT_CONFIGURATION => encoded(&catalog::product_configuration()),
+        uid::COMPUTE_FORWARD_KINEMATICS => {
+            encoded(&actions::forward(&decode::<JointAngles>(payload)?)?)
+        }
+        uid::COMPUTE_INVERSE_KINEMATICS => encoded(&actions::inverse(
+            &decode::<IkData>(payload)?,
+            &robot.plant.sim.joints(),
+        )?),
+        uid::CREATE_USER_PROFILE => create_user(robot, &decode(payload)?, later),
+        uid::DELETE_USER_PROFILE => {
+            let handle: UserProfileHandle = decode(payload)?;
+            robot.users.remove(&handle.identifier).ok_or_else(|| {
+                Failure(
+                    ErrorCode::ErrorDevice,
+                    SubErrorCode::EntityNotFound,
+                    format!("no user profile {}", handle.identifier),
+                )
+            })?;
+            later.extend(robot.notify_configuration(
+                ConfigurationEvent::ConfigurationDeleted,
+                ConfigurationChange::UserProfileHandle(handle),
+            ));
+            none
+        }
+        uid::CREATE_SEQUENCE => create_sequence(robot, decode(payload)?, later),
+        uid::PLAY_SEQUENCE => {
+            let handle: SequenceHandle = decode(payload)?;
+            play_sequence(robot, sid, handle, later)?;
+            none
+        }
+        uid::ON_NOTIFICATION_ACTION_TOPIC => subscribe(robot, conn, sid, Topic::Action),
+        uid::ON_NOTIFICATION_SEQUENCE_INFO_TOPIC => {
+            subscribe(robot, conn, sid, Topic::SequenceInfo)
+        }
+        uid::ON_NOTIFICATION_CONFIGURATION_CHANGE_TOPIC => {
+            subscribe(robot, conn, sid, Topic::ConfigurationChange)
+        }
+        uid::UNSUBSCRIBE => {
+            let handle: NotificationHandle = decode(payload)?;
+            robot.unsubscribe(handle.identifier, sid);
+            none
+        }
+        uid::READ_ALL_DEVICES => encoded(&catalog::devices()),
+        uid::GET_DEVICE_TYPE
+        | uid::GET_FIRMWARE_VERSION
+        | uid::GET_BOOTLOADER_VERSION
+        | uid::GET_MODEL_NUMBER
+        | uid::GET_PART_NUMBER
+        | uid::GET_SERIAL_NUMBER
+        | uid::GET_MAC_ADDRESS
+        | uid::GET_PART_NUMBER_REVISION => device_config(h.device_id, function),
+        other => Err(Failure(
+            ErrorCode::ErrorProtocolClient,
+            SubErrorCode::UnsupportedMethod,
+            format!("function {other:#x} is not simulated"),
+        )),
+    }
+}
+
+/// Executes an action: planned steps become the running job; velocity and gripper-speed
+/// commands and stops act on the plant at once.
+fn execute(robot: &mut Robot, sid: u16, action: Action, later: &mut Outbox) -> Result<(), Failure> {
+    match actions::plan(&action)? {
+        Plan::Steps(action_type, steps) => {
+            let identifier = match action.handle {
+                Some(h) if h.identifier != 0 => h.identifier,
+                _ => robot.new_action_id(),
+            };
+            let handle = ActionHandle {
+                identifier,
+                action_type: action_type as i32,
+                permission: 0,
+            };
+            let steps = steps
+                .into_iter()
+                .map(|step| JobStep { step, task: None })
+                .collect();
+            later.extend(robot.start(Origin::Action(handle), sid, steps)?);
+            robot.executed.push(action);
+        }
+        Plan::Velocity(v, seconds) => {
+            later.extend(robot.abort(None, ABORT_STOPPED));
+            robot.plant.set_velocity(v, seconds)?;
+        }
+        Plan::Gripper(GripperMode::GripperSpeed, speed) => {
+            robot.plant.set_gripper_speed(speed)?;
+        }
+        Plan::Gripper(mode, _) => {
+            return Err(Refusal::from((
+                SubErrorCode::InvalidParam,
+                format!("gripper mode {mode:?} is not simulated"),
+            ))
+            .into());
+        }
+        Plan::Stop => later.extend(robot.abort(None, ABORT_STOPPED)),
+        Plan::EmergencyStop => {
+            later.extend(robot.abort(None, SubErrorCode::RobotInEmergencyStop));
+            robot.plant.emergency_stop();
+        }
+    }
+    Ok(())
+}
+
+/// SendGripperCommand: position commands move the fingers (not while an action runs: the
+/// simulated arm does one motion at a time), speed commands run them until an end.
+fn send_gripper(robot: &mut Robot, cmd: &GripperCommand) -> Result<(), Failure> {
+    match cmd.mode() {
+        GripperMode::GripperPosition => {
+            if robot.is_busy() {
+                return Err(Refusal::from((
+                    SubErrorCode::RobotMovementInProgress,
+                    "an action is running".into(),
+                ))
+                .into());
+            }
+            let target = actions::gripper_position(cmd)?;
+            robot.plant.begin(&Step::Gripper(target))?;
+        }
+        GripperMode::GripperSpeed => {
+            let speed = cmd
+                .gripper
+                .as_ref()
+                .and_then(|g| g.finger.first())
+                .map_or(0.0, |f| f64::from(f.value));
+            robot.plant.set_gripper_speed(speed)?;
+        }
+        other => {
+            return Err(Refusal::from((
+                SubErrorCode::InvalidParam,
+                format!("gripper mode {other:?} is not simulated"),
+            ))
+            .into());
+        }
+    }
+    Ok(())
+}
+
+fn subscribe(
+    robot: &mut Robot,
+    conn: &Arc<Conn>,
+    sid: u16,
+    topic: Topic,
+) -> Result<Vec<u8>, Failure> {
+    let identifier = robot.subscribe(conn, sid, topic);
+    encoded(&NotificationHandle { identifier })
+}
+
+fn create_user(
+    robot: &mut Robot,
+    full: &FullUserProfile,
+    later: &mut Outbox,
+) -> Result<Vec<u8>, Failure> {
+    let profile = full.user_profile.clone().unwrap_or_default();
+    let refuse = |sub, text: &str| Err(Failure(ErrorCode::ErrorDevice, sub, text.to_owned()));
+    if profile.username.is_empty() {
+        return refuse(SubErrorCode::UsernameEmpty, "the user name is empty");
+    }
+    if robot.users.values().any(|u| u.username == profile.username) {
+        return refuse(
+            SubErrorCode::UsernameAlreadyExists,
+            "the user name is taken",
+        );
+    }
+    let handle = UserProfileHandle {
+        identifier: robot.new_handle(),
+        permission: FULL_PERMISSION,
+    };
+    robot.users.insert(
+        handle.identifier,
+        crate::kortex::messages::UserProfile {
+            handle: Some(handle),
+            ..profile
+        },
+    );
+    later.extend(robot.notify_configuration(
+        ConfigurationEvent::ConfigurationCreated,
+        ConfigurationChange::UserProfileHandle(handle),
+    ));
+    encoded(&handle)
+}
+
+/// A sequence's tasks as job steps, in group order (tasks of one group one after another).
+fn sequence_steps(sequence: &Sequence) -> Result<Vec<JobStep>, Failure> {
+    let mut tasks: Vec<(u32, u32, &Action)> = Vec::new();
+    for (index, task) in (0u32..).zip(&sequence.tasks) {
+        let action = task.action.as_ref().ok_or_else(|| {
+            Failure(
+                ErrorCode::ErrorDevice,
+                SubErrorCode::InvalidParam,
+                format!("task {index} has no action"),
+            )
+        })?;
+        tasks.push((task.group_identifier, index, action));
+    }
+    tasks.sort_by_key(|(group, index, _)| (*group, *index));
+    let mut steps = Vec::new();
+    for (_, index, action) in tasks {
+        match actions::plan(action)? {
+            Plan::Steps(_, planned) => steps.extend(planned.into_iter().map(|step| JobStep {
+                step,
+                task: Some(index),
+            })),
+            _ => {
+                return Err(Failure(
+                    ErrorCode::ErrorDevice,
+                    SubErrorCode::InvalidParam,
+                    format!("task {index}: only motions can be sequenced here"),
+                ));
+            }
+        }
+    }
+    Ok(steps)
+}
+
+fn create_sequence(
+    robot: &mut Robot,
+    mut sequence: Sequence,
+    later: &mut Outbox,
+) -> Result<Vec<u8>, Failure> {
+    sequence_steps(&sequence)?;
+    let handle = SequenceHandle {
+        identifier: robot.new_handle(),
+        permission: FULL_PERMISSION,
+    };
+    sequence.handle = Some(handle);
+    robot.sequences.insert(handle.identifier, sequence);
+    later.extend(robot.notify_configuration(
+        ConfigurationEvent::ConfigurationCreated,
+        ConfigurationChange::SequenceHandle(handle),
+    ));
+    encoded(&handle)
+}
+
+fn play_sequence(
+    robot: &mut Robot,
+    sid: u16,
+    handle: SequenceHandle,
+    later: &mut Outbox,
+) -> Result<(), Failure> {
+    let sequence = robot.sequences.get(&handle.identifier).ok_or_else(|| {
+        Failure(
+            ErrorCode::ErrorDevice,
+            SubErrorCode::EntityNotFound,
+            format!("no sequence {}", handle.identifier),
+        )
+    })?;
+    let stored = sequence.handle.unwrap_or(handle);
+    let steps = sequence_steps(sequence)?;
+    later.extend(robot.start(Origin::Sequence(stored), sid, steps)?);
+    Ok(())
+}
+
+/// DeviceConfig answers for the device the frame is routed to.
+fn device_config(device_id: u8, function: u32) -> Result<Vec<u8>, Failure> {
+    let kind = catalog::device_type(device_id).ok_or_else(|| {
+        Failure(
+            ErrorCode::ErrorDevice,
+            SubErrorCode::InvalidDevice,
+            format!("no device {device_id}"),
+        )
+    })?;
+    let info = catalog::device_info(device_id, kind);
+    let text = |value: String| encoded(&Text { value });
+    match function {
+        uid::GET_DEVICE_TYPE => encoded(&DeviceTypeInfo {
+            device_type: kind as i32,
+        }),
+        uid::GET_FIRMWARE_VERSION => encoded(&Version {
+            version: info.firmware_version,
+        }),
+        uid::GET_BOOTLOADER_VERSION => encoded(&Version {
+            version: info.bootloader_version,
+        }),
+        uid::GET_MODEL_NUMBER => text(info.model_number),
+        uid::GET_PART_NUMBER => text(info.part_number),
+        uid::GET_SERIAL_NUMBER => text(info.serial_number),
+        uid::GET_PART_NUMBER_REVISION => text(info.part_number_revision),
+        _ => encoded(&MacAddress {
+            mac_address: info.mac_address,
+        }),
+    }
+}
+
+fn arm_state(robot: &Robot) -> ArmState {
+    if robot.plant.in_fault() {
+        ArmState::InFault
+    } else {
+        ArmState::ServoingReady
+    }
+}
+
+#[allow(clippy::cast_possible_truncation)] // the wire carries f32
+fn feedback(robot: &Robot) -> Feedback {
+    let pose = Pose::from(&robot.plant.tool_pose());
+    let velocities = robot.plant.joint_velocities_deg();
+    Feedback {
+        frame_id: 0,
+        base: Some(BaseFeedback {
+            active_state: arm_state(robot) as i32,
+            tool_pose_x: pose.x,
+            tool_pose_y: pose.y,
+            tool_pose_z: pose.z,
+            tool_pose_theta_x: pose.theta_x,
+            tool_pose_theta_y: pose.theta_y,
+            tool_pose_theta_z: pose.theta_z,
+        }),
+        actuators: robot
+            .plant
+            .joints_deg()
+            .iter()
+            .zip(velocities)
+            .map(|(p, v)| ActuatorFeedback {
+                position: *p as f32,
+                velocity: v as f32,
+            })
+            .collect(),
+    }
+}
