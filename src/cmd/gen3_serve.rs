@@ -61,6 +61,11 @@ pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
         ..ServerConfig::default()
     };
     let server = Gen3Server::bind(args.listen, config)?;
+    // Refused connections, failed logins, emergency stops and aborts are logged to stderr.
+    let _ = tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_max_level(tracing::Level::INFO)
+        .try_init();
     let stop = Arc::new(AtomicBool::new(false));
     signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))?;
     signal_hook::flag::register(signal_hook::consts::SIGTERM, Arc::clone(&stop))?;

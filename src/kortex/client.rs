@@ -93,32 +93,45 @@ pub enum KortexError {
     },
 }
 
-/// Notifications of one action-topic subscription.
+/// Notifications of one subscription (`N`: the topic's notification message).
 #[derive(Debug)]
-pub struct ActionSubscription {
+pub struct Subscription<N> {
     pub handle: NotificationHandle,
-    rx: mpsc::Receiver<ActionNotification>,
+    rx: mpsc::Receiver<Vec<u8>>,
+    kind: std::marker::PhantomData<N>,
 }
 
-impl ActionSubscription {
-    /// The next notification, if one has arrived.
-    pub fn try_recv(&self) -> Result<Option<ActionNotification>, KortexError> {
-        match self.rx.try_recv() {
-            Ok(n) => Ok(Some(n)),
-            Err(mpsc::TryRecvError::Empty) => Ok(None),
-            Err(mpsc::TryRecvError::Disconnected) => Err(lost_subscription()),
+/// The action topic's notifications.
+pub type ActionSubscription = Subscription<ActionNotification>;
+
+impl<N: Message + Default> Subscription<N> {
+    /// The next notification, if one has arrived (one that does not decode is skipped).
+    pub fn try_recv(&self) -> Result<Option<N>, KortexError> {
+        loop {
+            match self.rx.try_recv() {
+                Ok(payload) => match N::decode(&payload[..]) {
+                    Ok(n) => return Ok(Some(n)),
+                    Err(e) => tracing::warn!("undecodable notification dropped: {e}"),
+                },
+                Err(mpsc::TryRecvError::Empty) => return Ok(None),
+                Err(mpsc::TryRecvError::Disconnected) => return Err(lost_subscription()),
+            }
         }
     }
 
     /// Waits up to `timeout` for the next notification; `Ok(None)` if none came.
-    pub fn recv_timeout(
-        &self,
-        timeout: Duration,
-    ) -> Result<Option<ActionNotification>, KortexError> {
-        match self.rx.recv_timeout(timeout) {
-            Ok(n) => Ok(Some(n)),
-            Err(mpsc::RecvTimeoutError::Timeout) => Ok(None),
-            Err(mpsc::RecvTimeoutError::Disconnected) => Err(lost_subscription()),
+    pub fn recv_timeout(&self, timeout: Duration) -> Result<Option<N>, KortexError> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.rx.recv_timeout(left) {
+                Ok(payload) => match N::decode(&payload[..]) {
+                    Ok(n) => return Ok(Some(n)),
+                    Err(e) => tracing::warn!("undecodable notification dropped: {e}"),
+                },
+                Err(mpsc::RecvTimeoutError::Timeout) => return Ok(None),
+                Err(mpsc::RecvTimeoutError::Disconnected) => return Err(lost_subscription()),
+            }
         }
     }
 }
@@ -147,7 +160,8 @@ struct Shared {
     session: AtomicU32,
     session_open: AtomicBool,
     pending: Mutex<BTreeMap<u16, mpsc::Sender<Packet>>>,
-    subscribers: Mutex<BTreeMap<u16, mpsc::Sender<ActionNotification>>>,
+    /// Notification payloads by subscription handle.
+    subscribers: Mutex<BTreeMap<u16, mpsc::Sender<Vec<u8>>>>,
     /// Set once, when the link dies: the reason.
     lost: Mutex<Option<String>>,
     closing: Mutex<bool>,
@@ -228,14 +242,10 @@ impl Shared {
                     let _ = tx.send(packet);
                 }
             }
-            FrameType::Notification if packet.header.service_id() == uid::BASE_SERVICE => {
-                let Ok(n) = ActionNotification::decode(&packet.payload[..]) else {
-                    tracing::warn!("undecodable action notification dropped");
-                    return;
-                };
+            FrameType::Notification => {
                 let subs = lock(&self.subscribers);
                 if let Some(tx) = subs.get(&packet.header.message_id) {
-                    let _ = tx.send(n);
+                    let _ = tx.send(packet.payload);
                 }
             }
             other => tracing::debug!(?other, "frame ignored"),
@@ -334,6 +344,16 @@ impl KortexClient {
 
     /// Sends one request and waits for its response frame (error frames become errors).
     fn round_trip(&self, function: u32, payload: Vec<u8>) -> Result<Packet, KortexError> {
+        self.round_trip_on(0, function, payload)
+    }
+
+    /// [`KortexClient::round_trip`] routed to a sub-device (0: the robot itself).
+    fn round_trip_on(
+        &self,
+        device_id: u8,
+        function: u32,
+        payload: Vec<u8>,
+    ) -> Result<Packet, KortexError> {
         let id = self.shared.next_id();
         let (tx, rx) = mpsc::channel();
         {
@@ -345,7 +365,9 @@ impl KortexClient {
             }
             pending.insert(id, tx);
         }
-        let packet = Packet::new(self.shared.header(function, id), payload);
+        let mut header = self.shared.header(function, id);
+        header.device_id = device_id;
+        let packet = Packet::new(header, payload);
         if let Err(e) = self.shared.send(&packet) {
             lock(&self.shared.pending).remove(&id);
             return Err(e);
@@ -387,7 +409,18 @@ impl KortexClient {
         function: u32,
         request: &Req,
     ) -> Result<Resp, KortexError> {
-        let response = self.round_trip(function, request.encode_to_vec())?;
+        self.call_on(0, function, request)
+    }
+
+    /// [`KortexClient::call`] routed to the device `device_id` (a device handle's
+    /// `device_identifier`, as Kinova's device-routing example does).
+    pub fn call_on<Req: Message, Resp: Message + Default>(
+        &self,
+        device_id: u8,
+        function: u32,
+        request: &Req,
+    ) -> Result<Resp, KortexError> {
+        let response = self.round_trip_on(device_id, function, request.encode_to_vec())?;
         Resp::decode(&response.payload[..])
             .map_err(|source| KortexError::Decode { function, source })
     }
@@ -494,17 +527,25 @@ impl KortexClient {
 
     /// Subscribes to action notifications (`OnNotificationActionTopic`).
     pub fn subscribe_actions(&self) -> Result<ActionSubscription, KortexError> {
-        let handle: NotificationHandle = self.call(
-            uid::ON_NOTIFICATION_ACTION_TOPIC,
-            &NotificationOptions::default(),
-        )?;
+        self.subscribe(uid::ON_NOTIFICATION_ACTION_TOPIC)
+    }
+
+    /// Subscribes to a topic by its `OnNotification…Topic` function; `N` is the topic's
+    /// notification message.
+    pub fn subscribe<N>(&self, topic_function: u32) -> Result<Subscription<N>, KortexError> {
+        let handle: NotificationHandle =
+            self.call(topic_function, &NotificationOptions::default())?;
         let (tx, rx) = mpsc::channel();
         #[allow(clippy::cast_possible_truncation)] // notifications carry the low 16 bits
         lock(&self.shared.subscribers).insert(handle.identifier as u16, tx);
-        Ok(ActionSubscription { handle, rx })
+        Ok(Subscription {
+            handle,
+            rx,
+            kind: std::marker::PhantomData,
+        })
     }
 
-    pub fn unsubscribe(&self, subscription: ActionSubscription) -> Result<(), KortexError> {
+    pub fn unsubscribe<N>(&self, subscription: Subscription<N>) -> Result<(), KortexError> {
         #[allow(clippy::cast_possible_truncation)] // as registered
         lock(&self.shared.subscribers).remove(&(subscription.handle.identifier as u16));
         self.call::<_, Empty>(uid::UNSUBSCRIBE, &subscription.handle)

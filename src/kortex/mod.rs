@@ -62,9 +62,6 @@ pub mod uid {
     pub const GET_PART_NUMBER_REVISION: u32 = 0x9_000c;
 
     pub const READ_ALL_DEVICES: u32 = 0x17_0001;
-
-    /// The service that sends action notifications.
-    pub const BASE_SERVICE: u32 = 2;
 }
 
 /// The TCP port of the Kortex API (Kinova's examples' `DeviceConnection.TCP_PORT`).

@@ -47,6 +47,8 @@ pub(super) fn stored_actions() -> Vec<Action> {
         .collect()
 }
 
+/// Kortex joint angles: degrees in [0, 360) as f32 (an angle just below 360 rounds to 360
+/// in f32, and is sent as 0).
 #[allow(clippy::cast_possible_truncation)] // the wire carries f32 degrees
 pub(super) fn to_joint_angles(deg: &[f64; 6]) -> JointAngles {
     JointAngles {
@@ -54,7 +56,10 @@ pub(super) fn to_joint_angles(deg: &[f64; 6]) -> JointAngles {
             .zip(deg)
             .map(|(i, v)| JointAngle {
                 joint_identifier: i,
-                value: *v as f32,
+                value: match *v as f32 {
+                    full if full >= 360.0 => 0.0,
+                    value => value,
+                },
             })
             .collect(),
     }
@@ -288,19 +293,27 @@ pub(super) fn waypoint_steps(list: &WaypointList) -> Result<Vec<Step>, Refusal> 
                 duration: (a.duration > 0.0).then(|| f64::from(a.duration)),
                 speed: None,
             },
+            // A maximum of 0 sets no limit of the user's: the arm's own limits apply.
             WaypointKind::Cartesian(c) => Step::Pose {
                 pose: arm_pose(&c.pose.unwrap_or_default()),
-                speed: (c.maximum_linear_velocity > 0.0).then(|| sim::CartesianSpeed {
-                    translation: f64::from(c.maximum_linear_velocity),
-                    orientation: if c.maximum_angular_velocity > 0.0 {
-                        f64::from(c.maximum_angular_velocity)
-                    } else {
-                        30.0
-                    },
+                speed: Some(sim::CartesianSpeed {
+                    translation: positive_or(c.maximum_linear_velocity, sim::MAX_LINEAR_SPEED),
+                    orientation: positive_or(
+                        c.maximum_angular_velocity,
+                        sim::MAX_ANGULAR_SPEED_DEG,
+                    ),
                 }),
             },
         })
         .collect())
+}
+
+fn positive_or(value: f32, otherwise: f64) -> f64 {
+    if value > 0.0 {
+        f64::from(value)
+    } else {
+        otherwise
+    }
 }
 
 #[allow(clippy::cast_possible_truncation)] // reported values are f32 on the wire

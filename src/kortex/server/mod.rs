@@ -18,6 +18,8 @@ mod catalog;
 mod plant;
 mod protocol;
 mod robot;
+mod session;
+mod stored;
 
 use super::client::Credentials;
 use super::frame::{FrameDecoder, FrameError, Packet};
@@ -25,8 +27,8 @@ use super::messages::Action;
 use crate::arm::calibration::Calibration;
 use crate::arm::sim::{SimArm, SimConfig};
 use plant::Plant;
-use protocol::Connection;
 use robot::{Outbox, Robot};
+use session::Connection;
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -34,8 +36,9 @@ use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::{self, JoinHandle};
 use std::time::{Duration, Instant};
 
-/// How often the ticker advances the simulated arm.
-const TICK: Duration = Duration::from_millis(1);
+/// How often the ticker advances the simulated arm: a move's end is reported at most this
+/// late.
+const TICK: Duration = Duration::from_micros(500);
 /// How often a connection thread wakes to check its timers and the shutdown flag.
 const READ_POLL: Duration = Duration::from_millis(20);
 

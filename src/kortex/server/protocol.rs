@@ -3,29 +3,33 @@
 //! request is answered at once, with Kinova's error codes when it fails, and a function this
 //! robot does not serve answers UNSUPPORTED_METHOD.
 
-use super::actions::{self, ACTUATOR_COUNT, FULL_PERMISSION, Plan};
+use super::actions::{self, ACTUATOR_COUNT, Plan};
 use super::catalog;
 use super::plant::{Refusal, Step};
 use super::robot::{ABORT_STOPPED, JobStep, Origin, Outbox, Robot, Topic};
+use super::session::Connection;
 use super::{Conn, Shared, lock};
+use super::{session, stored};
 use crate::kortex::frame::{FrameType, HeaderFields, Packet};
 use crate::kortex::messages::{
     Action, ActionHandle, ActionList, ActionType, ActuatorFeedback, ActuatorInformation, ArmState,
     ArmStateInformation, BaseFeedback, ConfigurationChange, ConfigurationEvent,
-    ConstrainedJointAngles, CreateSessionInfo, DeviceTypeInfo, Error as ErrorPayload, ErrorCode,
-    Feedback, Finger, FullUserProfile, Gripper, GripperCommand, GripperMode, GripperRequest,
-    IkData, JointAngles, JointSpeeds, MacAddress, NotificationHandle, Pose, RequestedActionType,
-    Sequence, SequenceHandle, ServoingMode, ServoingModeInformation, SubErrorCode, Text,
-    TrajectoryErrorReport, TwistCommand, UserProfileHandle, Version, WaypointList,
-    WaypointValidationReport,
+    ConstrainedJointAngles, DeviceTypeInfo, Error as ErrorPayload, ErrorCode, Feedback, Finger,
+    Gripper, GripperCommand, GripperMode, GripperRequest, IkData, JointAngles, JointSpeeds,
+    MacAddress, NotificationHandle, Pose, RequestedActionType, SequenceHandle, ServoingMode,
+    ServoingModeInformation, SubErrorCode, Text, TrajectoryErrorReport, TwistCommand,
+    UserProfileHandle, Version, WaypointList, WaypointValidationReport,
 };
 use crate::kortex::uid;
 use prost::Message;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 /// A failed request: the error code, Kinova's sub-code and a sentence for the client.
-struct Failure(ErrorCode, SubErrorCode, String);
+pub(super) struct Failure(
+    pub(super) ErrorCode,
+    pub(super) SubErrorCode,
+    pub(super) String,
+);
 
 impl From<Refusal> for Failure {
     fn from((sub, text): Refusal) -> Failure {
@@ -33,7 +37,7 @@ impl From<Refusal> for Failure {
     }
 }
 
-fn decode<M: Message + Default>(payload: &[u8]) -> Result<M, Failure> {
+pub(super) fn decode<M: Message + Default>(payload: &[u8]) -> Result<M, Failure> {
     M::decode(payload).map_err(|e| {
         Failure(
             ErrorCode::ErrorProtocolClient,
@@ -43,87 +47,7 @@ fn decode<M: Message + Default>(payload: &[u8]) -> Result<M, Failure> {
     })
 }
 
-#[derive(Debug)]
-struct Session {
-    id: u16,
-    session_timeout: Duration,
-    connection_timeout: Duration,
-    /// The connection timer expired and the session's motions were stopped.
-    connection_expired: bool,
-}
-
-/// One connection's state.
-#[derive(Debug)]
-pub(super) struct Connection {
-    peer: String,
-    session: Option<Session>,
-    /// Since when the connection has been without a session.
-    unauthenticated_since: Instant,
-    last_heard: Instant,
-    failed_logins: u32,
-}
-
-impl Connection {
-    pub(super) fn new(peer: &str) -> Connection {
-        let now = Instant::now();
-        Connection {
-            peer: peer.to_owned(),
-            session: None,
-            unauthenticated_since: now,
-            last_heard: now,
-            failed_logins: 0,
-        }
-    }
-
-    pub(super) fn heard(&mut self) {
-        self.last_heard = Instant::now();
-        if let Some(s) = &mut self.session {
-            s.connection_expired = false;
-        }
-    }
-
-    /// Checks the timers: `Some(reason)` when the connection must close. An expired
-    /// connection timer stops the session's motions (and the session stays).
-    pub(super) fn expired(&mut self, shared: &Shared) -> Option<String> {
-        let Some(s) = &mut self.session else {
-            let waited = self.unauthenticated_since.elapsed();
-            return (waited > shared.config.login_window)
-                .then(|| format!("closed: no session created within {waited:?}"));
-        };
-        let quiet = self.last_heard.elapsed();
-        if quiet > s.session_timeout {
-            return Some(format!(
-                "session {} closed after {quiet:?} of silence",
-                s.id
-            ));
-        }
-        if quiet > s.connection_timeout && !s.connection_expired {
-            tracing::info!(
-                session = s.id,
-                "connection silent for {quiet:?}: motions stopped"
-            );
-            s.connection_expired = true;
-            let notes = lock(&shared.robot).abort(Some(s.id), ABORT_STOPPED);
-            shared.deliver(notes);
-        }
-        None
-    }
-
-    /// The connection is going: its session ends.
-    pub(super) fn close(&mut self, shared: &Shared) -> Outbox {
-        match self.session.take() {
-            Some(s) => lock(&shared.robot).end_session(s.id),
-            None => Vec::new(),
-        }
-    }
-
-    fn end_session(&mut self, shared: &Shared) -> Outbox {
-        self.unauthenticated_since = Instant::now();
-        self.close(shared)
-    }
-}
-
-fn response(request: &HeaderFields, session: u16, payload: Vec<u8>) -> Packet {
+pub(super) fn response(request: &HeaderFields, session: u16, payload: Vec<u8>) -> Packet {
     let mut h = HeaderFields::new(FrameType::Response, request.function_uid);
     h.message_id = request.message_id;
     h.session_id = session;
@@ -131,7 +55,7 @@ fn response(request: &HeaderFields, session: u16, payload: Vec<u8>) -> Packet {
     Packet::new(h, payload)
 }
 
-fn error_response(request: &HeaderFields, session: u16, failure: &Failure) -> Packet {
+pub(super) fn error_response(request: &HeaderFields, session: u16, failure: &Failure) -> Packet {
     let Failure(code, sub_code, text) = failure;
     let mut p = response(
         request,
@@ -161,10 +85,10 @@ pub(super) fn handle(
         return None;
     }
     if h.function_uid == uid::CREATE_SESSION {
-        return Some(create_session(shared, state, request, later));
+        return Some(session::create_session(shared, state, request, later));
     }
     // Without a session the robot answers nothing else.
-    let sid = state.session.as_ref()?.id;
+    let sid = state.session_id()?;
     let answer = match h.function_uid {
         uid::KEEP_ALIVE => Ok(Vec::new()),
         uid::CLOSE_SESSION => {
@@ -179,63 +103,7 @@ pub(super) fn handle(
     })
 }
 
-fn create_session(
-    shared: &Shared,
-    state: &mut Connection,
-    request: &Packet,
-    later: &mut Outbox,
-) -> Packet {
-    let h = &request.header;
-    let current = state.session.as_ref().map_or(0, |s| s.id);
-    let info: CreateSessionInfo = match decode(&request.payload) {
-        Ok(info) => info,
-        Err(failure) => return error_response(h, current, &failure),
-    };
-    let expected = &shared.config.credentials;
-    if info.username != expected.username || info.password != expected.password() {
-        state.failed_logins += 1;
-        let doublings = (state.failed_logins - 1).min(16);
-        let delay =
-            (shared.config.login_delay * (1u32 << doublings)).min(shared.config.login_delay_max);
-        tracing::warn!(
-            peer = state.peer,
-            user = info.username,
-            failures = state.failed_logins,
-            "failed login; answering in {delay:?}"
-        );
-        std::thread::sleep(delay);
-        let sub = if info.username == expected.username {
-            SubErrorCode::InvalidPassword
-        } else {
-            SubErrorCode::UserNotFound
-        };
-        let failure = Failure(
-            ErrorCode::ErrorDevice,
-            sub,
-            "wrong user name or password".into(),
-        );
-        return error_response(h, current, &failure);
-    }
-    later.extend(state.end_session(shared));
-    let id = {
-        let mut robot = lock(&shared.robot);
-        let id = robot.next_session;
-        robot.next_session = robot.next_session.checked_add(1).unwrap_or(1);
-        id
-    };
-    // A zero timeout means "never" for the session and Kinova's default for the connection.
-    let ms =
-        |v: u32, default: u64| Duration::from_millis(if v == 0 { default } else { u64::from(v) });
-    state.session = Some(Session {
-        id,
-        session_timeout: ms(info.session_inactivity_timeout, u64::MAX / 4),
-        connection_timeout: ms(info.connection_inactivity_timeout, 2000),
-        connection_expired: false,
-    });
-    response(h, id, Vec::new())
-}
-
-fn encoded(m: &impl Message) -> Result<Vec<u8>, Failure> {
+pub(super) fn encoded(m: &impl Message) -> Result<Vec<u8>, Failure> {
     Ok(m.encode_to_vec())
 }
 
@@ -407,7 +275,7 @@ fn serve(
             &decode::<IkData>(payload)?,
             &robot.plant.sim.joints(),
         )?),
-        uid::CREATE_USER_PROFILE => create_user(robot, &decode(payload)?, later),
+        uid::CREATE_USER_PROFILE => stored::create_user(robot, &decode(payload)?, later),
         uid::DELETE_USER_PROFILE => {
             let handle: UserProfileHandle = decode(payload)?;
             robot.users.remove(&handle.identifier).ok_or_else(|| {
@@ -423,10 +291,10 @@ fn serve(
             ));
             none
         }
-        uid::CREATE_SEQUENCE => create_sequence(robot, decode(payload)?, later),
+        uid::CREATE_SEQUENCE => stored::create_sequence(robot, decode(payload)?, later),
         uid::PLAY_SEQUENCE => {
             let handle: SequenceHandle = decode(payload)?;
-            play_sequence(robot, sid, handle, later)?;
+            stored::play_sequence(robot, sid, handle, later)?;
             none
         }
         uid::ON_NOTIFICATION_ACTION_TOPIC => subscribe(robot, conn, sid, Topic::Action),
@@ -544,111 +412,6 @@ fn subscribe(
 ) -> Result<Vec<u8>, Failure> {
     let identifier = robot.subscribe(conn, sid, topic);
     encoded(&NotificationHandle { identifier })
-}
-
-fn create_user(
-    robot: &mut Robot,
-    full: &FullUserProfile,
-    later: &mut Outbox,
-) -> Result<Vec<u8>, Failure> {
-    let profile = full.user_profile.clone().unwrap_or_default();
-    let refuse = |sub, text: &str| Err(Failure(ErrorCode::ErrorDevice, sub, text.to_owned()));
-    if profile.username.is_empty() {
-        return refuse(SubErrorCode::UsernameEmpty, "the user name is empty");
-    }
-    if robot.users.values().any(|u| u.username == profile.username) {
-        return refuse(
-            SubErrorCode::UsernameAlreadyExists,
-            "the user name is taken",
-        );
-    }
-    let handle = UserProfileHandle {
-        identifier: robot.new_handle(),
-        permission: FULL_PERMISSION,
-    };
-    robot.users.insert(
-        handle.identifier,
-        crate::kortex::messages::UserProfile {
-            handle: Some(handle),
-            ..profile
-        },
-    );
-    later.extend(robot.notify_configuration(
-        ConfigurationEvent::ConfigurationCreated,
-        ConfigurationChange::UserProfileHandle(handle),
-    ));
-    encoded(&handle)
-}
-
-/// A sequence's tasks as job steps, in group order (tasks of one group one after another).
-fn sequence_steps(sequence: &Sequence) -> Result<Vec<JobStep>, Failure> {
-    let mut tasks: Vec<(u32, u32, &Action)> = Vec::new();
-    for (index, task) in (0u32..).zip(&sequence.tasks) {
-        let action = task.action.as_ref().ok_or_else(|| {
-            Failure(
-                ErrorCode::ErrorDevice,
-                SubErrorCode::InvalidParam,
-                format!("task {index} has no action"),
-            )
-        })?;
-        tasks.push((task.group_identifier, index, action));
-    }
-    tasks.sort_by_key(|(group, index, _)| (*group, *index));
-    let mut steps = Vec::new();
-    for (_, index, action) in tasks {
-        match actions::plan(action)? {
-            Plan::Steps(_, planned) => steps.extend(planned.into_iter().map(|step| JobStep {
-                step,
-                task: Some(index),
-            })),
-            _ => {
-                return Err(Failure(
-                    ErrorCode::ErrorDevice,
-                    SubErrorCode::InvalidParam,
-                    format!("task {index}: only motions can be sequenced here"),
-                ));
-            }
-        }
-    }
-    Ok(steps)
-}
-
-fn create_sequence(
-    robot: &mut Robot,
-    mut sequence: Sequence,
-    later: &mut Outbox,
-) -> Result<Vec<u8>, Failure> {
-    sequence_steps(&sequence)?;
-    let handle = SequenceHandle {
-        identifier: robot.new_handle(),
-        permission: FULL_PERMISSION,
-    };
-    sequence.handle = Some(handle);
-    robot.sequences.insert(handle.identifier, sequence);
-    later.extend(robot.notify_configuration(
-        ConfigurationEvent::ConfigurationCreated,
-        ConfigurationChange::SequenceHandle(handle),
-    ));
-    encoded(&handle)
-}
-
-fn play_sequence(
-    robot: &mut Robot,
-    sid: u16,
-    handle: SequenceHandle,
-    later: &mut Outbox,
-) -> Result<(), Failure> {
-    let sequence = robot.sequences.get(&handle.identifier).ok_or_else(|| {
-        Failure(
-            ErrorCode::ErrorDevice,
-            SubErrorCode::EntityNotFound,
-            format!("no sequence {}", handle.identifier),
-        )
-    })?;
-    let stored = sequence.handle.unwrap_or(handle);
-    let steps = sequence_steps(sequence)?;
-    later.extend(robot.start(Origin::Sequence(stored), sid, steps)?);
-    Ok(())
 }
 
 /// DeviceConfig answers for the device the frame is routed to.
