@@ -1,0 +1,327 @@
+//! `gen3-serve`'s behaviour at the edges: no silence where a real robot answers (a full server
+//! resets new connections, unsupported calls answer UNSUPPORTED_METHOD at once), no slot held
+//! by a connection that never logs in, failed logins slowed down, the emergency stop held
+//! until ClearFaults, and aborts reported with Kinova's abort details.
+
+use amps_lab::kortex::client::{Credentials, KortexClient, KortexError};
+use amps_lab::kortex::frame::{FrameType, HeaderFields, Packet};
+use amps_lab::kortex::messages::*;
+use amps_lab::kortex::server::{Gen3Server, ServerConfig};
+use amps_lab::kortex::uid;
+use std::io::{Read, Write};
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+fn serve(config: ServerConfig) -> Gen3Server {
+    Gen3Server::bind("127.0.0.1:0", config).unwrap()
+}
+
+fn client(server: &Gen3Server) -> KortexClient {
+    KortexClient::connect(server.local_addr(), Duration::from_secs(2)).unwrap()
+}
+
+fn logged_in(server: &Gen3Server) -> KortexClient {
+    let c = client(server);
+    c.create_session(
+        &Credentials::new("admin", "admin"),
+        Duration::from_secs(10),
+        Duration::from_secs(2),
+    )
+    .unwrap();
+    c
+}
+
+fn error_of(e: KortexError) -> (u8, u32) {
+    match e {
+        KortexError::Robot { code, sub_code, .. } => (code, sub_code),
+        other => panic!("expected an error answer, got {other}"),
+    }
+}
+
+fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while !done() {
+        assert!(Instant::now() < deadline, "{what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn a_full_server_resets_a_new_connection_at_once_and_frees_slots() {
+    let server = serve(ServerConfig {
+        max_connections: 2,
+        ..ServerConfig::default()
+    });
+    let first = logged_in(&server);
+    let _second = logged_in(&server);
+    // The reset reaches the client while it connects or at its first call: either way an
+    // error at once, not a 10 s wait for an answer.
+    let asked = Instant::now();
+    let third = KortexClient::connect(server.local_addr(), Duration::from_secs(2));
+    let failed = match &third {
+        Err(e) => matches!(e, KortexError::Connect { .. }),
+        Ok(c) => matches!(
+            c.create_session(
+                &Credentials::new("admin", "admin"),
+                Duration::from_secs(10),
+                Duration::from_secs(2),
+            ),
+            Err(KortexError::Disconnected(_))
+        ),
+    };
+    assert!(failed, "the third connection is refused");
+    assert!(
+        asked.elapsed() < Duration::from_secs(1),
+        "{:?}",
+        asked.elapsed()
+    );
+    drop(third);
+    drop(first);
+    wait_until("a closed connection frees its slot", || {
+        server.connections() == 1
+    });
+    logged_in(&server).get_arm_state().unwrap();
+}
+
+#[test]
+fn a_connection_without_a_session_is_closed_after_ten_seconds() {
+    let server = serve(ServerConfig::default());
+    let mut idle = TcpStream::connect(server.local_addr()).unwrap();
+    // A request before CreateSession gets no answer, as on the real robot.
+    let mut h = HeaderFields::new(FrameType::Request, uid::GET_ARM_STATE);
+    h.message_id = 1;
+    idle.write_all(&Packet::new(h, Vec::new()).encode())
+        .unwrap();
+    idle.set_read_timeout(Some(Duration::from_secs(15)))
+        .unwrap();
+    let opened = Instant::now();
+    let mut buf = [0u8; 64];
+    let read = idle.read(&mut buf);
+    let waited = opened.elapsed();
+    assert!(
+        matches!(read, Ok(0) | Err(_)),
+        "nothing but the close: {read:?}"
+    );
+    assert!(
+        waited >= Duration::from_millis(9900) && waited < Duration::from_secs(12),
+        "{waited:?}"
+    );
+    wait_until("the slot is free", || server.connections() == 0);
+}
+
+fn login_attempt(c: &KortexClient, password: &str) -> Result<(), KortexError> {
+    let info = CreateSessionInfo {
+        username: "admin".into(),
+        session_inactivity_timeout: 10000,
+        password: password.into(),
+        connection_inactivity_timeout: 2000,
+    };
+    c.call::<_, Empty>(uid::CREATE_SESSION, &info).map(drop)
+}
+
+#[test]
+fn failed_logins_wait_twice_as_long_each_time() {
+    let server = serve(ServerConfig::default());
+    let c = client(&server);
+    for expected_ms in [100, 200, 400] {
+        let t = Instant::now();
+        let err = login_attempt(&c, "wrong").unwrap_err();
+        let took = t.elapsed();
+        assert_eq!(
+            error_of(err),
+            (
+                ErrorCode::ErrorDevice as u8,
+                SubErrorCode::InvalidPassword as u32
+            )
+        );
+        assert!(
+            took >= Duration::from_millis(expected_ms)
+                && took < Duration::from_millis(expected_ms + 150),
+            "{took:?} for {expected_ms} ms"
+        );
+    }
+    // Another connection starts afresh, and the right password is let in.
+    let other = client(&server);
+    let t = Instant::now();
+    login_attempt(&other, "wrong").unwrap_err();
+    assert!(t.elapsed() < Duration::from_millis(250));
+    let t = Instant::now();
+    login_attempt(&c, "admin").unwrap();
+    assert!(t.elapsed() < Duration::from_millis(50));
+}
+
+#[test]
+fn the_login_delay_stops_growing_at_its_cap() {
+    let server = serve(ServerConfig {
+        login_delay: Duration::from_millis(20),
+        login_delay_max: Duration::from_millis(60),
+        ..ServerConfig::default()
+    });
+    let c = client(&server);
+    let took: Vec<Duration> = (0..5)
+        .map(|_| {
+            let t = Instant::now();
+            login_attempt(&c, "wrong").unwrap_err();
+            t.elapsed()
+        })
+        .collect();
+    for (t, floor) in took.iter().zip([20, 40, 60, 60, 60]) {
+        assert!(
+            *t >= Duration::from_millis(floor) && *t < Duration::from_millis(floor + 60),
+            "{took:?}"
+        );
+    }
+}
+
+#[test]
+fn an_unsupported_call_answers_unsupported_method_at_once() {
+    let server = serve(ServerConfig::default());
+    let c = logged_in(&server);
+    // Base.GetAllJointsSpeedHardLimitation (deprecated), and a service this robot lacks.
+    for function in [0x2_00b7, 0x50_0001] {
+        let t = Instant::now();
+        let err = c.call::<_, Empty>(function, &Empty {}).unwrap_err();
+        assert_eq!(
+            error_of(err),
+            (
+                ErrorCode::ErrorProtocolClient as u8,
+                SubErrorCode::UnsupportedMethod as u32
+            )
+        );
+        assert!(t.elapsed() < Duration::from_millis(200));
+    }
+}
+
+fn reach_vertical() -> Action {
+    Action {
+        name: "vertical".into(),
+        action_parameters: Some(ActionParameters::ReachJointAngles(ConstrainedJointAngles {
+            joint_angles: Some(JointAngles {
+                joint_angles: (0..6)
+                    .map(|joint_identifier| JointAngle {
+                        joint_identifier,
+                        value: 0.0,
+                    })
+                    .collect(),
+            }),
+            constraint: None,
+        })),
+        ..Action::default()
+    }
+}
+
+fn next_event(
+    actions: &amps_lab::kortex::client::ActionSubscription,
+    wanted: ActionEvent,
+) -> ActionNotification {
+    loop {
+        let n = actions
+            .recv_timeout(Duration::from_secs(5))
+            .unwrap()
+            .unwrap_or_else(|| panic!("no {wanted:?}"));
+        if n.action_event() == wanted {
+            return n;
+        }
+    }
+}
+
+#[test]
+fn emergency_stop_aborts_and_holds_the_arm_in_fault_until_clear_faults() {
+    let server = serve(ServerConfig::default());
+    let c = logged_in(&server);
+    let actions = c.subscribe_actions().unwrap();
+    c.execute_action(&reach_vertical()).unwrap();
+    next_event(&actions, ActionEvent::ActionStart);
+    std::thread::sleep(Duration::from_millis(200));
+    c.call::<_, Empty>(uid::APPLY_EMERGENCY_STOP, &Empty {})
+        .unwrap();
+    let abort = next_event(&actions, ActionEvent::ActionAbort);
+    assert_eq!(abort.abort_details(), SubErrorCode::RobotInEmergencyStop);
+    assert_eq!(c.get_arm_state().unwrap().active_state(), ArmState::InFault);
+    let held = c.get_measured_joint_angles().unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    assert_eq!(
+        c.get_measured_joint_angles().unwrap(),
+        held,
+        "the arm stays put"
+    );
+    let refused = c.execute_action(&reach_vertical()).unwrap_err();
+    assert_eq!(
+        error_of(refused).1,
+        SubErrorCode::RobotInEmergencyStop as u32
+    );
+    let twist = TwistCommand {
+        reference_frame: CartesianReferenceFrame::Base as i32,
+        twist: Some(Twist {
+            linear_x: 0.01,
+            ..Twist::default()
+        }),
+        duration: 0,
+    };
+    let refused = c
+        .call::<_, Empty>(uid::SEND_TWIST_COMMAND, &twist)
+        .unwrap_err();
+    assert_eq!(
+        error_of(refused).1,
+        SubErrorCode::RobotInEmergencyStop as u32
+    );
+    c.clear_faults().unwrap();
+    assert_eq!(
+        c.get_arm_state().unwrap().active_state(),
+        ArmState::ServoingReady
+    );
+    c.execute_action(&reach_vertical()).unwrap();
+    next_event(&actions, ActionEvent::ActionEnd);
+}
+
+#[test]
+fn a_newer_action_or_stop_aborts_the_running_one_as_a_manual_stop() {
+    let server = serve(ServerConfig::default());
+    let c = logged_in(&server);
+    let actions = c.subscribe_actions().unwrap();
+    c.execute_action(&reach_vertical()).unwrap();
+    let first = next_event(&actions, ActionEvent::ActionStart)
+        .handle
+        .unwrap();
+    c.execute_action_from_reference(&ActionHandle {
+        identifier: c
+            .read_all_actions(ActionType::ReachJointAngles)
+            .unwrap()
+            .action_list
+            .iter()
+            .find(|a| a.name == "Home")
+            .unwrap()
+            .handle
+            .unwrap()
+            .identifier,
+        ..ActionHandle::default()
+    })
+    .unwrap();
+    let abort = next_event(&actions, ActionEvent::ActionAbort);
+    assert_eq!(abort.handle.unwrap().identifier, first.identifier);
+    assert_eq!(abort.abort_details(), SubErrorCode::ControlManualStop);
+    c.stop().unwrap();
+    let abort = next_event(&actions, ActionEvent::ActionAbort);
+    assert_eq!(abort.abort_details(), SubErrorCode::ControlManualStop);
+    let unknown = c
+        .execute_action_from_reference(&ActionHandle {
+            identifier: 4242,
+            ..ActionHandle::default()
+        })
+        .unwrap_err();
+    assert_eq!(error_of(unknown).1, SubErrorCode::EntityNotFound as u32);
+}
+
+#[test]
+fn the_servoing_mode_reads_back_as_set() {
+    let server = serve(ServerConfig::default());
+    let c = logged_in(&server);
+    let mode = |c: &KortexClient| {
+        c.call::<_, ServoingModeInformation>(uid::GET_SERVOING_MODE, &Empty {})
+            .unwrap()
+            .servoing_mode()
+    };
+    assert_eq!(mode(&c), ServoingMode::SingleLevelServoing);
+    c.set_servoing_mode(ServoingMode::LowLevelServoing).unwrap();
+    assert_eq!(mode(&c), ServoingMode::LowLevelServoing);
+}
