@@ -1,8 +1,14 @@
-//! Kortex over loopback: one RPC round trip against the served simulator, and how regularly
-//! the client's keep-alives go out while the caller is idle.
+//! Kortex over loopback: one RPC round trip against the served simulator, how late
+//! ACTION_END reaches the client after a simulated move ends, and how regularly the client's
+//! keep-alives go out while the caller is idle.
 
+use amps_lab::arm::calibration::Calibration;
+use amps_lab::arm::sim::SimConfig;
 use amps_lab::kortex::client::{Credentials, KortexClient};
 use amps_lab::kortex::frame::{FrameDecoder, FrameType, HeaderFields, Packet};
+use amps_lab::kortex::messages::{
+    Action, ActionEvent, ActionParameters, ConstrainedJointAngles, JointAngle, JointAngles,
+};
 use amps_lab::kortex::server::{Gen3Server, ServerConfig};
 use amps_lab::kortex::uid;
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -14,6 +20,15 @@ use std::time::{Duration, Instant};
 
 fn round_trip(c: &mut Criterion) {
     let server = Gen3Server::bind("127.0.0.1:0", ServerConfig::default()).unwrap();
+    let client = logged_in(&server);
+    c.bench_function("kortex/get_measured_joint_angles_round_trip", |b| {
+        b.iter(|| client.get_measured_joint_angles().unwrap());
+    });
+    drop(client);
+    server.shutdown();
+}
+
+fn logged_in(server: &Gen3Server) -> KortexClient {
     let client = KortexClient::connect(server.local_addr(), Duration::from_secs(2)).unwrap();
     client
         .create_session(
@@ -22,8 +37,65 @@ fn round_trip(c: &mut Criterion) {
             Duration::from_secs(2),
         )
         .unwrap();
-    c.bench_function("kortex/get_measured_joint_angles_round_trip", |b| {
-        b.iter(|| client.get_measured_joint_angles().unwrap());
+    client
+}
+
+fn reach(deg: f32) -> Action {
+    Action {
+        action_parameters: Some(ActionParameters::ReachJointAngles(ConstrainedJointAngles {
+            joint_angles: Some(JointAngles {
+                joint_angles: (0..6)
+                    .map(|joint_identifier| JointAngle {
+                        joint_identifier,
+                        value: deg,
+                    })
+                    .collect(),
+            }),
+            constraint: None,
+        })),
+        ..Action::default()
+    }
+}
+
+/// From ExecuteAction's answer to ACTION_END in the client, with a simulator whose moves end
+/// at the first tick after they start: the tick's wait plus delivery, an upper bound on how
+/// long after a real move's end the notification arrives.
+fn action_end_latency(c: &mut Criterion) {
+    let mut sim = SimConfig::new(Calibration::centred(7).unwrap());
+    sim.instant = true;
+    let server = Gen3Server::bind(
+        "127.0.0.1:0",
+        ServerConfig {
+            sim: Some(sim),
+            ..ServerConfig::default()
+        },
+    )
+    .unwrap();
+    let client = logged_in(&server);
+    let actions = client.subscribe_actions().unwrap();
+    let mut flip = false;
+    c.bench_function("kortex/action_end_after_move_end", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                flip = !flip;
+                client
+                    .execute_action(&reach(if flip { 10.0 } else { 0.0 }))
+                    .unwrap();
+                let answered = Instant::now();
+                loop {
+                    let n = actions
+                        .recv_timeout(Duration::from_secs(2))
+                        .unwrap()
+                        .unwrap();
+                    if n.action_event() == ActionEvent::ActionEnd {
+                        break;
+                    }
+                }
+                total += answered.elapsed();
+            }
+            total
+        });
     });
     drop(client);
     server.shutdown();
@@ -107,5 +179,5 @@ fn keep_alive_jitter(c: &mut Criterion) {
     drop(client);
 }
 
-criterion_group!(benches, round_trip, keep_alive_jitter);
+criterion_group!(benches, round_trip, action_end_latency, keep_alive_jitter);
 criterion_main!(benches);
