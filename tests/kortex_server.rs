@@ -8,6 +8,7 @@ use amps_lab::kortex::frame::{FrameType, HeaderFields, Packet};
 use amps_lab::kortex::messages::*;
 use amps_lab::kortex::server::{Gen3Server, ServerConfig};
 use amps_lab::kortex::uid;
+use prost::Message;
 use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
@@ -324,4 +325,77 @@ fn the_servoing_mode_reads_back_as_set() {
     assert_eq!(mode(&c), ServoingMode::SingleLevelServoing);
     c.set_servoing_mode(ServoingMode::LowLevelServoing).unwrap();
     assert_eq!(mode(&c), ServoingMode::LowLevelServoing);
+}
+
+/// One request datagram, and the answer if one comes within `wait`.
+fn udp_call(
+    socket: &std::net::UdpSocket,
+    function: u32,
+    session: u16,
+    message: u16,
+    payload: Vec<u8>,
+    wait: Duration,
+) -> Option<Packet> {
+    let mut h = HeaderFields::new(FrameType::Request, function);
+    h.session_id = session;
+    h.message_id = message;
+    socket
+        .send(&Packet::new(h, payload).encode_frame())
+        .unwrap();
+    socket.set_read_timeout(Some(wait)).unwrap();
+    let mut buf = vec![0u8; 65507];
+    let n = socket.recv(&mut buf).ok()?;
+    Some(Packet::decode_frame(&buf[..n]).unwrap())
+}
+
+#[test]
+fn the_real_time_port_serves_base_cyclic_over_udp_after_a_session() {
+    let server = serve(ServerConfig {
+        udp: Some("127.0.0.1:0".parse().unwrap()),
+        ..ServerConfig::default()
+    });
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.connect(server.udp_addr().unwrap()).unwrap();
+    let short = Duration::from_millis(300);
+    assert!(
+        udp_call(&socket, uid::REFRESH_FEEDBACK, 0, 1, Vec::new(), short).is_none(),
+        "nothing is answered before CreateSession"
+    );
+    let info = CreateSessionInfo {
+        username: "admin".into(),
+        session_inactivity_timeout: 10000,
+        password: "admin".into(),
+        connection_inactivity_timeout: 2000,
+    };
+    let created = udp_call(
+        &socket,
+        uid::CREATE_SESSION,
+        0,
+        2,
+        info.encode_to_vec(),
+        short,
+    )
+    .expect("CreateSession is answered");
+    assert_eq!(created.header.error_code, 0);
+    assert_eq!(created.header.message_id, 2);
+    let session = created.header.session_id;
+    assert_ne!(session, 0);
+    let reply = udp_call(
+        &socket,
+        uid::REFRESH_FEEDBACK,
+        session,
+        3,
+        Vec::new(),
+        short,
+    )
+    .expect("RefreshFeedback is answered");
+    let feedback = Feedback::decode(&reply.payload[..]).unwrap();
+    assert_eq!(feedback.actuators.len(), 6);
+    assert_eq!(
+        feedback.base.unwrap().active_state(),
+        ArmState::ServoingReady
+    );
+    let refresh = udp_call(&socket, uid::REFRESH, session, 4, Vec::new(), short)
+        .expect("Refresh is answered");
+    assert_eq!(refresh.header.message_id, 4);
 }

@@ -12,9 +12,14 @@ use std::time::Duration;
 /// `amps-lab gen3-serve`: the simulated Gen3 over Kortex.
 #[derive(Debug, clap::Args)]
 pub struct Gen3ServeArgs {
-    /// Address to listen on. Loopback by default; anything else exposes the robot to the network.
+    /// TCP address to listen on. Loopback by default; anything else exposes the robot to the
+    /// network.
     #[arg(long, default_value = "127.0.0.1:10000")]
     pub listen: SocketAddr,
+    /// UDP address to listen on (Kinova's real-time port). Default: the TCP address with the
+    /// next port (10001 beside 10000; a free port when --listen asks for port 0).
+    #[arg(long)]
+    pub udp_listen: Option<SocketAddr>,
     /// The user name clients must log in with.
     #[arg(long, default_value = "admin")]
     pub user: String,
@@ -58,6 +63,14 @@ pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
         credentials: Credentials::new(args.user, args.password),
         max_connections: args.max_connections,
         sim: Some(sim),
+        udp: Some(args.udp_listen.unwrap_or_else(|| {
+            let mut udp = args.listen;
+            udp.set_port(match udp.port() {
+                0 => 0,
+                p => p.wrapping_add(1),
+            });
+            udp
+        })),
         ..ServerConfig::default()
     };
     let server = Gen3Server::bind(args.listen, config)?;
@@ -69,8 +82,11 @@ pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     signal_hook::flag::register(signal_hook::consts::SIGINT, Arc::clone(&stop))?;
     signal_hook::flag::register(signal_hook::consts::SIGTERM, Arc::clone(&stop))?;
+    let udp = server
+        .udp_addr()
+        .map_or_else(String::new, |a| format!("UDP {a}, "));
     eprintln!(
-        "simulated Gen3 (Kortex API 2.6) serving on TCP {}",
+        "simulated Gen3 (Kortex API 2.6) serving on {udp}TCP {}",
         server.local_addr()
     );
     while !stop.load(Ordering::Relaxed) {

@@ -3,7 +3,8 @@
 //! Kinova's kortex_api 2.6 (TCP port 10000): see docs/kortex.md for what it serves.
 //!
 //! One thread accepts connections, one thread per connection reads requests and answers them
-//! ([`protocol`]), and one ticker thread advances the simulated arm ([`plant`]) and the job
+//! ([`protocol`]), one thread answers UDP peers (when [`ServerConfig::udp`] is set, as Kinova's
+//! real-time port 10001 is), and one ticker thread advances the simulated arm ([`plant`]) and the job
 //! it executes ([`robot`]) in real time, sending the notifications.
 //!
 //! No silence where a real robot answers, and no slot held for nothing: a connection beyond
@@ -29,8 +30,9 @@ use crate::arm::sim::{SimArm, SimConfig};
 use plant::Plant;
 use robot::{Outbox, Robot};
 use session::Connection;
+use std::collections::BTreeMap;
 use std::io::{self, Read, Write};
-use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::thread::{self, JoinHandle};
@@ -59,6 +61,8 @@ pub struct ServerConfig {
     pub swallow_notifications: bool,
     /// The simulated arm; `None` is the default 7×7 placement.
     pub sim: Option<SimConfig>,
+    /// Also serve over UDP here (Kinova's real-time port is 10001); `None`: TCP only.
+    pub udp: Option<SocketAddr>,
 }
 
 impl Default for ServerConfig {
@@ -71,6 +75,7 @@ impl Default for ServerConfig {
             login_delay_max: Duration::from_secs(5),
             swallow_notifications: false,
             sim: None,
+            udp: None,
         }
     }
 }
@@ -79,15 +84,23 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// A connection's write half, shared with the ticker for notifications.
+/// Where a connection's answers and notifications go (shared with the ticker): a TCP
+/// stream's write half, or a UDP peer (one frame per datagram, no prefix).
 #[derive(Debug)]
-struct Conn {
-    stream: Mutex<TcpStream>,
+enum Conn {
+    Tcp(Mutex<TcpStream>),
+    Udp {
+        socket: Arc<UdpSocket>,
+        peer: SocketAddr,
+    },
 }
 
 impl Conn {
     fn send(&self, packet: &Packet) -> io::Result<()> {
-        lock(&self.stream).write_all(&packet.encode())
+        match self {
+            Conn::Tcp(stream) => lock(stream).write_all(&packet.encode()),
+            Conn::Udp { socket, peer } => socket.send_to(&packet.encode_frame(), peer).map(drop),
+        }
     }
 }
 
@@ -117,6 +130,7 @@ impl Shared {
 pub struct Gen3Server {
     shared: Arc<Shared>,
     local_addr: SocketAddr,
+    udp_addr: Option<SocketAddr>,
     threads: Vec<JoinHandle<()>>,
 }
 
@@ -130,6 +144,8 @@ impl Gen3Server {
         let plant = Plant::new(SimArm::new(sim_config).map_err(io::Error::other)?);
         let listener = TcpListener::bind(addr)?;
         let local_addr = listener.local_addr()?;
+        let udp = config.udp.map(UdpSocket::bind).transpose()?;
+        let udp_addr = udp.as_ref().map(UdpSocket::local_addr).transpose()?;
         let shared = Arc::new(Shared {
             config,
             robot: Mutex::new(Robot::new(plant)),
@@ -148,15 +164,31 @@ impl Gen3Server {
                 .name("gen3-ticker".into())
                 .spawn(move || tick_loop(&shared))?
         };
+        let mut threads = vec![accept, ticker];
+        if let Some(socket) = udp {
+            socket.set_read_timeout(Some(READ_POLL))?;
+            let shared = Arc::clone(&shared);
+            threads.push(
+                thread::Builder::new()
+                    .name("gen3-udp".into())
+                    .spawn(move || udp_loop(&shared, socket))?,
+            );
+        }
         Ok(Gen3Server {
             shared,
             local_addr,
-            threads: vec![accept, ticker],
+            udp_addr,
+            threads,
         })
     }
 
     pub fn local_addr(&self) -> SocketAddr {
         self.local_addr
+    }
+
+    /// The UDP address, when UDP is served.
+    pub fn udp_addr(&self) -> Option<SocketAddr> {
+        self.udp_addr
     }
 
     /// Every action the robot started, in order (for checking that nothing was sent twice).
@@ -252,9 +284,7 @@ fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Resul
     stream.set_nodelay(true)?;
     stream.set_read_timeout(Some(READ_POLL))?;
     stream.set_write_timeout(Some(Duration::from_secs(2)))?;
-    let conn = Arc::new(Conn {
-        stream: Mutex::new(stream.try_clone()?),
-    });
+    let conn = Arc::new(Conn::Tcp(Mutex::new(stream.try_clone()?)));
     let mut reader = stream;
     let mut state = Connection::new(peer);
     let mut decoder = FrameDecoder::new();
@@ -308,4 +338,65 @@ fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Resul
     shared.deliver(notes);
     let _ = reader.shutdown(Shutdown::Both);
     result
+}
+
+/// UDP: each datagram one frame, each peer address a connection with its own session and
+/// timers (a peer that stays silent is forgotten as a TCP connection would be closed).
+fn udp_loop(shared: &Shared, socket: UdpSocket) {
+    let socket = Arc::new(socket);
+    let mut peers: BTreeMap<SocketAddr, (Arc<Conn>, Connection)> = BTreeMap::new();
+    // The largest datagram Kinova's client sends (65535 − 20 IP − 8 UDP).
+    let mut buf = vec![0u8; 65507];
+    while !shared.shutdown.load(Ordering::Relaxed) {
+        match socket.recv_from(&mut buf) {
+            Ok((n, peer)) => match Packet::decode_frame(&buf[..n]) {
+                Ok(request) => {
+                    let (conn, state) = peers.entry(peer).or_insert_with(|| {
+                        let conn = Conn::Udp {
+                            socket: Arc::clone(&socket),
+                            peer,
+                        };
+                        (Arc::new(conn), Connection::new(&peer.to_string()))
+                    });
+                    state.heard();
+                    let mut later = Vec::new();
+                    if let Some(reply) = protocol::handle(shared, conn, state, &request, &mut later)
+                    {
+                        let _ = conn.send(&reply);
+                    }
+                    shared.deliver(later);
+                }
+                Err(e) => tracing::debug!(%peer, "undecodable datagram dropped: {e}"),
+            },
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock
+                        | io::ErrorKind::TimedOut
+                        | io::ErrorKind::Interrupted
+                ) => {}
+            Err(e) => {
+                tracing::warn!("UDP receive failed: {e}");
+                thread::sleep(READ_POLL);
+            }
+        }
+        let expired: Vec<SocketAddr> = peers
+            .iter_mut()
+            .filter_map(|(addr, (_, state))| {
+                let reason = state.expired(shared)?;
+                tracing::info!(peer = %addr, "{reason}");
+                Some(*addr)
+            })
+            .collect();
+        for addr in expired {
+            if let Some((_, mut state)) = peers.remove(&addr) {
+                let notes = state.close(shared);
+                shared.deliver(notes);
+            }
+        }
+    }
+    for (_, (_, mut state)) in peers {
+        let notes = state.close(shared);
+        shared.deliver(notes);
+    }
 }
