@@ -77,6 +77,7 @@ pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
     // Refused connections, failed logins, emergency stops and aborts are logged to stderr.
     let _ = tracing_subscriber::fmt()
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .with_max_level(tracing::Level::INFO)
         .try_init();
     let stop = Arc::new(AtomicBool::new(false));
