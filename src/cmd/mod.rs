@@ -8,6 +8,7 @@ pub mod arm;
 pub mod autoplay;
 pub mod completions;
 pub mod config;
+pub mod gen3_serve;
 pub mod replay;
 pub mod reproduce;
 pub mod sessions;
@@ -63,7 +64,7 @@ pub enum Command {
     Arm(arm::ArmArgs),
     /// Serve the simulated Gen3 over the Kortex protocol (loopback by default).
     #[command(name = "gen3-serve")]
-    Gen3Serve(crate::kortex::server::ServeArgs),
+    Gen3Serve(gen3_serve::Gen3ServeArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions(completions::Args),
 }
@@ -88,7 +89,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Replay(a)) => replay::run(a, &config),
         Some(Command::Sessions(a)) => sessions::run(&a),
         Some(Command::Arm(a)) => arm::run(a),
-        Some(Command::Gen3Serve(a)) => crate::kortex::server::run(a),
+        Some(Command::Gen3Serve(a)) => gen3_serve::run(a),
         Some(Command::Completions(a)) => completions::run(&a),
     }
 }
