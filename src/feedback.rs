@@ -5,30 +5,10 @@
 use crate::policy::pr_c;
 use crate::profile::{Features, SimilarityRule};
 use crate::task::{Action, ActionSet, Cell, Grid};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 
-/// One label's value.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LabelValue {
-    /// +1: a good move.
-    Good,
-    /// −1: a bad move.
-    Bad,
-    /// Seen, with no verdict (the `seed-code` rule's first visit of a pair).
-    Seen,
-}
-
-impl LabelValue {
-    pub const fn delta(self) -> i64 {
-        match self {
-            LabelValue::Good => 1,
-            LabelValue::Bad => -1,
-            LabelValue::Seen => 0,
-        }
-    }
-}
+/// Labels are the teacher's vocabulary; the memory keeps them.
+pub use crate::teacher::LabelValue;
 
 /// Feature codes of the cells and, for each code in use, the codes Similarity treats as
 /// similar. Computed once per grid.

@@ -5,8 +5,8 @@
 use crate::feedback::FeedbackMemory;
 use crate::policy::{Probs, Weights, boltzmann, max_over, reweight, uniform};
 use crate::profile::{
-    BestActionRule, BoostApply, Exploration, Profile, QTarget, Selection, SimilarityRule,
-    Unexplored,
+    BestActionRule, BoostApply, Exploration, ExtensionUnattended, Profile, QTarget, Selection,
+    SimilarityRule, Unexplored,
 };
 use crate::rng::RunStreams;
 use crate::task::{Action, ActionSet, Cell, Grid};
@@ -158,11 +158,25 @@ pub struct Decision {
     pub masked: ActionSet,
     pub boost: Option<Boost>,
     pub chosen: Action,
+    /// What the mechanism did, for the per-episode diagnostics. Not recorded: a decision
+    /// read from a file has them false, and equality ignores them.
+    pub mechanism: Mechanism,
     /// What the distributions are formed from. Plain fields, written in place by the step.
     inputs: StepInputs,
     /// A decision read from a recording: its distributions as written (the inputs then
     /// hold only Pr_c).
     recorded: Option<RecordedDistributions>,
+}
+
+/// What the AMPS restriction and the boost did at one step, beyond what the decision records.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Mechanism {
+    /// A boost fired and the chosen action differs from the one the same draws pick without
+    /// it (the same uniform on the unboosted weights, or the same tie-break draws).
+    pub boost_changed_choice: bool,
+    /// The step was unattended and `A_good` of the cell was empty: the restriction had
+    /// nothing to keep to.
+    pub unattended_empty_good: bool,
 }
 
 /// The learner state a decision's distributions depend on, copied at the step (Q and the
@@ -287,6 +301,21 @@ fn shape(pr_q: &Weights, shaping: Option<(&Probs, &Probs)>, available: ActionSet
     }
 }
 
+/// The AMPS restriction: the actions `rule` keeps of the `available` ones, given the cell's
+/// `A_seen` and `A_good`. Exploiting (and every unattended step) keeps to `A_good`; exploring
+/// avoids `A_seen`; a rule that would keep nothing, or would avoid nothing, keeps every
+/// available action. The masked actions are `available` minus the result.
+#[inline]
+pub fn amps_mask(rule: Rule, available: ActionSet, seen: ActionSet, good: ActionSet) -> ActionSet {
+    match rule {
+        Rule::Plain => available,
+        Rule::Exploit | Rule::GoodOnly if good.is_empty() => available,
+        Rule::Exploit | Rule::GoodOnly => good,
+        Rule::Explore if !seen.is_empty() && !seen.is_superset(available) => available.minus(seen),
+        Rule::Explore => available,
+    }
+}
+
 /// The shaped distribution restricted to `support`, with the boost applied.
 #[inline]
 fn restrict_and_boost(
@@ -373,6 +402,7 @@ impl From<DecisionRecord> for Decision {
             masked: r.masked,
             boost: r.boost,
             chosen: r.chosen,
+            mechanism: Mechanism::default(),
             inputs: StepInputs {
                 pr_c: r.pr_c.unwrap_or_default(),
                 shaping: r.pr_c.is_some(),
@@ -408,6 +438,9 @@ pub struct Learner {
     /// the Boltzmann distribution; attention restricts the actions; unexplored cells boost.
     shaping: bool,
     restricts: bool,
+    /// Unattended steps keep to `A_good` (AMPS always; the extensions unless the profile
+    /// drops it).
+    restricts_unattended: bool,
     boosts: bool,
     /// The Q target maximises over all four entries (the published code).
     target_over_all_entries: bool,
@@ -435,6 +468,9 @@ impl Learner {
             memory,
             shaping: profile.shaping && algorithm.uses_labels(),
             restricts: algorithm.uses_attention(),
+            restricts_unattended: algorithm.uses_attention()
+                && (algorithm == Algorithm::Amps
+                    || profile.extension_unattended == ExtensionUnattended::GoodOnly),
             boosts: matches!(algorithm, Algorithm::BestAction | Algorithm::Similarity),
             target_over_all_entries: profile.q_target == QTarget::AllEntries,
             profile,
@@ -517,31 +553,20 @@ impl Learner {
         let feedback = self.memory.cell_at(ci);
         let seen = feedback.seen.intersect(available);
         let good = feedback.good;
-        let (rule, allowed) = if !self.restricts {
-            (Rule::Plain, available)
+        let rule = if !self.restricts {
+            Rule::Plain
         } else if attending {
             if rng.coin.coin() {
-                (
-                    Rule::Exploit,
-                    if good.is_empty() { available } else { good },
-                )
+                Rule::Exploit
             } else {
-                let restricts = !seen.is_empty() && !seen.is_superset(available);
-                (
-                    Rule::Explore,
-                    if restricts {
-                        available.minus(seen)
-                    } else {
-                        available
-                    },
-                )
+                Rule::Explore
             }
+        } else if self.restricts_unattended {
+            Rule::GoodOnly
         } else {
-            (
-                Rule::GoodOnly,
-                if good.is_empty() { available } else { good },
-            )
+            Rule::Plain
         };
+        let allowed = amps_mask(rule, available, seen, good);
 
         let mut support = allowed;
         out.boost = None;
@@ -557,10 +582,12 @@ impl Learner {
         let boost = out.boost.as_ref();
 
         let shapes = self.shaping && !seen.is_empty();
+        let mut boost_changed_choice = false;
         let chosen = match support.only() {
             // One action left: the distribution is all on it. Sampling spends its draw all
             // the same, so the stream stays in step with a run that formed the distribution;
-            // argmax draws only to break ties, and one action has none.
+            // argmax draws only to break ties, and one action has none. A boost cannot have
+            // changed the choice: without it the support is this one action too.
             Some(only) => {
                 if p.selection == Selection::Sample {
                     rng.policy.uniform();
@@ -574,18 +601,37 @@ impl Learner {
                 // formed.
                 let pr_q = base_distribution(q, tau, available, explore);
                 let shaping = shapes.then_some((&feedback.pr_c, &feedback.log_pr_c));
-                let f = restrict_and_boost(
-                    &shape(&pr_q, shaping, available),
-                    support,
-                    available,
-                    boost,
-                );
+                let shaped = shape(&pr_q, shaping, available);
+                let f = restrict_and_boost(&shaped, support, available, boost);
+                // Without the boost, from the same draw: only on boosted steps.
+                let unboosted = || restrict_and_boost(&shaped, allowed, available, None);
                 match p.selection {
                     // From the weights themselves: no normalisation on the critical path.
-                    Selection::Sample => sample(&f.w, support, rng.policy.uniform() * f.total),
-                    Selection::Argmax => argmax_random_ties(&f.w, support, &mut rng.policy),
+                    Selection::Sample => {
+                        let u = rng.policy.uniform();
+                        let chosen = sample(&f.w, support, u * f.total);
+                        if boost.is_some() {
+                            let g = unboosted();
+                            boost_changed_choice = sample(&g.w, allowed, u * g.total) != chosen;
+                        }
+                        chosen
+                    }
+                    Selection::Argmax => {
+                        // The tie-break's draws, replayed for the unboosted choice.
+                        let draws = boost.is_some().then(|| rng.policy.clone());
+                        let chosen = argmax_random_ties(&f.w, support, &mut rng.policy);
+                        if let Some(mut draws) = draws {
+                            boost_changed_choice =
+                                argmax_random_ties(&unboosted().w, allowed, &mut draws) != chosen;
+                        }
+                        chosen
+                    }
                 }
             }
+        };
+        out.mechanism = Mechanism {
+            boost_changed_choice,
+            unattended_empty_good: !attending && good.is_empty(),
         };
 
         // Field by field into the step loop's own slot: building a whole `Decision` and
@@ -908,6 +954,97 @@ mod tests {
         let d = p.decide(0, 0, s, false, 0.5, &mut rng);
         assert!(!d.boost.unwrap().effective);
         assert_eq!(d.chosen, Action::Left);
+    }
+
+    #[test]
+    fn amps_masks_to_good_when_exploiting_and_away_from_seen_when_exploring() {
+        let set = |actions: &[Action]| actions.iter().fold(ActionSet::EMPTY, |s, &a| s.with(a));
+        let (up, down, left, right) = (Action::Up, Action::Down, Action::Left, Action::Right);
+        let all = ActionSet::ALL;
+        let seen = set(&[up, left]);
+        let good = set(&[left]);
+        assert_eq!(amps_mask(Rule::Plain, all, seen, good), all);
+        assert_eq!(amps_mask(Rule::Exploit, all, seen, good), good);
+        assert_eq!(amps_mask(Rule::GoodOnly, all, seen, good), good);
+        assert_eq!(
+            amps_mask(Rule::Explore, all, seen, good),
+            set(&[down, right])
+        );
+        // Nothing good yet: nothing to keep to, so nothing is masked.
+        assert_eq!(amps_mask(Rule::GoodOnly, all, seen, ActionSet::EMPTY), all);
+        assert_eq!(
+            amps_mask(Rule::Exploit, all, ActionSet::EMPTY, ActionSet::EMPTY),
+            all
+        );
+        // Everything seen, or nothing: exploring avoids nothing.
+        assert_eq!(amps_mask(Rule::Explore, all, all, good), all);
+        assert_eq!(amps_mask(Rule::Explore, all, ActionSet::EMPTY, good), all);
+        // A corner: only its available actions count.
+        let corner = set(&[down, right]);
+        assert_eq!(
+            amps_mask(Rule::Explore, corner, set(&[down]), good),
+            set(&[right])
+        );
+    }
+
+    #[test]
+    fn the_mechanism_says_when_a_boost_changed_the_choice_and_revived_an_action() {
+        let s = Cell::new(1, 0);
+        // (0,0) Right is the only +1 anywhere: the first positive cell row-major, and Right
+        // is available at s (whose A_good is empty, so the unattended step keeps everything).
+        let mut l = learner(Profile::seed_code(), Algorithm::BestAction);
+        l.memory_mut()
+            .record(Cell::new(0, 0), Action::Right, LabelValue::Good);
+        // Q is all zero: without the boost the three available actions tie and the tie-break
+        // picks one at random; with it Right wins outright. So the boost changes the choice
+        // on two steps in three.
+        let trials = 3000;
+        let mut changed = 0;
+        for run in 0..trials {
+            let mut rng = RunStreams::new(5, run);
+            let d = l.decide(0, 0, s, false, 0.5, &mut rng);
+            assert_eq!(d.boost.map(|b| b.action), Some(Action::Right));
+            assert_eq!(d.chosen, Action::Right);
+            assert!(d.mechanism.unattended_empty_good);
+            changed += u32::from(d.mechanism.boost_changed_choice);
+        }
+        let share = f64::from(changed) / trials as f64;
+        assert!((0.63..0.70).contains(&share), "{share}");
+        // Now s has Up good: the restriction masks Right, the published code's boost revives
+        // it, and it wins over Up every time (1.5 × ⅓ against ⅓), which Up alone never could.
+        l.memory_mut().record(s, Action::Up, LabelValue::Good);
+        let mut rng = RunStreams::new(5, 0);
+        let d = l.decide(0, 0, s, false, 0.5, &mut rng);
+        assert!(d.masked.contains(Action::Right) && d.boost.unwrap().effective);
+        assert_eq!(d.chosen, Action::Right);
+        assert!(d.mechanism.boost_changed_choice);
+        assert!(!d.mechanism.unattended_empty_good);
+        // Attended, nothing is boosted or counted as unattended.
+        let d = l.decide(0, 0, s, true, 0.5, &mut rng);
+        assert!(d.boost.is_none() && !d.mechanism.boost_changed_choice);
+        assert!(!d.mechanism.unattended_empty_good);
+    }
+
+    #[test]
+    fn the_extensions_can_drop_the_unattended_restriction() {
+        let s = Cell::new(3, 3);
+        let boost_only = Profile {
+            extension_unattended: ExtensionUnattended::BoostOnly,
+            ..Profile::paper()
+        };
+        for (profile, algorithm, restricted) in [
+            (Profile::paper(), Algorithm::BestAction, true),
+            (boost_only.clone(), Algorithm::BestAction, false),
+            (boost_only.clone(), Algorithm::Similarity, false),
+            // AMPS keeps its own rule whatever the extensions do.
+            (boost_only, Algorithm::Amps, true),
+        ] {
+            let mut l = learner(profile, algorithm);
+            l.memory_mut().record(s, Action::Left, LabelValue::Good);
+            let d = l.decide(0, 0, s, false, 0.5, &mut RunStreams::new(0, 0));
+            assert_eq!(d.rule == Rule::GoodOnly, restricted, "{algorithm}");
+            assert_eq!(d.masked.is_empty(), !restricted, "{algorithm}");
+        }
     }
 
     #[test]

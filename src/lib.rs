@@ -7,6 +7,7 @@
 pub mod arm;
 pub mod attention;
 pub mod cli;
+pub mod cmd;
 pub mod driver;
 pub mod experiment;
 pub mod feedback;

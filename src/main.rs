@@ -40,7 +40,9 @@ enum Command {
     /// (or --headless).
     Autoplay(AutoplayArgs),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
-    Experiment(amps_lab::experiment::cli::ExperimentArgs),
+    Experiment(amps_lab::cmd::experiment::ExperimentArgs),
+    /// Ablations and sweeps in one command: factors over profile fields and run parameters.
+    Sweep(amps_lab::cmd::sweep::SweepArgs),
     /// One-way ANOVA, Welch, Levene, Tukey HSD and Games–Howell on any CSV.
     Stats(amps_lab::stats::StatsArgs),
     /// Play a recorded session back in the console, or verify it with --verify.
@@ -80,7 +82,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         )
         .into()),
         Some(Command::Autoplay(a)) => autoplay(a),
-        Some(Command::Experiment(a)) => amps_lab::experiment::cli::run(a),
+        Some(Command::Experiment(a)) => amps_lab::cmd::experiment::run(a),
+        Some(Command::Sweep(a)) => amps_lab::cmd::sweep::run(a),
         Some(Command::Stats(a)) => amps_lab::stats::run(a),
         Some(Command::Replay(a)) if a.verify => amps_lab::record::cli::run_verify(&a),
         #[cfg(feature = "tui")]

@@ -48,7 +48,11 @@ mod tests {
     #[test]
     fn the_files_are_the_published_bytes() {
         for file in ALL {
-            assert!(file.text.starts_with('\u{feff}'), "{}: byte-order mark", file.name);
+            assert!(
+                file.text.starts_with('\u{feff}'),
+                "{}: byte-order mark",
+                file.name
+            );
             assert!(file.text.contains("\r\n"), "{}: CRLF line ends", file.name);
         }
         let rows = |f: PaperFile| f.text.lines().count();

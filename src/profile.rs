@@ -6,7 +6,7 @@
 //! records them all.
 
 use crate::attention::AttentionSchedule;
-use crate::teacher::Teacher;
+use crate::teacher::{LabelTiming, Teacher};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -87,6 +87,17 @@ pub enum SimilarityRule {
     SeedCodeWalls,
 }
 
+/// What Best Action and Similarity do on a step nobody attends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExtensionUnattended {
+    /// Keep AMPS's restriction to `A_good` and boost in unexplored cells (both profiles).
+    GoodOnly,
+    /// Drop the restriction: only the boost, in unexplored cells. Another reading of the
+    /// prose, where the extensions replace AMPS's unattended rule rather than add to it.
+    BoostOnly,
+}
+
 /// The binary feature string of a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -125,6 +136,14 @@ pub struct Profile {
     /// The teacher experiments and autoplay use unless told otherwise: the oracle for
     /// `paper`, the published code's automatic rule for `seed-code`.
     pub teacher: Teacher,
+    /// When the teacher labels: attended steps only, every step, or the teacher's habit.
+    /// Absent from 1.0 session headers, where it meant the teacher's habit.
+    #[serde(default)]
+    pub label_timing: LabelTiming,
+    /// Whether Best Action / Similarity keep AMPS's unattended restriction.
+    pub extension_unattended: ExtensionUnattended,
+    /// A task option: every push is available and one into an edge stays in place at −1.
+    pub wall_bumps: bool,
     /// Best Action / Similarity scale factor ("increases … by 50%").
     pub boost: f64,
     pub boost_apply: BoostApply,
@@ -203,6 +222,9 @@ impl Profile {
             c: 0.9,
             attention: AttentionSchedule::paper(),
             teacher: Teacher::Oracle,
+            label_timing: LabelTiming::TeacherDefault,
+            extension_unattended: ExtensionUnattended::GoodOnly,
+            wall_bumps: false,
             boost: 1.5,
             boost_apply: BoostApply::Scale,
             unexplored: Unexplored::NoPositiveFeedback,
@@ -417,6 +439,182 @@ pub enum FromTomlError {
     Parse(String),
     #[error(transparent)]
     Invalid(ProfileError),
+}
+
+/// A `--set FIELD=VALUE` that cannot be applied. Every message names the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetError {
+    #[error("'{0}' is not FIELD=VALUE")]
+    Syntax(String),
+    #[error("unknown field '{field}' (valid fields: {valid})")]
+    UnknownField { field: String, valid: String },
+    #[error("field '{field}': {message}")]
+    BadValue { field: String, message: String },
+    #[error(transparent)]
+    Invalid(#[from] ProfileError),
+}
+
+/// `FIELD=VALUE` split at the first `=`, both sides trimmed.
+pub fn split_assignment(text: &str) -> Result<(&str, &str), SetError> {
+    match text.split_once('=') {
+        Some((field, value)) if !field.trim().is_empty() => Ok((field.trim(), value.trim())),
+        _ => Err(SetError::Syntax(text.to_string())),
+    }
+}
+
+/// VALUE read as one TOML value; a bare word that is not TOML (`sample`, `oracle`) is a
+/// string, so `--set selection=sample` needs no quotes.
+pub fn toml_value(text: &str) -> toml::Value {
+    match toml::from_str::<toml::Table>(&format!("v = {text}")) {
+        Ok(mut table) if table.len() == 1 => table
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(text.to_string())),
+        _ => toml::Value::String(text.to_string()),
+    }
+}
+
+/// `value` for `field`, where the command line's short forms (`--teacher`'s `noisy-oracle:0.8`,
+/// `--attention`'s `0-4,20-25`) are accepted as strings as well as the profile's tables.
+fn field_value(field: &str, value: toml::Value) -> Result<toml::Value, String> {
+    fn short_form<T: FromStr<Err = String> + Serialize>(s: &str) -> Result<toml::Value, String> {
+        toml::Value::try_from(s.parse::<T>()?).map_err(|e| e.to_string())
+    }
+    match (field, &value) {
+        ("teacher", toml::Value::String(s)) => short_form::<Teacher>(s),
+        ("attention", toml::Value::String(s)) => short_form::<AttentionSchedule>(s),
+        _ => Ok(value),
+    }
+}
+
+impl Profile {
+    /// Set one field from its TOML text (`--set FIELD=VALUE`): the field must exist, the value
+    /// must have its type, and the profile must stay valid; otherwise nothing changes.
+    pub fn set(&mut self, field: &str, value: &str) -> Result<(), SetError> {
+        let mut table = toml::Table::try_from(&*self).map_err(|e| SetError::BadValue {
+            field: field.to_string(),
+            message: e.to_string(),
+        })?;
+        if !table.contains_key(field) {
+            return Err(SetError::UnknownField {
+                field: field.to_string(),
+                valid: table
+                    .keys()
+                    .map(String::as_str)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+        let bad = |message: String| SetError::BadValue {
+            field: field.to_string(),
+            message,
+        };
+        table.insert(
+            field.to_string(),
+            field_value(field, toml_value(value)).map_err(bad)?,
+        );
+        let p: Profile = table
+            .try_into()
+            .map_err(|e: toml::de::Error| bad(e.message().trim().to_string()))?;
+        p.validate()?;
+        *self = p;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod set_tests {
+    use super::*;
+
+    /// A value of the right type for each field, unlike the `paper` profile's.
+    const ONE_PER_FIELD: &[(&str, &str)] = &[
+        ("name", "lab-variant"),
+        ("alpha", "0.25"),
+        ("gamma", "0.8"),
+        ("tau", "0.7"),
+        ("tau-decay", "0.95"),
+        ("tau-min", "0.01"),
+        ("exploration", "{kind=\"epsilon-softmax\", epsilon=0.3}"),
+        ("selection", "argmax"),
+        ("q-target", "all-entries"),
+        ("shaping", "false"),
+        ("c", "0.7"),
+        ("attention", "0-2,10-12"),
+        ("teacher", "noisy-oracle:0.8"),
+        ("label-timing", "every-step"),
+        ("extension-unattended", "boost-only"),
+        ("wall-bumps", "true"),
+        ("boost", "2.0"),
+        ("boost-apply", "revive-from-unmasked"),
+        ("unexplored", "no-feedback"),
+        ("best-action", "first-positive-cell"),
+        ("similarity", "seed-code-walls"),
+        ("features", "coordinates"),
+        ("radius", "2"),
+        ("timeout-penalty", "-5.0"),
+    ];
+
+    #[test]
+    fn every_profile_field_can_be_set() {
+        let fields = toml::Table::try_from(Profile::paper()).unwrap();
+        assert_eq!(
+            fields.len(),
+            ONE_PER_FIELD.len(),
+            "a field without a --set case"
+        );
+        for &(field, value) in ONE_PER_FIELD {
+            assert!(fields.contains_key(field), "{field}");
+            let mut p = Profile::paper();
+            p.set(field, value)
+                .unwrap_or_else(|e| panic!("{field}: {e}"));
+            let after = toml::Table::try_from(&p).unwrap();
+            // Exactly this field changed.
+            for key in fields.keys() {
+                let changed = fields[key] != after[key];
+                assert_eq!(changed, key == field, "{field}: {key}");
+            }
+        }
+        let mut p = Profile::paper();
+        p.set("teacher", "{kind=\"noisy-oracle\", correctness=0.6}")
+            .unwrap();
+        assert_eq!(p.teacher, Teacher::NoisyOracle { correctness: 0.6 });
+        p.set("attention", "{kind=\"per-step\", probability=0.05}")
+            .unwrap();
+        assert_eq!(
+            p.attention,
+            AttentionSchedule::PerStep { probability: 0.05 }
+        );
+    }
+
+    #[test]
+    fn a_bad_set_names_the_field_and_changes_nothing() {
+        let mut p = Profile::paper();
+        let e = p.set("alpah", "0.2").unwrap_err().to_string();
+        assert!(
+            e.contains("'alpah'") && e.contains("alpha") && e.contains("wall-bumps"),
+            "{e}"
+        );
+        let e = p.set("selection", "samples").unwrap_err().to_string();
+        assert!(e.contains("'selection'") && e.contains("argmax"), "{e}");
+        let e = p.set("alpha", "fast").unwrap_err().to_string();
+        assert!(e.contains("'alpha'"), "{e}");
+        let e = p.set("c", "1.5").unwrap_err();
+        assert_eq!(
+            e,
+            SetError::Invalid(ProfileError {
+                field: "c",
+                why: "must be in (0, 1]"
+            })
+        );
+        let e = p.set("teacher", "robot").unwrap_err().to_string();
+        assert!(e.contains("'teacher'") && e.contains("robot"), "{e}");
+        assert_eq!(p, Profile::paper());
+        assert!(matches!(
+            split_assignment("alpha"),
+            Err(SetError::Syntax(_))
+        ));
+        assert!(matches!(split_assignment("=3"), Err(SetError::Syntax(_))));
+        assert_eq!(split_assignment(" c = 0.5").unwrap(), ("c", "0.5"));
+    }
 }
 
 #[cfg(test)]

@@ -8,7 +8,9 @@ use crate::feedback::LabelValue;
 use crate::learner::{Algorithm, Decision, Learner};
 use crate::profile::{Profile, ProfileError};
 use crate::rng::RunStreams;
-use crate::task::{Action, Cell, Grid, TaskError};
+use crate::task::{
+    Action, Cell, DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid, TaskError,
+};
 use crate::teacher::{LabelSource, Labels, StepView, Teacher};
 use serde::{Deserialize, Serialize};
 
@@ -48,9 +50,9 @@ impl SessionConfig {
             attention: profile.attention.clone(),
             profile,
             algorithm,
-            grid: 7,
-            episodes: 50,
-            max_steps: 40,
+            grid: DEFAULT_GRID,
+            episodes: DEFAULT_EPISODES,
+            max_steps: DEFAULT_MAX_STEPS,
             teacher,
             attention_control: AttentionControl::Schedule,
             seed: 0,
@@ -171,6 +173,47 @@ pub struct EpisodeSummary {
     pub labels: u32,
 }
 
+/// What the mechanism did during an episode: the diagnostics of `curves.csv` and the sweep
+/// tables. Kept beside [`EpisodeSummary`] rather than in it, so session files do not change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct EpisodeDiagnostics {
+    /// Steps where Best Action / Similarity boosted an action.
+    pub boosts: u32,
+    /// Boosted steps whose chosen action the boost changed (see [`crate::learner::Mechanism`]).
+    pub boosts_changed_choice: u32,
+    /// Boosts that revived an action the restriction had masked (`revive-from-unmasked`).
+    pub revived: u32,
+    /// Unattended steps in a cell whose `A_good` was empty.
+    pub unattended_empty_good: u32,
+    /// Verdict labels (+1 / −1) by who gave them.
+    pub labels_oracle: u32,
+    pub labels_noisy_oracle: u32,
+    pub labels_seed_rule: u32,
+    pub labels_key: u32,
+}
+
+impl EpisodeDiagnostics {
+    /// Count one decision.
+    fn count_decision(&mut self, d: &Decision) {
+        if let Some(b) = &d.boost {
+            self.boosts += 1;
+            self.boosts_changed_choice += u32::from(d.mechanism.boost_changed_choice);
+            self.revived += u32::from(b.effective && d.masked.contains(b.action));
+        }
+        self.unattended_empty_good += u32::from(d.mechanism.unattended_empty_good);
+    }
+
+    /// Count `n` verdict labels from `source`.
+    fn count_labels(&mut self, source: LabelSource, n: u32) {
+        *match source {
+            LabelSource::Oracle => &mut self.labels_oracle,
+            LabelSource::NoisyOracle => &mut self.labels_noisy_oracle,
+            LabelSource::SeedRule => &mut self.labels_seed_rule,
+            LabelSource::Key => &mut self.labels_key,
+        } += n;
+    }
+}
+
 /// One committed step.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepOutcome {
@@ -213,6 +256,8 @@ pub struct Session {
     learner: Learner,
     streams: RunStreams,
     teacher: Teacher,
+    /// The teacher labels unattended steps too (the profile's label timing for this teacher).
+    labels_unattended: bool,
     episode: u32,
     step: u32,
     cell: Cell,
@@ -236,13 +281,15 @@ pub struct Session {
     acc_return: f64,
     acc_attended: u32,
     acc_labels: u32,
+    acc_diagnostics: EpisodeDiagnostics,
     summaries: Vec<EpisodeSummary>,
+    diagnostics: Vec<EpisodeDiagnostics>,
 }
 
 impl Session {
     pub fn new(config: SessionConfig) -> Result<Session, ConfigError> {
         config.validate()?;
-        let grid = Grid::new(config.grid)?;
+        let grid = Grid::new(config.grid)?.with_wall_bumps(config.profile.wall_bumps);
         let learner = Learner::new(grid, config.profile.clone(), config.algorithm);
         let teacher = if config.algorithm.uses_labels() {
             config.teacher
@@ -255,6 +302,7 @@ impl Session {
         };
         let mut s = Session {
             streams: RunStreams::new(config.seed, config.run),
+            labels_unattended: config.profile.label_timing.labels_unattended(teacher),
             tau: config.profile.tau,
             grid,
             learner,
@@ -273,7 +321,9 @@ impl Session {
             acc_return: 0.0,
             acc_attended: 0,
             acc_labels: 0,
+            acc_diagnostics: EpisodeDiagnostics::default(),
             summaries: Vec::with_capacity(config.episodes.min(1024) as usize),
+            diagnostics: Vec::with_capacity(config.episodes.min(1024) as usize),
             config,
         };
         s.attending_now = s.episode_attention;
@@ -328,6 +378,10 @@ impl Session {
     pub fn summaries(&self) -> &[EpisodeSummary] {
         &self.summaries
     }
+    /// The diagnostics of each finished episode, in step with [`Session::summaries`].
+    pub fn diagnostics(&self) -> &[EpisodeDiagnostics] {
+        &self.diagnostics
+    }
     /// Whether the teacher is attending now (for the next step). Per-step schedules decide at
     /// each step; between steps this shows the last step's draw.
     pub fn attending(&self) -> bool {
@@ -380,28 +434,34 @@ impl Session {
             d.available.contains(action),
             "decisions choose available actions"
         );
-        let next = cell.moved(action);
+        self.acc_diagnostics.count_decision(d);
+        let next = self.grid.push(cell, action);
         let reward = self.grid.reward(next);
         let (q_before, q_after) = self.learner.update(cell, action, next, reward);
 
         let mut labels = Labels::default();
-        if attending || self.teacher.labels_unattended() {
+        if attending || self.labels_unattended {
+            let memory = self.learner.memory();
             let view = StepView {
                 cell,
                 action,
                 next,
                 q_before,
                 q_after,
+                seen: memory.seen(cell).contains(action),
+                good: memory.good(cell).contains(action),
             };
-            labels = self.teacher.judge(
-                self.grid,
-                &view,
-                self.learner.memory(),
-                &mut self.streams.teacher,
-            );
+            labels = self
+                .teacher
+                .judge(self.grid, &view, &mut self.streams.teacher);
+            let mut verdicts = 0;
             for v in labels.iter() {
                 self.learner.memory_mut().record(cell, action, v);
-                self.acc_labels += u32::from(v != LabelValue::Seen);
+                verdicts += u32::from(v != LabelValue::Seen);
+            }
+            self.acc_labels += verdicts;
+            if let Some(source) = self.teacher.source() {
+                self.acc_diagnostics.count_labels(source, verdicts);
             }
         }
 
@@ -462,6 +522,8 @@ impl Session {
             labels: self.acc_labels,
         };
         self.summaries.push(summary);
+        self.diagnostics
+            .push(std::mem::take(&mut self.acc_diagnostics));
         self.episode += 1;
         self.episode_attention = self.config.attention.attends_episode(self.episode);
         self.tau = (self.tau * p.tau_decay).max(p.tau_min);
@@ -478,6 +540,7 @@ impl Session {
         self.acc_return = 0.0;
         self.acc_attended = 0;
         self.acc_labels = 0;
+        self.acc_diagnostics = EpisodeDiagnostics::default();
     }
 
     /// Apply an operator input between steps.
@@ -507,7 +570,10 @@ impl Session {
                 self.learner
                     .memory_mut()
                     .record(target.cell, target.action, value);
-                self.acc_labels += u32::from(value != LabelValue::Seen);
+                let verdicts = u32::from(value != LabelValue::Seen);
+                self.acc_labels += verdicts;
+                self.acc_diagnostics
+                    .count_labels(LabelSource::Key, verdicts);
                 applied.target = Some(target);
             }
             Input::Attention { on } => self.attention_override = Some(on),
@@ -516,6 +582,8 @@ impl Session {
                 teacher.validate().map_err(|_| InputError::InvalidTeacher)?;
                 if self.config.algorithm.uses_labels() {
                     self.teacher = teacher;
+                    self.labels_unattended =
+                        self.config.profile.label_timing.labels_unattended(teacher);
                 }
             }
         }

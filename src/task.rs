@@ -174,6 +174,24 @@ impl ActionSet {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Grid {
     pub size: u16,
+    /// Every push is allowed; one that would leave the grid leaves the cup where it is, at
+    /// the cost of an ordinary move (−1). Off by default: the paper's edges have no such push.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub wall_bumps: bool,
+}
+
+/// The paper's grid side.
+pub const DEFAULT_GRID: u16 = 7;
+/// The paper's episodes per run.
+pub const DEFAULT_EPISODES: u32 = 50;
+/// The paper's step limit per episode (on its 7×7 grid).
+pub const DEFAULT_MAX_STEPS: u32 = 40;
+
+/// The step limit `--max-steps auto` chooses for a grid side: `6 × side − 2`. That is 40 on
+/// the paper's 7×7, and it keeps the paper's proportion as grids grow: about three times the
+/// shortest path (`2 × (side − 1)`) plus four moves of slack.
+pub const fn auto_max_steps(side: u16) -> u32 {
+    6 * side as u32 - 2
 }
 
 /// Reward for entering the goal cell (the episode ends).
@@ -191,7 +209,15 @@ impl Grid {
         if !(Self::MIN_SIZE..=Self::MAX_SIZE).contains(&size) {
             return Err(TaskError::GridSize(size));
         }
-        Ok(Grid { size })
+        Ok(Grid {
+            size,
+            wall_bumps: false,
+        })
+    }
+
+    /// This grid with wall bumps on or off.
+    pub const fn with_wall_bumps(self, wall_bumps: bool) -> Grid {
+        Grid { wall_bumps, ..self }
     }
 
     pub const fn cells(self) -> usize {
@@ -217,8 +243,12 @@ impl Grid {
         c.row < self.size && c.col < self.size
     }
 
-    /// The pushes that keep the cup on the grid.
+    /// The pushes the learner may choose: those that keep the cup on the grid, or all four
+    /// with wall bumps.
     pub const fn available(self, c: Cell) -> ActionSet {
+        if self.wall_bumps {
+            return ActionSet::ALL;
+        }
         let mut m = 0u8;
         if c.row > 0 {
             m |= 1 << Action::Up as u8;
@@ -235,9 +265,23 @@ impl Grid {
         ActionSet(m)
     }
 
-    /// Where the cup ends up; `None` if the push would leave the grid.
+    /// Where the cup ends up; `None` if the push is not available.
     pub fn next(self, c: Cell, a: Action) -> Option<Cell> {
-        self.available(c).contains(a).then(|| c.moved(a))
+        self.available(c).contains(a).then(|| self.push(c, a))
+    }
+
+    /// Where an available push leaves the cup: the neighbour, or the same cell when a wall
+    /// bump pushes into the edge. Clamping both ways costs no branch, and without bumps an
+    /// available push never reaches the clamp.
+    pub const fn push(self, c: Cell, a: Action) -> Cell {
+        let (dr, dc) = a.delta();
+        let last = self.size - 1;
+        let row = c.row.saturating_add_signed(dr as i16);
+        let col = c.col.saturating_add_signed(dc as i16);
+        Cell::new(
+            if row > last { last } else { row },
+            if col > last { last } else { col },
+        )
     }
 
     /// Reward for entering `c`.
@@ -309,6 +353,39 @@ mod tests {
         assert_eq!(ActionSet::EMPTY.only(), None);
         assert_eq!(ActionSet(0b0110).only(), None);
         assert_eq!(ActionSet::ALL.only(), None);
+    }
+
+    #[test]
+    fn a_wall_bump_stays_in_place_and_costs_a_move() {
+        let g = Grid::new(7).unwrap().with_wall_bumps(true);
+        assert_eq!(g.available(Cell::new(0, 0)), ActionSet::ALL);
+        assert_eq!(g.next(Cell::new(0, 0), Action::Up), Some(Cell::new(0, 0)));
+        assert_eq!(g.next(Cell::new(0, 0), Action::Left), Some(Cell::new(0, 0)));
+        assert_eq!(g.next(Cell::new(6, 3), Action::Down), Some(Cell::new(6, 3)));
+        assert_eq!(
+            g.next(Cell::new(3, 6), Action::Right),
+            Some(Cell::new(3, 6))
+        );
+        assert_eq!(g.next(Cell::new(3, 3), Action::Up), Some(Cell::new(2, 3)));
+        assert_eq!(g.reward(Cell::new(0, 0)), STEP_REWARD);
+        // Without bumps every available push is the plain neighbour.
+        let plain = Grid::new(7).unwrap();
+        for i in 0..plain.cells() {
+            let c = plain.cell(i);
+            for a in plain.available(c).iter() {
+                assert_eq!(plain.push(c, a), c.moved(a));
+            }
+        }
+    }
+
+    #[test]
+    fn the_automatic_step_limit_keeps_the_papers_forty_on_seven_by_seven() {
+        assert_eq!(auto_max_steps(7), DEFAULT_MAX_STEPS);
+        assert_eq!(auto_max_steps(50), 298);
+        // Always more than the shortest path, so a perfect episode scores.
+        for side in [2u16, 7, 50, 1024] {
+            assert!(auto_max_steps(side) > Grid::new(side).unwrap().shortest_path());
+        }
     }
 
     #[test]

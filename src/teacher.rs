@@ -1,7 +1,10 @@
 //! Who gives the labels: the oracle, a noisy oracle, the `seed-code` automatic rule, or a
-//! person at the keyboard (whose labels arrive as inputs, not from here).
+//! person at the keyboard (whose labels arrive as inputs, not from here); and when an
+//! automatic teacher labels.
+//!
+//! The teacher sees a step, not the feedback memory: what the seed rule needs to know of the
+//! pair's history comes in the [`StepView`], so this module depends on the task alone.
 
-use crate::feedback::{FeedbackMemory, LabelValue};
 use crate::rng::StreamRng;
 use crate::task::{Action, Cell, Grid};
 use serde::{Deserialize, Serialize};
@@ -26,6 +29,64 @@ pub enum Teacher {
     None,
 }
 
+/// One label's value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LabelValue {
+    /// +1: a good move.
+    Good,
+    /// −1: a bad move.
+    Bad,
+    /// Seen, with no verdict (the `seed-code` rule's first visit of a pair).
+    Seen,
+}
+
+impl LabelValue {
+    pub const fn delta(self) -> i64 {
+        match self {
+            LabelValue::Good => 1,
+            LabelValue::Bad => -1,
+            LabelValue::Seen => 0,
+        }
+    }
+}
+
+/// When an automatic teacher labels: separate from who labels, so that any teacher can be
+/// tried with either timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LabelTiming {
+    /// The teacher's own habit: the seed rule labels every step, the others only attended
+    /// steps. What a profile without this field (a 1.0 session header) meant.
+    #[default]
+    TeacherDefault,
+    /// Only steps taken while the teacher attends.
+    Attended,
+    /// Every step, attended or not.
+    EveryStep,
+}
+
+impl LabelTiming {
+    /// Whether `teacher` labels steps taken while nobody attends.
+    pub fn labels_unattended(self, teacher: Teacher) -> bool {
+        match self {
+            LabelTiming::TeacherDefault => matches!(teacher, Teacher::SeedRule),
+            LabelTiming::Attended => false,
+            LabelTiming::EveryStep => true,
+        }
+    }
+}
+
+impl fmt::Display for LabelTiming {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            LabelTiming::TeacherDefault => "teacher-default",
+            LabelTiming::Attended => "attended",
+            LabelTiming::EveryStep => "every-step",
+        })
+    }
+}
+
 /// Where a label came from, as recorded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -45,6 +106,10 @@ pub struct StepView {
     pub next: Cell,
     pub q_before: f64,
     pub q_after: f64,
+    /// The pair had a label before this step (it is in `A_seen` of `cell`).
+    pub seen: bool,
+    /// The pair had a +1 label before this step (it is in `A_good` of `cell`).
+    pub good: bool,
 }
 
 /// Up to two labels for one step (the seed rule can give two).
@@ -89,19 +154,8 @@ impl Teacher {
         }
     }
 
-    /// Whether this teacher labels steps taken while it is not attending.
-    pub fn labels_unattended(self) -> bool {
-        matches!(self, Teacher::SeedRule)
-    }
-
     /// The labels this teacher gives a step it sees.
-    pub fn judge(
-        self,
-        grid: Grid,
-        view: &StepView,
-        memory: &FeedbackMemory,
-        rng: &mut StreamRng,
-    ) -> Labels {
+    pub fn judge(self, grid: Grid, view: &StepView, rng: &mut StreamRng) -> Labels {
         match self {
             Teacher::Oracle => Labels::one(oracle(grid, view)),
             Teacher::NoisyOracle { correctness } => {
@@ -112,7 +166,7 @@ impl Teacher {
                     Labels::one(flip(truth))
                 }
             }
-            Teacher::SeedRule => seed_rule(view, memory),
+            Teacher::SeedRule => seed_rule(view),
             Teacher::Human | Teacher::None => Labels::default(),
         }
     }
@@ -148,12 +202,9 @@ fn flip(v: LabelValue) -> LabelValue {
 
 /// design/algorithms.md §7: a +1 if the pair is already good; then a first visit only marks
 /// it seen; otherwise +1 if the update raised Q(s,a), else −1.
-fn seed_rule(v: &StepView, memory: &FeedbackMemory) -> Labels {
-    let first = memory
-        .good(v.cell)
-        .contains(v.action)
-        .then_some(LabelValue::Good);
-    let second = if !memory.seen(v.cell).contains(v.action) {
+fn seed_rule(v: &StepView) -> Labels {
+    let first = v.good.then_some(LabelValue::Good);
+    let second = if !v.seen {
         LabelValue::Seen
     } else if v.q_after > v.q_before {
         LabelValue::Good
@@ -212,21 +263,9 @@ impl FromStr for Teacher {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::profile::{Features, SimilarityRule};
     use crate::rng::Stream;
 
-    /// An empty feedback memory for the paper's C = 0.9.
-    fn memory(grid: Grid) -> FeedbackMemory {
-        FeedbackMemory::new(
-            grid,
-            0.9,
-            Features::Walls,
-            SimilarityRule::Hamming,
-            1,
-            false,
-        )
-    }
-
+    /// A step from `cell` by `action`, on a pair with no history.
     fn view(cell: Cell, action: Action, q_before: f64, q_after: f64) -> StepView {
         let grid = Grid::new(7).unwrap();
         StepView {
@@ -235,22 +274,17 @@ mod tests {
             next: grid.next(cell, action).unwrap(),
             q_before,
             q_after,
+            seen: false,
+            good: false,
         }
     }
 
     #[test]
     fn the_oracle_rewards_moves_towards_the_goal() {
         let grid = Grid::new(7).unwrap();
-        let m = memory(grid);
         let rng = StreamRng::new(0, 0, Stream::Teacher);
-        let judge = |a| {
-            Teacher::Oracle.judge(
-                grid,
-                &view(Cell::new(3, 3), a, 0.0, 0.0),
-                &m,
-                &mut rng.clone(),
-            )
-        };
+        let judge =
+            |a| Teacher::Oracle.judge(grid, &view(Cell::new(3, 3), a, 0.0, 0.0), &mut rng.clone());
         assert_eq!(
             judge(Action::Down).iter().collect::<Vec<_>>(),
             vec![LabelValue::Good]
@@ -270,14 +304,31 @@ mod tests {
     }
 
     #[test]
+    fn the_oracle_calls_a_wall_bump_bad() {
+        let grid = Grid::new(7).unwrap().with_wall_bumps(true);
+        let cell = Cell::new(0, 3);
+        let v = StepView {
+            cell,
+            action: Action::Up,
+            next: grid.next(cell, Action::Up).unwrap(),
+            q_before: 0.0,
+            q_after: 0.0,
+            seen: false,
+            good: false,
+        };
+        let mut rng = StreamRng::new(0, 0, Stream::Teacher);
+        let labels = Teacher::Oracle.judge(grid, &v, &mut rng);
+        assert_eq!(labels.iter().collect::<Vec<_>>(), vec![LabelValue::Bad]);
+    }
+
+    #[test]
     fn the_noisy_oracle_is_wrong_about_as_often_as_it_should_be() {
         let grid = Grid::new(7).unwrap();
-        let m = memory(grid);
         let mut rng = StreamRng::new(1, 0, Stream::Teacher);
         let t = Teacher::NoisyOracle { correctness: 0.8 };
         let v = view(Cell::new(3, 3), Action::Down, 0.0, 0.0);
         let wrong = (0..10_000)
-            .filter(|_| t.judge(grid, &v, &m, &mut rng).iter().next() == Some(LabelValue::Bad))
+            .filter(|_| t.judge(grid, &v, &mut rng).iter().next() == Some(LabelValue::Bad))
             .count();
         assert!((1_800..2_200).contains(&wrong), "{wrong}");
     }
@@ -285,28 +336,51 @@ mod tests {
     #[test]
     fn the_seed_rule_follows_the_published_code() {
         let grid = Grid::new(7).unwrap();
-        let mut m = memory(grid);
         let mut rng = StreamRng::new(0, 0, Stream::Teacher);
         let s = Cell::new(1, 1);
-        let labels = |m: &FeedbackMemory, qb, qa, rng: &mut StreamRng| {
+        let labels = |seen, good, qb, qa, rng: &mut StreamRng| {
+            let v = StepView {
+                seen,
+                good,
+                ..view(s, Action::Down, qb, qa)
+            };
             Teacher::SeedRule
-                .judge(grid, &view(s, Action::Down, qb, qa), m, rng)
+                .judge(grid, &v, rng)
                 .iter()
                 .collect::<Vec<_>>()
         };
         // First visit: seen only.
-        assert_eq!(labels(&m, 0.0, -0.1, &mut rng), vec![LabelValue::Seen]);
-        m.record(s, Action::Down, LabelValue::Seen);
+        assert_eq!(
+            labels(false, false, 0.0, -0.1, &mut rng),
+            vec![LabelValue::Seen]
+        );
         // Seen, Q went down: −1.
-        assert_eq!(labels(&m, 0.0, -0.1, &mut rng), vec![LabelValue::Bad]);
-        // Seen, Q went up: +1 (and it becomes good).
-        assert_eq!(labels(&m, -0.1, 0.2, &mut rng), vec![LabelValue::Good]);
-        m.record(s, Action::Down, LabelValue::Good);
+        assert_eq!(
+            labels(true, false, 0.0, -0.1, &mut rng),
+            vec![LabelValue::Bad]
+        );
+        // Seen, Q went up: +1.
+        assert_eq!(
+            labels(true, false, -0.1, 0.2, &mut rng),
+            vec![LabelValue::Good]
+        );
         // Good already: +1 first, then the verdict.
         assert_eq!(
-            labels(&m, 0.2, 0.1, &mut rng),
+            labels(true, true, 0.2, 0.1, &mut rng),
             vec![LabelValue::Good, LabelValue::Bad]
         );
+    }
+
+    #[test]
+    fn label_timing_is_separate_from_who_labels() {
+        use LabelTiming::*;
+        // The teacher's own habit is what 1.0 sessions meant.
+        assert!(TeacherDefault.labels_unattended(Teacher::SeedRule));
+        assert!(!TeacherDefault.labels_unattended(Teacher::Oracle));
+        assert!(!TeacherDefault.labels_unattended(Teacher::NoisyOracle { correctness: 0.8 }));
+        // Either timing for any teacher.
+        assert!(EveryStep.labels_unattended(Teacher::Oracle));
+        assert!(!Attended.labels_unattended(Teacher::SeedRule));
     }
 
     #[test]

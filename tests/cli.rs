@@ -41,7 +41,7 @@ fn experiment_outputs_are_byte_identical_for_any_thread_count() {
     }
     let csv = std::fs::read_to_string(a.join("curves.csv")).unwrap();
     assert!(csv.starts_with(
-        "algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels\n"
+        "variant,algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels,"
     ));
     assert_eq!(csv.lines().count(), 1 + 3 * 6 * 50);
     let summary: serde_json::Value =

@@ -7,11 +7,11 @@ use amps_lab::profile::ProfileName;
 
 #[test]
 fn seed_code_per_run_means_fall_inside_the_papers_intervals() {
-    let spec = ExperimentSpec {
+    let mut spec = ExperimentSpec {
         runs: 1000,
-        seed: 2024,
         ..ExperimentSpec::paper(ProfileName::SeedCode.profile())
     };
+    spec.base.seed = 2024;
     let results = run_all(&spec, &|| {}).unwrap();
     let summary = summarise(&spec.algorithms, &results);
     let intervals = [

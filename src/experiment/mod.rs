@@ -2,68 +2,120 @@
 //! terms. Runs are independent and seeded by (seed, run index), so results do not depend on
 //! the number of threads or their scheduling; rayon's ordered collect keeps the output order.
 
-pub mod cli;
 pub mod output;
 pub mod plot;
+pub mod sweep;
 
-use crate::attention::AttentionSchedule;
 use crate::learner::Algorithm;
-use crate::profile::Profile;
-use crate::session::{AttentionControl, ConfigError, EpisodeSummary, Session, SessionConfig};
+use crate::profile::{Profile, SetError, toml_value};
+use crate::session::{
+    AttentionControl, ConfigError, EpisodeDiagnostics, EpisodeSummary, Session, SessionConfig,
+};
+use crate::task::auto_max_steps;
 use crate::teacher::Teacher;
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// What to run.
+/// What to run: one base session configuration, run under each algorithm `runs` times (run
+/// `r` of every algorithm draws from the same seeded streams, so runs pair across algorithms).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ExperimentSpec {
-    pub profile: Profile,
+    /// Everything but the algorithm and the run index.
+    pub base: SessionConfig,
     pub algorithms: Vec<Algorithm>,
     pub runs: u32,
-    pub episodes: u32,
-    pub max_steps: u32,
-    pub grid: u16,
-    pub seed: u64,
-    pub teacher: Teacher,
-    pub attention: AttentionSchedule,
 }
+
+/// The run parameters `--set` and a sweep's factors can change besides the profile's fields.
+pub const RUN_PARAMETERS: [&str; 7] = [
+    "algorithms",
+    "runs",
+    "grid",
+    "episodes",
+    "max-steps",
+    "seed",
+    "attention",
+];
 
 impl ExperimentSpec {
     /// The paper's experiment under `profile`: AMPS, Best Action and Similarity, 15 runs of 50
     /// episodes of at most 40 steps on 7×7.
     pub fn paper(profile: Profile) -> Self {
-        let base = SessionConfig::new(profile, Algorithm::Amps);
         ExperimentSpec {
+            base: SessionConfig::new(profile, Algorithm::Amps),
             algorithms: vec![
                 Algorithm::Amps,
                 Algorithm::BestAction,
                 Algorithm::Similarity,
             ],
             runs: 15,
-            episodes: base.episodes,
-            max_steps: base.max_steps,
-            grid: base.grid,
-            seed: base.seed,
-            teacher: base.teacher,
-            attention: base.attention,
-            profile: base.profile,
         }
     }
 
     /// The session configuration of one run.
     pub fn session(&self, algorithm: Algorithm, run: u32) -> SessionConfig {
         SessionConfig {
-            profile: self.profile.clone(),
             algorithm,
-            grid: self.grid,
-            episodes: self.episodes,
-            max_steps: self.max_steps,
-            teacher: self.teacher,
-            attention: self.attention.clone(),
             attention_control: AttentionControl::Schedule,
-            seed: self.seed,
             run: u64::from(run),
+            ..self.base.clone()
         }
+    }
+
+    /// The variant's name (the profile's `name`), carried into every output.
+    pub fn variant(&self) -> &str {
+        &self.base.profile.name
+    }
+
+    /// `--set FIELD=VALUE` on a run parameter ([`RUN_PARAMETERS`]; `max-steps` also takes
+    /// `auto`, resolved against the grid as set so far) or a profile field (`teacher` and
+    /// `attention` set the run's and the profile's alike). Nothing changes on an error.
+    pub fn set(&mut self, field: &str, value: &str) -> Result<(), SetError> {
+        let bad = |message: String| SetError::BadValue {
+            field: field.to_string(),
+            message,
+        };
+        let number = |what: &str| -> Result<u64, SetError> {
+            match toml_value(value) {
+                toml::Value::Integer(n) if n >= 0 => Ok(n as u64),
+                _ => Err(bad(format!("'{value}' is not {what}"))),
+            }
+        };
+        let fits = |n: u64| -> Result<u32, SetError> {
+            u32::try_from(n).map_err(|_| bad(format!("{n} is too large")))
+        };
+        match field {
+            "algorithms" => self.algorithms = parse_algorithms(value).map_err(bad)?,
+            "runs" => self.runs = fits(number("a number of runs")?)?,
+            "grid" => {
+                self.base.grid = u16::try_from(number("a grid side")?)
+                    .map_err(|_| bad(format!("'{value}' is too large a grid")))?;
+            }
+            "episodes" => self.base.episodes = fits(number("a number of episodes")?)?,
+            "max-steps" if matches!(toml_value(value), toml::Value::String(s) if s == "auto") => {
+                self.base.max_steps = auto_max_steps(self.base.grid);
+            }
+            "max-steps" => self.base.max_steps = fits(number("a step limit or auto")?)?,
+            "seed" => self.base.seed = number("a seed")?,
+            _ => {
+                let mut profile = self.base.profile.clone();
+                profile.set(field, value).map_err(|e| match e {
+                    SetError::UnknownField { field, valid } => SetError::UnknownField {
+                        field,
+                        valid: format!("{}, {valid}", RUN_PARAMETERS.join(", ")),
+                    },
+                    other => other,
+                })?;
+                if field == "teacher" {
+                    self.base.teacher = profile.teacher;
+                }
+                if field == "attention" {
+                    self.base.attention = profile.attention.clone();
+                }
+                self.base.profile = profile;
+            }
+        }
+        Ok(())
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -75,7 +127,7 @@ impl ExperimentSpec {
                 "at least one algorithm is needed".into(),
             ));
         }
-        if self.teacher == Teacher::Human {
+        if self.base.teacher == Teacher::Human {
             return Err(ConfigError::Invalid(
                 "the human teacher needs the console (amps-lab teach); experiments use oracle, noisy-oracle or seed-rule".into(),
             ));
@@ -84,12 +136,41 @@ impl ExperimentSpec {
     }
 }
 
+/// Algorithms from a TOML array of names or a comma-separated list, duplicates dropped, in
+/// order of first mention.
+pub fn parse_algorithms(value: &str) -> Result<Vec<Algorithm>, String> {
+    let names: Vec<String> = match toml_value(value) {
+        toml::Value::Array(items) => items
+            .into_iter()
+            .map(|v| match v {
+                toml::Value::String(s) => Ok(s),
+                other => Err(format!("'{other}' is not an algorithm name")),
+            })
+            .collect::<Result<_, _>>()?,
+        toml::Value::String(s) => s.split(',').map(|n| n.trim().to_string()).collect(),
+        other => return Err(format!("'{other}' is not a list of algorithms")),
+    };
+    let mut algorithms = Vec::new();
+    for name in names {
+        let a: Algorithm = name.parse()?;
+        if !algorithms.contains(&a) {
+            algorithms.push(a);
+        }
+    }
+    if algorithms.is_empty() {
+        return Err("at least one algorithm is needed".into());
+    }
+    Ok(algorithms)
+}
+
 /// The episodes of one run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunResult {
     pub algorithm: Algorithm,
     pub run: u32,
     pub episodes: Vec<EpisodeSummary>,
+    /// What the mechanism did, per episode.
+    pub diagnostics: Vec<EpisodeDiagnostics>,
 }
 
 /// Run every (algorithm, run) pair, in parallel on the current rayon pool. `progress` is called
@@ -114,6 +195,7 @@ pub fn run_all(
                 algorithm,
                 run,
                 episodes: s.summaries().to_vec(),
+                diagnostics: s.diagnostics().to_vec(),
             }
         })
         .collect())
@@ -257,10 +339,51 @@ mod tests {
             ..ExperimentSpec::paper(Profile::paper())
         };
         assert!(run_all(&spec, &|| {}).is_err());
-        let spec = ExperimentSpec {
-            teacher: Teacher::Human,
-            ..ExperimentSpec::paper(Profile::paper())
-        };
+        let mut spec = ExperimentSpec::paper(Profile::paper());
+        spec.base.teacher = Teacher::Human;
         assert!(run_all(&spec, &|| {}).is_err());
+    }
+
+    #[test]
+    fn set_reaches_run_parameters_and_profile_fields() {
+        let mut spec = ExperimentSpec::paper(Profile::paper());
+        spec.set("grid", "12").unwrap();
+        spec.set("max-steps", "auto").unwrap();
+        assert_eq!((spec.base.grid, spec.base.max_steps), (12, 70));
+        spec.set("runs", "3").unwrap();
+        spec.set("episodes", "20").unwrap();
+        spec.set("seed", "99").unwrap();
+        spec.set("algorithms", "similarity,amps,similarity")
+            .unwrap();
+        assert_eq!(spec.algorithms, [Algorithm::Similarity, Algorithm::Amps]);
+        spec.set("algorithms", "[\"best-action\"]").unwrap();
+        assert_eq!(spec.algorithms, [Algorithm::BestAction]);
+        spec.set("teacher", "seed-rule").unwrap();
+        assert_eq!(
+            (spec.base.teacher, spec.base.profile.teacher),
+            (Teacher::SeedRule, Teacher::SeedRule)
+        );
+        spec.set("attention", "0-2").unwrap();
+        assert_eq!(spec.base.attention, "0-2".parse().unwrap());
+        assert_eq!(spec.base.profile.attention, spec.base.attention);
+        spec.set("selection", "argmax").unwrap();
+        assert_eq!(
+            spec.base.profile.selection,
+            crate::profile::Selection::Argmax
+        );
+        assert_eq!((spec.runs, spec.base.episodes, spec.base.seed), (3, 20, 99));
+        let before = spec.clone();
+        let e = spec.set("rnus", "3").unwrap_err().to_string();
+        assert!(
+            e.contains("'rnus'") && e.contains("runs") && e.contains("alpha"),
+            "{e}"
+        );
+        let e = spec.set("runs", "-1").unwrap_err().to_string();
+        assert!(e.contains("'runs'"), "{e}");
+        let e = spec.set("max-steps", "often").unwrap_err().to_string();
+        assert!(e.contains("'max-steps'") && e.contains("auto"), "{e}");
+        let e = spec.set("algorithms", "amps,dqn").unwrap_err().to_string();
+        assert!(e.contains("'algorithms'") && e.contains("dqn"), "{e}");
+        assert_eq!(spec, before);
     }
 }

@@ -2,37 +2,100 @@
 //! Nothing here depends on the thread count or the clock, so equal inputs give equal bytes.
 
 use super::{AlgorithmSummary, ExperimentSpec, RunResult};
-use crate::stats::Analysis;
+use crate::learner::Algorithm;
+use crate::stats::{Analysis, Group, analyze};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
-/// The header of `curves.csv`.
-pub const CURVES_HEADER: &str =
-    "algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels";
+/// One row of `curves.csv`; the field order is the column order.
+#[derive(Debug, Serialize)]
+struct CurveRow<'a> {
+    variant: &'a str,
+    algorithm: Algorithm,
+    run: u32,
+    episode: u32,
+    attended: bool,
+    attended_steps: u32,
+    steps: u32,
+    reached: bool,
+    #[serde(rename = "return")]
+    ret: f64,
+    score: u32,
+    labels: u32,
+    boosts: u32,
+    boosts_changed_choice: u32,
+    revived: u32,
+    unattended_empty_good: u32,
+    labels_oracle: u32,
+    labels_noisy_oracle: u32,
+    labels_seed_rule: u32,
+    labels_key: u32,
+}
 
-/// Write `curves.csv`: one row per (algorithm, run, episode); episodes and runs are 0-based.
-pub fn write_curves(out: &mut impl Write, results: &[RunResult]) -> io::Result<()> {
-    writeln!(out, "{CURVES_HEADER}")?;
+/// Write `curves.csv`: one row per (algorithm, run, episode), runs and episodes 0-based,
+/// `variant` the profile's name; the per-episode diagnostics after the paper's columns.
+pub fn write_curves(out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
+    let mut w = csv::Writer::from_writer(out);
     for r in results {
-        for e in &r.episodes {
-            writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{},{}",
-                r.algorithm,
-                r.run,
-                e.episode,
-                e.attended,
-                e.attended_steps,
-                e.steps,
-                e.reached,
-                e.ret,
-                e.score,
-                e.labels
-            )?;
+        for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
+            w.serialize(CurveRow {
+                variant,
+                algorithm: r.algorithm,
+                run: r.run,
+                episode: e.episode,
+                attended: e.attended,
+                attended_steps: e.attended_steps,
+                steps: e.steps,
+                reached: e.reached,
+                ret: e.ret,
+                score: e.score,
+                labels: e.labels,
+                boosts: d.boosts,
+                boosts_changed_choice: d.boosts_changed_choice,
+                revived: d.revived,
+                unattended_empty_good: d.unattended_empty_good,
+                labels_oracle: d.labels_oracle,
+                labels_noisy_oracle: d.labels_noisy_oracle,
+                labels_seed_rule: d.labels_seed_rule,
+                labels_key: d.labels_key,
+            })
+            .map_err(io::Error::other)?;
         }
     }
-    Ok(())
+    w.flush()
+}
+
+/// Statistics on per-run means and on the paper's aggregation; a test that cannot run is
+/// explained in `notes` rather than failing the experiment.
+pub fn statistics(summaries: &[AlgorithmSummary]) -> Statistics {
+    let mut notes = Vec::new();
+    let mut run = |what: &str, groups: Vec<Group>| match analyze(&groups) {
+        Ok(a) => Some(a),
+        Err(e) => {
+            notes.push(format!("{what}: {e}"));
+            None
+        }
+    };
+    let per_run = run(
+        "per-run scores",
+        summaries
+            .iter()
+            .map(|s| Group::new(s.algorithm.title(), s.per_run_scores.clone()))
+            .collect(),
+    );
+    let paper_aggregation = run(
+        "paper aggregation",
+        summaries
+            .iter()
+            .map(|s| Group::new(s.algorithm.title(), s.curve.clone()))
+            .collect(),
+    );
+    Statistics {
+        per_run,
+        paper_aggregation,
+        notes,
+    }
 }
 
 /// Statistics on both units of analysis.
@@ -91,18 +154,25 @@ pub fn table(summaries: &[AlgorithmSummary]) -> Vec<TableRow> {
 /// The table printed to stdout, in the paper's terms.
 pub fn render_table(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> String {
     let mut s = String::new();
+    let b = &spec.base;
     let _ = writeln!(
         s,
-        "profile {} · teacher {} · attention {} · {} runs × {} episodes × ≤{} steps · {}×{} grid · seed {}",
-        spec.profile.name,
-        spec.teacher,
-        spec.attention,
+        "profile {} · teacher {} ({}) · attention {} · {} runs × {} episodes × ≤{} steps · {}×{} grid{} · seed {}",
+        b.profile.name,
+        b.teacher,
+        b.profile.label_timing,
+        b.attention,
         spec.runs,
-        spec.episodes,
-        spec.max_steps,
-        spec.grid,
-        spec.grid,
-        spec.seed
+        b.episodes,
+        b.max_steps,
+        b.grid,
+        b.grid,
+        if b.profile.wall_bumps {
+            " with wall bumps"
+        } else {
+            ""
+        },
+        b.seed
     );
     let _ = writeln!(s);
     let _ = writeln!(
@@ -128,11 +198,10 @@ pub fn render_table(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> St
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learner::Algorithm;
-    use crate::session::EpisodeSummary;
+    use crate::session::{EpisodeDiagnostics, EpisodeSummary};
 
     #[test]
-    fn curves_have_one_row_per_episode() {
+    fn curves_have_one_row_per_episode_with_the_variant_and_the_diagnostics() {
         let e = EpisodeSummary {
             episode: 0,
             attended: true,
@@ -143,16 +212,28 @@ mod tests {
             score: 26,
             labels: 14,
         };
+        let d = EpisodeDiagnostics {
+            boosts: 5,
+            boosts_changed_choice: 2,
+            revived: 1,
+            unattended_empty_good: 4,
+            labels_oracle: 14,
+            ..EpisodeDiagnostics::default()
+        };
         let results = vec![RunResult {
             algorithm: Algorithm::BestAction,
             run: 2,
             episodes: vec![e],
+            diagnostics: vec![d],
         }];
         let mut buf = Vec::new();
-        write_curves(&mut buf, &results).unwrap();
+        write_curves(&mut buf, "lab, \"v2\"", &results).unwrap();
         assert_eq!(
             String::from_utf8(buf).unwrap(),
-            format!("{CURVES_HEADER}\nbest-action,2,0,true,14,14,true,-3,26,14\n")
+            "variant,algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels,\
+             boosts,boosts_changed_choice,revived,unattended_empty_good,\
+             labels_oracle,labels_noisy_oracle,labels_seed_rule,labels_key\n\
+             \"lab, \"\"v2\"\"\",best-action,2,0,true,14,14,true,-3.0,26,14,5,2,1,4,14,0,0,0\n"
         );
     }
 }

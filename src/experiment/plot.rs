@@ -29,17 +29,18 @@ pub fn render_svg(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> Resu
     {
         let root = SVGBackend::with_string(&mut svg, (960, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let episodes = spec.episodes;
+        let episodes = spec.base.episodes;
         let y_max = f64::from(
-            spec.max_steps
-                .saturating_sub(spec.grid.saturating_sub(1) as u32 * 2),
+            spec.base
+                .max_steps
+                .saturating_sub(spec.base.grid.saturating_sub(1) as u32 * 2),
         )
         .max(1.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(
                 format!(
                     "Score per episode, mean of {} runs ± 95% CI — profile {}, teacher {}",
-                    spec.runs, spec.profile.name, spec.teacher
+                    spec.runs, spec.base.profile.name, spec.base.teacher
                 ),
                 ("sans-serif", 20),
             )
@@ -51,7 +52,7 @@ pub fn render_svg(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> Resu
 
         // Shade attention episodes (a per-step schedule has none to shade).
         let shade = RGBColor(255, 236, 179).filled();
-        for e in (0..episodes).filter(|&e| spec.attention.attends_episode(e)) {
+        for e in (0..episodes).filter(|&e| spec.base.attention.attends_episode(e)) {
             let x0 = (f64::from(e) - 0.5).max(0.0);
             let x1 = (f64::from(e) + 0.5).min(f64::from(episodes - 1).max(1.0));
             chart
@@ -67,7 +68,7 @@ pub fn render_svg(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> Resu
             .x_desc("Episode (0-based; shaded = teacher attending)")
             .y_desc(format!(
                 "Score ({} − steps if the goal was reached, else 0)",
-                spec.max_steps
+                spec.base.max_steps
             ))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()

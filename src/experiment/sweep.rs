@@ -1,0 +1,640 @@
+//! Sweeps: a design file names parts, each a base (a profile and `--set` assignments) and
+//! factors with levels over any profile field or run parameter, expanded one at a time from
+//! the base or as a full factorial. Every cell is an [`ExperimentSpec`]; the runs of all cells
+//! go to one parallel pool, and each cell's per-run rows are cached under a hash of its
+//! parameters, so a re-run skips cells already done.
+//!
+//! Nothing here depends on the thread count or the clock: the tables are the same bytes for
+//! any `--threads`, whether a cell was run now or read from the cache.
+
+use super::{ExperimentSpec, RunResult};
+use crate::learner::Algorithm;
+use crate::profile::{Profile, ProfileLoadError, SetError};
+use crate::session::ConfigError;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A design file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Design {
+    /// Algorithms run in every cell (a part's `set` or a factor may change them).
+    #[serde(default = "paper_algorithms")]
+    pub algorithms: Vec<Algorithm>,
+    /// The algorithm every other one is compared with, run by run.
+    #[serde(default = "amps")]
+    pub reference: Algorithm,
+    /// Runs per algorithm in every cell.
+    #[serde(default = "two_hundred")]
+    pub runs: u32,
+    #[serde(rename = "part")]
+    pub parts: Vec<Part>,
+}
+
+fn paper_algorithms() -> Vec<Algorithm> {
+    ExperimentSpec::paper(Profile::paper()).algorithms
+}
+fn amps() -> Algorithm {
+    Algorithm::Amps
+}
+fn two_hundred() -> u32 {
+    200
+}
+
+/// How a part's factors make cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// The base, and one cell per level of each factor with everything else at the base.
+    OneAtATime,
+    /// Every combination of the factors' levels.
+    Factorial,
+}
+
+/// One part of a design.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Part {
+    /// Prefix of the part's variant names.
+    pub name: String,
+    pub mode: Mode,
+    /// `paper`, `seed-code`, or a TOML profile (relative to the design file).
+    #[serde(default = "paper_name")]
+    pub profile: String,
+    /// Assignments to the base, as `--set` would make them.
+    #[serde(default)]
+    pub set: toml::Table,
+    #[serde(default, rename = "factor")]
+    pub factors: Vec<Factor>,
+}
+
+fn paper_name() -> String {
+    "paper".into()
+}
+
+/// A factor: one field and the values it takes.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Factor {
+    pub field: String,
+    pub levels: Vec<toml::Value>,
+}
+
+/// A design that cannot be expanded.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    #[error("{0}")]
+    Parse(String),
+    #[error("part '{part}': {source}")]
+    Profile {
+        part: String,
+        source: ProfileLoadError,
+    },
+    #[error("part '{part}', variant '{variant}': {source}")]
+    Set {
+        part: String,
+        variant: String,
+        source: SetError,
+    },
+    #[error("part '{part}', variant '{variant}': {source}")]
+    Invalid {
+        part: String,
+        variant: String,
+        source: ConfigError,
+    },
+    #[error("part '{part}': {why}")]
+    Shape { part: String, why: String },
+}
+
+/// One cell of the expanded design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    /// `part: base`, `part: field=level`, or `part: f1=l1, f2=l2`; also the profile's name.
+    pub variant: String,
+    pub part: String,
+    pub spec: ExperimentSpec,
+    /// The hash of the cell's parameters, its name aside: equal parameters share results.
+    pub key: String,
+}
+
+/// A level as written in variant names and tables: strings bare, anything else as TOML.
+pub fn level_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// Assignments in the order they apply: `grid` first and `max-steps` last, so `auto` sees the
+/// cell's grid whatever order the file lists them in; otherwise in the given order.
+fn ordered(mut assignments: Vec<(String, String)>) -> Vec<(String, String)> {
+    let rank = |f: &str| match f {
+        "grid" => 0,
+        "max-steps" => 2,
+        _ => 1,
+    };
+    assignments.sort_by_key(|(f, _)| rank(f));
+    assignments
+}
+
+impl Design {
+    pub fn from_toml(text: &str) -> Result<Design, DesignError> {
+        let d: Design = toml::from_str(text).map_err(|e| DesignError::Parse(e.to_string()))?;
+        if d.parts.is_empty() {
+            return Err(DesignError::Parse(
+                "a design needs at least one [[part]]".into(),
+            ));
+        }
+        Ok(d)
+    }
+
+    /// Every cell, in the file's order; `dir` is where relative profile paths start.
+    pub fn cells(&self, dir: &Path) -> Result<Vec<Cell>, DesignError> {
+        let mut cells = Vec::new();
+        for part in &self.parts {
+            let spec_name = if Path::new(&part.profile).extension().is_some() {
+                dir.join(&part.profile).to_string_lossy().into_owned()
+            } else {
+                part.profile.clone()
+            };
+            let profile = Profile::load(&spec_name).map_err(|source| DesignError::Profile {
+                part: part.name.clone(),
+                source,
+            })?;
+            let mut base = ExperimentSpec::paper(profile);
+            base.algorithms = self.algorithms.clone();
+            base.runs = self.runs;
+            let base_sets: Vec<(String, String)> = part
+                .set
+                .iter()
+                .map(|(k, v)| (k.clone(), v.to_string()))
+                .collect();
+            for (variant, levels) in self.combinations(part)? {
+                // The base's assignments and the levels together, so that `auto` resolves
+                // against a grid a factor sets; a level overrides the base's value.
+                let sets = base_sets
+                    .iter()
+                    .cloned()
+                    .chain(levels.iter().map(|(f, v)| (f.clone(), v.to_string())))
+                    .collect();
+                let mut spec = self.apply(part, &variant, &base, sets)?;
+                let variant = format!("{}: {variant}", part.name);
+                spec.base.profile.name = String::new();
+                let key = key_of(&spec);
+                spec.base.profile.name.clone_from(&variant);
+                if !spec.algorithms.contains(&self.reference) {
+                    return Err(DesignError::Shape {
+                        part: part.name.clone(),
+                        why: format!(
+                            "variant '{variant}' does not run the reference algorithm {}",
+                            self.reference
+                        ),
+                    });
+                }
+                cells.push(Cell {
+                    variant,
+                    part: part.name.clone(),
+                    spec,
+                    key,
+                });
+            }
+        }
+        Ok(cells)
+    }
+
+    /// The part's cells as (variant name, assignments).
+    #[allow(clippy::type_complexity)]
+    fn combinations(
+        &self,
+        part: &Part,
+    ) -> Result<Vec<(String, Vec<(String, toml::Value)>)>, DesignError> {
+        if let Some(f) = part.factors.iter().find(|f| f.levels.is_empty()) {
+            return Err(DesignError::Shape {
+                part: part.name.clone(),
+                why: format!("factor '{}' has no levels", f.field),
+            });
+        }
+        let name = |levels: &[(String, toml::Value)]| {
+            levels
+                .iter()
+                .map(|(f, v)| format!("{f}={}", level_text(v)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut out = Vec::new();
+        match part.mode {
+            Mode::OneAtATime => {
+                out.push(("base".to_string(), Vec::new()));
+                for f in &part.factors {
+                    for level in &f.levels {
+                        let levels = vec![(f.field.clone(), level.clone())];
+                        out.push((name(&levels), levels));
+                    }
+                }
+            }
+            Mode::Factorial => {
+                let mut combos: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+                for f in &part.factors {
+                    combos = combos
+                        .into_iter()
+                        .flat_map(|c| {
+                            f.levels.iter().map(move |l| {
+                                let mut c = c.clone();
+                                c.push((f.field.clone(), l.clone()));
+                                c
+                            })
+                        })
+                        .collect();
+                }
+                out.extend(combos.into_iter().map(|c| (name(&c), c)));
+            }
+        }
+        Ok(out)
+    }
+
+    fn apply(
+        &self,
+        part: &Part,
+        variant: &str,
+        spec: &ExperimentSpec,
+        sets: Vec<(String, String)>,
+    ) -> Result<ExperimentSpec, DesignError> {
+        let mut spec = spec.clone();
+        for (field, value) in ordered(sets) {
+            spec.set(&field, &value)
+                .map_err(|source| DesignError::Set {
+                    part: part.name.clone(),
+                    variant: variant.to_string(),
+                    source,
+                })?;
+        }
+        spec.validate().map_err(|source| DesignError::Invalid {
+            part: part.name.clone(),
+            variant: variant.to_string(),
+            source,
+        })?;
+        Ok(spec)
+    }
+
+    /// The factor fields of the whole design, in order of first appearance: the level
+    /// columns of the tables.
+    pub fn factor_fields(&self) -> Vec<String> {
+        let mut fields: Vec<String> = Vec::new();
+        for f in self.parts.iter().flat_map(|p| &p.factors) {
+            if !fields.contains(&f.field) {
+                fields.push(f.field.clone());
+            }
+        }
+        fields
+    }
+}
+
+/// FNV-1a over the canonical JSON of the spec (struct fields in declaration order, floats
+/// written to round-trip): the same parameters give the same key on any machine.
+fn key_of(spec: &ExperimentSpec) -> String {
+    let json = serde_json::to_vec(spec).expect("a spec serialises");
+    let hash = json.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// The value of a field (run parameter or profile field) in a spec, as level text.
+pub fn field_text(spec: &ExperimentSpec, field: &str) -> String {
+    let b = &spec.base;
+    match field {
+        "algorithms" => spec
+            .algorithms
+            .iter()
+            .map(|a| a.as_str())
+            .collect::<Vec<_>>()
+            .join(","),
+        "runs" => spec.runs.to_string(),
+        "grid" => b.grid.to_string(),
+        "episodes" => b.episodes.to_string(),
+        "max-steps" => b.max_steps.to_string(),
+        "seed" => b.seed.to_string(),
+        // Their command-line forms: `noisy-oracle:0.8`, `0-4,20-25`.
+        "teacher" => b.teacher.to_string(),
+        "attention" => b.attention.to_string(),
+        _ => toml::Table::try_from(&b.profile)
+            .ok()
+            .and_then(|t| t.get(field).map(level_text))
+            .unwrap_or_default(),
+    }
+}
+
+/// One run's totals: a row of the per-run table (runs 0-based).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    pub algorithm: Algorithm,
+    pub run: u32,
+    /// Mean score per episode.
+    pub score: f64,
+    /// Mean return per episode.
+    #[serde(rename = "return")]
+    pub ret: f64,
+    /// Share of episodes that reached the goal.
+    pub reached: f64,
+    /// Diagnostics summed over the run's episodes.
+    pub boosts: u64,
+    pub boosts_changed_choice: u64,
+    pub revived: u64,
+    pub unattended_empty_good: u64,
+    pub labels: u64,
+    pub labels_oracle: u64,
+    pub labels_noisy_oracle: u64,
+    pub labels_seed_rule: u64,
+}
+
+impl RunRow {
+    pub fn of(r: &RunResult) -> RunRow {
+        let n = r.episodes.len().max(1) as f64;
+        let sum = |f: &dyn Fn(usize) -> u64| (0..r.episodes.len()).map(f).sum::<u64>();
+        let d = &r.diagnostics;
+        RunRow {
+            algorithm: r.algorithm,
+            run: r.run,
+            score: r.episodes.iter().map(|e| f64::from(e.score)).sum::<f64>() / n,
+            ret: r.episodes.iter().map(|e| e.ret).sum::<f64>() / n,
+            reached: r.episodes.iter().filter(|e| e.reached).count() as f64 / n,
+            boosts: sum(&|i| d[i].boosts.into()),
+            boosts_changed_choice: sum(&|i| d[i].boosts_changed_choice.into()),
+            revived: sum(&|i| d[i].revived.into()),
+            unattended_empty_good: sum(&|i| d[i].unattended_empty_good.into()),
+            labels: sum(&|i| r.episodes[i].labels.into()),
+            labels_oracle: sum(&|i| d[i].labels_oracle.into()),
+            labels_noisy_oracle: sum(&|i| d[i].labels_noisy_oracle.into()),
+            labels_seed_rule: sum(&|i| d[i].labels_seed_rule.into()),
+        }
+    }
+}
+
+/// A cell's cached results: its parameters (to check the key) and its rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellRecord {
+    pub key: String,
+    pub parameters: serde_json::Value,
+    pub rows: Vec<RunRow>,
+}
+
+impl Cell {
+    /// What the cache holds for this cell, its name aside.
+    fn parameters(&self) -> serde_json::Value {
+        let mut spec = self.spec.clone();
+        spec.base.profile.name = String::new();
+        serde_json::to_value(&spec).expect("a spec serialises")
+    }
+
+    /// Whether `record` holds this cell's results.
+    pub fn matches(&self, record: &CellRecord) -> bool {
+        record.key == self.key && record.parameters == self.parameters()
+    }
+}
+
+/// Run the cells `todo` (indices into `cells`, unique keys) together on the current rayon
+/// pool, every (cell, algorithm, run) one job; `progress` is called once per finished run.
+pub fn run_cells(cells: &[Cell], todo: &[usize], progress: &(dyn Fn() + Sync)) -> Vec<CellRecord> {
+    let jobs: Vec<(usize, Algorithm, u32)> = todo
+        .iter()
+        .flat_map(|&c| {
+            let s = &cells[c].spec;
+            s.algorithms
+                .iter()
+                .flat_map(move |&a| (0..s.runs).map(move |r| (c, a, r)))
+        })
+        .collect();
+    let rows: Vec<(usize, RunRow)> = jobs
+        .into_par_iter()
+        .map(|(c, algorithm, run)| {
+            let spec = ExperimentSpec {
+                algorithms: vec![algorithm],
+                runs: 1,
+                ..cells[c].spec.clone()
+            };
+            let mut s = crate::session::Session::new(spec.session(algorithm, run))
+                .expect("cells are validated when expanded");
+            s.run_to_end();
+            progress();
+            let result = RunResult {
+                algorithm,
+                run,
+                episodes: s.summaries().to_vec(),
+                diagnostics: s.diagnostics().to_vec(),
+            };
+            (c, RunRow::of(&result))
+        })
+        .collect();
+    todo.iter()
+        .map(|&c| CellRecord {
+            key: cells[c].key.clone(),
+            parameters: cells[c].parameters(),
+            rows: rows
+                .iter()
+                .filter(|(i, _)| *i == c)
+                .map(|(_, r)| r.clone())
+                .collect(),
+        })
+        .collect()
+}
+
+/// A paired comparison of one algorithm with the reference over the runs of one variant:
+/// differences `algorithm − reference` of the per-run mean score, run `r` with run `r`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Comparison {
+    pub variant: String,
+    pub algorithm: Algorithm,
+    pub reference: Algorithm,
+    pub n: usize,
+    pub mean_algorithm: f64,
+    pub mean_reference: f64,
+    pub diff: f64,
+    /// The 95% paired t interval of the mean difference.
+    pub lower: f64,
+    pub upper: f64,
+    /// Two-sided paired t test.
+    pub p: f64,
+    /// Paired effect size d_z = mean difference / SD of the differences.
+    pub dz: f64,
+}
+
+/// The paired t analysis of `a − b`.
+///
+/// Written here until `stats::paired` lands on main, which the sweep should then call: this
+/// is the one place the sweep computes it. Identical pairs give a zero-width interval, p = 1
+/// for a zero mean difference and p = 0 otherwise; fewer than two pairs give NaN bounds.
+pub fn paired_t(a: &[f64], b: &[f64]) -> (f64, f64, f64, f64, f64) {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    let (mean, sd) = super::mean_sd(&d);
+    let n = d.len() as f64;
+    if d.len() < 2 {
+        return (mean, f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+    }
+    if sd == 0.0 {
+        let p = if mean == 0.0 { 1.0 } else { 0.0 };
+        return (mean, mean, mean, p, f64::NAN);
+    }
+    let se = sd / n.sqrt();
+    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("n ≥ 2");
+    let q = t.inverse_cdf(0.975);
+    let p = 2.0 * t.cdf(-(mean / se).abs());
+    (mean, mean - q * se, mean + q * se, p, mean / sd)
+}
+
+/// Every algorithm of each cell against the design's reference, in cell then algorithm order.
+pub fn comparisons(cells: &[Cell], rows: &[&[RunRow]], reference: Algorithm) -> Vec<Comparison> {
+    let mut out = Vec::new();
+    for (cell, rows) in cells.iter().zip(rows) {
+        let scores = |a: Algorithm| -> Vec<f64> {
+            let mut r: Vec<&RunRow> = rows.iter().filter(|r| r.algorithm == a).collect();
+            r.sort_by_key(|r| r.run);
+            r.iter().map(|r| r.score).collect()
+        };
+        let reference_scores = scores(reference);
+        for &a in cell.spec.algorithms.iter().filter(|&&a| a != reference) {
+            let s = scores(a);
+            let (diff, lower, upper, p, dz) = paired_t(&s, &reference_scores);
+            out.push(Comparison {
+                variant: cell.variant.clone(),
+                algorithm: a,
+                reference,
+                n: s.len(),
+                mean_algorithm: super::mean_sd(&s).0,
+                mean_reference: super::mean_sd(&reference_scores).0,
+                diff,
+                lower,
+                upper,
+                p,
+                dz,
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DESIGN: &str = r#"
+        algorithms = ["amps", "best-action"]
+        runs = 3
+
+        [[part]]
+        name = "oat"
+        mode = "one-at-a-time"
+        profile = "seed-code"
+        set = { episodes = 4 }
+        factor = [
+            { field = "selection", levels = ["sample"] },
+            { field = "teacher", levels = ["oracle", { kind = "noisy-oracle", correctness = 0.8 }] },
+        ]
+
+        [[part]]
+        name = "fact"
+        mode = "factorial"
+        set = { episodes = 4, max-steps = "auto" }
+        factor = [
+            { field = "grid", levels = [5, 9] },
+            { field = "label-timing", levels = ["attended", "every-step"] },
+            { field = "runs", levels = [2, 3] },
+        ]
+    "#;
+
+    #[test]
+    fn one_at_a_time_and_factorial_expand_as_designed() {
+        let d = Design::from_toml(DESIGN).unwrap();
+        let cells = d.cells(Path::new(".")).unwrap();
+        let names: Vec<&str> = cells.iter().map(|c| c.variant.as_str()).collect();
+        assert_eq!(
+            names[..4],
+            [
+                "oat: base",
+                "oat: selection=sample",
+                "oat: teacher=oracle",
+                "oat: teacher={ correctness = 0.8, kind = \"noisy-oracle\" }",
+            ]
+        );
+        assert_eq!(cells.len(), 4 + 8);
+        // Factorial: the last factor varies fastest.
+        assert_eq!(names[4], "fact: grid=5, label-timing=attended, runs=2");
+        assert_eq!(names[5], "fact: grid=5, label-timing=attended, runs=3");
+        assert_eq!(names[11], "fact: grid=9, label-timing=every-step, runs=3");
+        // Everything not varied stays at the base.
+        let base = &cells[0].spec;
+        assert_eq!(
+            base.base.profile.selection,
+            crate::profile::Selection::Argmax
+        );
+        assert_eq!(
+            cells[1].spec.base.profile.selection,
+            crate::profile::Selection::Sample
+        );
+        assert_eq!(cells[1].spec.base.teacher, base.base.teacher);
+        assert_eq!(
+            cells[3].spec.base.teacher,
+            crate::teacher::Teacher::NoisyOracle { correctness: 0.8 }
+        );
+        assert_eq!(base.base.episodes, 4);
+        // `auto` resolves against each cell's grid, whatever the file's order.
+        assert_eq!(cells[4].spec.base.max_steps, 28);
+        assert_eq!(cells[11].spec.base.max_steps, 52);
+        assert_eq!((cells[4].spec.runs, cells[5].spec.runs), (2, 3));
+        assert_eq!(
+            d.factor_fields(),
+            ["selection", "teacher", "grid", "label-timing", "runs"]
+        );
+        assert_eq!(field_text(&cells[11].spec, "label-timing"), "every-step");
+        // Keys ignore the name and nothing else.
+        let keys: std::collections::BTreeSet<&str> = cells.iter().map(|c| c.key.as_str()).collect();
+        assert_eq!(keys.len(), cells.len());
+    }
+
+    #[test]
+    fn design_errors_name_the_part_and_the_field() {
+        let bad_field = DESIGN.replace("\"selection\"", "\"selektion\"");
+        let e = Design::from_toml(&bad_field)
+            .unwrap()
+            .cells(Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("oat") && e.contains("'selektion'") && e.contains("selection"),
+            "{e}"
+        );
+        let e = Design::from_toml("runs = 3").unwrap_err().to_string();
+        assert!(e.contains("part"), "{e}");
+        let e = Design::from_toml(&DESIGN.replace("runs = 3", "rusn = 3"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("rusn"), "{e}");
+        let no_reference = DESIGN.replace("[\"amps\", \"best-action\"]", "[\"best-action\"]");
+        let e = Design::from_toml(&no_reference)
+            .unwrap()
+            .cells(Path::new("."))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("reference"), "{e}");
+    }
+
+    /// Student's sleep data (Cushny and Peebles, in Student 1908): R's
+    /// `t.test(extra ~ group, data = sleep, paired = TRUE)` and SciPy's `ttest_rel` give
+    /// t = −4.0621, df = 9, p = 0.002833, 95% CI [−2.4598858, −0.7001142].
+    #[test]
+    fn the_paired_t_interval_matches_the_sleep_data() {
+        let one = [0.7, -1.6, -0.2, -1.2, -0.1, 3.4, 3.7, 0.8, 0.0, 2.0];
+        let two = [1.9, 0.8, 1.1, 0.1, -0.1, 4.4, 5.5, 1.6, 4.6, 3.4];
+        let (diff, lower, upper, p, dz) = paired_t(&one, &two);
+        assert!((diff + 1.58).abs() < 1e-12);
+        assert!((lower + 2.459_885_8).abs() < 1e-6, "{lower}");
+        assert!((upper + 0.700_114_2).abs() < 1e-6, "{upper}");
+        assert!((p - 0.002_833).abs() < 1e-6, "{p}");
+        // d_z = t / √n.
+        assert!((dz + 4.0621 / 10f64.sqrt()).abs() < 1e-4, "{dz}");
+        // No spread at all: a zero-width interval at the mean difference.
+        let (_, l, u, p, _) = paired_t(&[1.0, 2.0], &[1.0, 2.0]);
+        assert_eq!((l, u, p), (0.0, 0.0, 1.0));
+    }
+}

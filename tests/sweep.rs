@@ -1,0 +1,232 @@
+//! `amps-lab sweep` and `--set` as a user meets them: the shipped design expands, a re-run
+//! skips the cells already done, the tables are the same bytes for any thread count, and bad
+//! designs and assignments are named.
+
+use assert_cmd::Command;
+use std::path::Path;
+
+fn amps() -> Command {
+    Command::cargo_bin("amps-lab").unwrap()
+}
+
+/// A small design: two parts, five distinct cells, a run parameter among the factors.
+const DESIGN: &str = r#"
+algorithms = ["amps", "best-action"]
+runs = 4
+
+[[part]]
+name = "oat"
+mode = "one-at-a-time"
+profile = "seed-code"
+set = { episodes = 6 }
+factor = [
+    { field = "teacher", levels = ["oracle"] },
+    { field = "grid", levels = [5] },
+]
+
+[[part]]
+name = "fact"
+mode = "factorial"
+profile = "paper"
+set = { episodes = 6, attention = "0-1" }
+factor = [
+    { field = "extension-unattended", levels = ["good-only", "boost-only"] },
+]
+"#;
+
+fn sweep(design: &Path, out: &Path, threads: &str) -> String {
+    let o = amps()
+        .args(["sweep"])
+        .arg(design)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", threads])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn read(dir: &Path, f: &str) -> Vec<u8> {
+    std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))
+}
+
+#[test]
+fn a_rerun_skips_done_cells_and_tables_do_not_depend_on_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("design.toml");
+    std::fs::write(&design, DESIGN).unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let first = sweep(&design, &a, "1");
+    assert!(
+        first.contains("5 cells (5 distinct): 5 run now, 0 already done"),
+        "{first}"
+    );
+    let again = sweep(&design, &a, "2");
+    assert!(again.contains("0 run now, 5 already done"), "{again}");
+    sweep(&design, &b, "2");
+    for f in ["runs.csv", "comparisons.csv", "summary.json"] {
+        assert_eq!(
+            read(&a, f),
+            read(&b, f),
+            "{f} differs between --threads 1 and 2"
+        );
+    }
+    let runs = String::from_utf8(read(&a, "runs.csv")).unwrap();
+    let mut lines = runs.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "variant,part,teacher,grid,extension-unattended,algorithm,run,score,return,reached,\
+         boosts,boosts_changed_choice,revived,unattended_empty_good,labels,labels_oracle,\
+         labels_noisy_oracle,labels_seed_rule,key"
+    );
+    // 5 cells × 2 algorithms × 4 runs, 0-based runs, the levels of each cell.
+    assert_eq!(lines.clone().count(), 5 * 2 * 4);
+    let first_row = lines.next().unwrap();
+    assert!(
+        first_row.starts_with("oat: base,oat,seed-rule,7,good-only,amps,0,"),
+        "{first_row}"
+    );
+    assert!(runs.contains("\noat: grid=5,oat,seed-rule,5,good-only,best-action,3,"));
+    assert!(runs.contains("\nfact: extension-unattended=boost-only,fact,oracle,7,boost-only,"));
+
+    // Changing one cell's parameters re-runs that cell only.
+    std::fs::write(&design, DESIGN.replace("levels = [5]", "levels = [6]")).unwrap();
+    let changed = sweep(&design, &a, "2");
+    assert!(changed.contains("1 run now, 4 already done"), "{changed}");
+
+    let comparisons = String::from_utf8(read(&a, "comparisons.csv")).unwrap();
+    assert!(comparisons.starts_with(
+        "variant,algorithm,reference,n,mean_algorithm,mean_reference,diff,lower,upper,p,dz\n"
+    ));
+    assert_eq!(comparisons.lines().count(), 1 + 5);
+}
+
+#[test]
+fn the_shipped_ablation_design_expands() {
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/sweeps/paper-ablation.toml");
+    let text = std::fs::read_to_string(&design).unwrap();
+    let d = amps_lab::experiment::sweep::Design::from_toml(&text).unwrap();
+    let cells = d.cells(design.parent().unwrap()).unwrap();
+    assert_eq!(cells.len(), 13 + 13 + 8);
+    assert!(
+        cells
+            .iter()
+            .all(|c| c.spec.runs == 200 && c.spec.algorithms.len() == 3)
+    );
+    // Each reading's base is the built-in profile, the label timing said explicitly.
+    assert_eq!(cells[0].variant, "from paper: base");
+    assert_eq!(
+        cells[13].spec.base.profile.selection,
+        amps_lab::profile::Selection::Argmax
+    );
+}
+
+#[test]
+fn bad_designs_and_assignments_are_usage_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = dir.path().join("out");
+    let fails = |args: &[&str], needles: &[&str]| {
+        let out = amps().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: expected '{n}' in: {err}");
+        }
+    };
+    let design = dir.path().join("bad.toml");
+    std::fs::write(&design, DESIGN.replace("\"grid\"", "\"gird\"")).unwrap();
+    let d = design.to_str().unwrap();
+    let out = o.to_str().unwrap();
+    fails(
+        &["sweep", d, "--out", out],
+        &["bad.toml", "oat", "'gird'", "grid"],
+    );
+    std::fs::write(
+        &design,
+        DESIGN.replace("mode = \"factorial\"", "mode = \"latin\""),
+    )
+    .unwrap();
+    fails(&["sweep", d, "--out", out], &["bad.toml", "latin"]);
+    std::fs::write(&design, DESIGN).unwrap();
+    fails(&["sweep", d, "--out", out, "--set", "alpha=2"], &["alpha"]);
+    fails(
+        &[
+            "experiment",
+            "--runs",
+            "2",
+            "--out",
+            out,
+            "--set",
+            "selction=sample",
+        ],
+        &["'selction'", "selection", "runs"],
+    );
+    fails(
+        &[
+            "experiment",
+            "--runs",
+            "2",
+            "--out",
+            out,
+            "--set",
+            "selection",
+        ],
+        &["--set", "FIELD=VALUE"],
+    );
+    fails(
+        &[
+            "experiment",
+            "--runs",
+            "2",
+            "--out",
+            out,
+            "--set",
+            "boost-apply=rescale",
+        ],
+        &["'boost-apply'", "scale"],
+    );
+}
+
+#[test]
+fn set_and_the_variant_name_reach_every_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = amps()
+        .args([
+            "experiment",
+            "--runs",
+            "3",
+            "--episodes",
+            "5",
+            "--set",
+            "name=\"no-shaping\"",
+            "--set",
+            "shaping=false",
+            "--set",
+            "teacher={kind=\"noisy-oracle\", correctness=0.7}",
+            "--set",
+            "label-timing=every-step",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("profile no-shaping · teacher noisy-oracle:0.7 (every-step)"),
+        "{text}"
+    );
+    let curves = std::fs::read_to_string(dir.path().join("curves.csv")).unwrap();
+    assert!(curves.lines().skip(1).all(|l| l.starts_with("no-shaping,")));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    let profile = &summary["parameters"]["base"]["profile"];
+    assert_eq!(profile["shaping"], false);
+    assert_eq!(profile["label-timing"], "every-step");
+    assert_eq!(summary["parameters"]["base"]["teacher"]["correctness"], 0.7);
+}
