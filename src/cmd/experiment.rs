@@ -9,7 +9,7 @@ use crate::experiment::{ExperimentSpec, parse_algorithms, run_all, summarise};
 use crate::profile::{Profile, split_assignment};
 use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS};
 use anyhow::Context as _;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 
 /// Headless batch runs that reproduce the paper's table and figure, and go past them.
@@ -139,7 +139,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let path = args.out.join("curves.csv");
     let file =
         std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-    write_curves(BufWriter::new(file), spec.variant(), &results)
+    write_curves(file, spec.variant(), &results)
         .with_context(|| format!("cannot write {}", path.display()))?;
     let summary = Summary {
         program: "amps-lab",

@@ -36,7 +36,10 @@ struct CurveRow<'a> {
 /// Write `curves.csv`: one row per (algorithm, run, episode), runs and episodes 0-based,
 /// `variant` the profile's name; the per-episode diagnostics after the paper's columns.
 pub fn write_curves(out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
-    let mut w = csv::Writer::from_writer(out);
+    // One buffer, the writer's own, large enough that a row never waits on a write call.
+    let mut w = csv::WriterBuilder::new()
+        .buffer_capacity(1 << 16)
+        .from_writer(out);
     for r in results {
         for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
             w.serialize(CurveRow {
