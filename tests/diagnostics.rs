@@ -114,3 +114,32 @@ fn unattended_steps_without_good_actions_and_key_labels_are_counted() {
     // steps were unattended (the first cell had nothing good; the second cell is new).
     assert_eq!(d.unattended_empty_good, 2);
 }
+
+#[test]
+fn with_wall_bumps_a_push_into_an_edge_stays_in_place_at_a_cost() {
+    let mut c = config(
+        Teacher::Oracle,
+        LabelTiming::Attended,
+        AttentionSchedule::never(),
+    );
+    c.profile.wall_bumps = true;
+    c.algorithm = Algorithm::QLearning;
+    let mut s = Session::new(c).unwrap();
+    let mut bumps = 0;
+    while let Some(o) = s.step() {
+        let (cell, action) = (o.decision.cell, o.decision.chosen);
+        // Every push is on offer, at the edges too.
+        assert_eq!(o.decision.available.len(), 4);
+        let (dr, dc) = action.delta();
+        let off = (i32::from(cell.row) + dr) < 0
+            || (i32::from(cell.col) + dc) < 0
+            || (i32::from(cell.row) + dr) > 6
+            || (i32::from(cell.col) + dc) > 6;
+        if off {
+            bumps += 1;
+            assert_eq!((o.next, o.reward), (cell, -1.0));
+        }
+    }
+    // An untaught learner starting in a corner bumps into a wall now and then.
+    assert!(bumps > 0);
+}
