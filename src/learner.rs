@@ -1,6 +1,10 @@
 //! The learner: tabular Q, the feedback memory, and how one action is chosen — Boltzmann (or
 //! the published code's ε-mix), policy shaping, the AMPS restriction, and the Best Action /
 //! Similarity boost — with every intermediate kept so the operator can see the decision.
+//!
+//! Longer than the project's ~600 lines of code: the step writes the decision's private
+//! inputs in place (the hot loop copies nothing), so `Decision`, its recorded form and the
+//! step live in one module rather than exposing those fields to a second one.
 
 use crate::feedback::FeedbackMemory;
 use crate::policy::{Probs, Weights, boltzmann, max_over, reweight, uniform};
