@@ -435,7 +435,12 @@ impl Session {
             "decisions choose available actions"
         );
         self.acc_diagnostics.count_decision(d);
-        let next = self.grid.push(cell, action);
+        // The clamp only with wall bumps: a branch that never changes within a run.
+        let next = if self.grid.wall_bumps {
+            self.grid.push(cell, action)
+        } else {
+            cell.moved(action)
+        };
         let reward = self.grid.reward(next);
         let (q_before, q_after) = self.learner.update(cell, action, next, reward);
 
