@@ -475,12 +475,11 @@ fn simulation_section(
     runs: u32,
     seed: Option<u64>,
 ) -> Result<SimulationSection, ReproduceError> {
-    let paper = ExperimentSpec::paper(profile.profile());
-    let spec = ExperimentSpec {
-        runs,
-        seed: seed.unwrap_or(paper.seed),
-        ..paper
-    };
+    let mut spec = ExperimentSpec::paper(profile.profile());
+    spec.runs = runs;
+    if let Some(seed) = seed {
+        spec.base.seed = seed;
+    }
     let results = run_all(&spec, &|| {})?;
     let rows: Vec<AlgorithmRow> = summarise(&spec.algorithms, &results)
         .into_iter()
@@ -507,12 +506,12 @@ fn simulation_section(
     Ok(SimulationSection {
         profile: profile.to_string(),
         runs,
-        seed: spec.seed,
-        attended: (0..spec.episodes)
-            .map(|e| spec.attention.attends_episode(e))
+        seed: spec.base.seed,
+        attended: (0..spec.base.episodes)
+            .map(|e| spec.base.attention.attends_episode(e))
             .collect(),
-        max_steps: spec.max_steps,
-        grid: spec.grid,
+        max_steps: spec.base.max_steps,
+        grid: spec.base.grid,
         rows,
         per_run_analysis,
         verdicts: v,

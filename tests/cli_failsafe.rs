@@ -28,6 +28,8 @@ fn files_in(dir: &std::path::Path) -> usize {
     std::fs::read_dir(dir).map_or(0, |d| d.count())
 }
 
+/// Without a terminal a console cannot start; a build without the console says so instead.
+#[cfg(feature = "tui")]
 #[test]
 fn the_consoles_need_a_terminal_and_say_what_to_run_instead() {
     let dir = tempfile::tempdir().unwrap();
@@ -57,6 +59,26 @@ fn the_consoles_need_a_terminal_and_say_what_to_run_instead() {
     );
     let err = fails(amps().args(["replay", shipped]).write_stdin(""), 1);
     assert!(err.contains("--verify"), "{err}");
+}
+
+#[cfg(not(feature = "tui"))]
+#[test]
+fn a_build_without_the_console_says_what_to_run_instead() {
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/sessions/example-teach-paper-amps.jsonl"
+    );
+    for (args, hint) in [
+        (vec![], "see --help"),
+        (
+            vec!["autoplay", "--episodes", "2", "--no-record"],
+            "--headless",
+        ),
+        (vec!["replay", shipped], "--verify"),
+    ] {
+        let err = fails(amps().args(&args).write_stdin(""), 2);
+        assert!(err.contains("no console") && err.contains(hint), "{err}");
+    }
 }
 
 #[test]
@@ -240,6 +262,9 @@ fn flags_that_cannot_work_are_usage_errors_naming_the_flag() {
             "--speed does nothing with --verify",
         ),
     ] {
+        if args[0] == "teach" && cfg!(not(feature = "tui")) {
+            continue;
+        }
         let dir = tempfile::tempdir().unwrap();
         let mut cmd = amps();
         cmd.args(&args).current_dir(dir.path());

@@ -301,8 +301,16 @@ fn a_newer_action_or_stop_aborts_the_running_one_as_a_manual_stop() {
     let abort = next_event(&actions, ActionEvent::ActionAbort);
     assert_eq!(abort.handle.unwrap().identifier, first.identifier);
     assert_eq!(abort.abort_details(), SubErrorCode::ControlManualStop);
+    // Home is near (the first move had barely begun) and may end before a stop reaches it:
+    // stop a long move instead, started once Home's own start has been seen.
+    next_event(&actions, ActionEvent::ActionStart);
+    c.execute_action(&reach_vertical()).unwrap();
+    let long = next_event(&actions, ActionEvent::ActionStart)
+        .handle
+        .unwrap();
     c.stop().unwrap();
     let abort = next_event(&actions, ActionEvent::ActionAbort);
+    assert_eq!(abort.handle.unwrap().identifier, long.identifier);
     assert_eq!(abort.abort_details(), SubErrorCode::ControlManualStop);
     let unknown = c
         .execute_action_from_reference(&ActionHandle {

@@ -10,10 +10,8 @@ use crate::attention::AttentionSchedule;
 use crate::learner::Algorithm;
 use crate::live::{ArmSpec, LiveOptions, Recording};
 use crate::profile::Profile;
-use crate::session::{
-    AttentionControl, DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, SessionConfig,
-};
-use crate::task::Grid;
+use crate::session::{AttentionControl, SessionConfig};
+use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid};
 use crate::teacher::Teacher;
 use std::path::PathBuf;
 

@@ -8,11 +8,13 @@ pub mod arm;
 pub mod autoplay;
 pub mod completions;
 pub mod config;
+pub mod experiment;
 pub mod gen3_serve;
 pub mod replay;
 pub mod reproduce;
 pub mod sessions;
 pub mod stats;
+pub mod sweep;
 #[cfg(feature = "tui")]
 pub mod teach;
 
@@ -50,7 +52,9 @@ pub enum Command {
     /// (or --headless).
     Autoplay(autoplay::Args),
     /// Run batch experiments headless: the paper's table and figure, and beyond.
-    Experiment(crate::experiment::cli::ExperimentArgs),
+    Experiment(experiment::ExperimentArgs),
+    /// Ablations and sweeps in one command: factors over profile fields and run parameters.
+    Sweep(sweep::SweepArgs),
     /// The paper's table from its own raw results beside its R values, and the same table by
     /// simulation under both profiles, with a verdict for every number.
     Reproduce(reproduce::ReproduceArgs),
@@ -83,7 +87,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         #[cfg(feature = "tui")]
         Some(Command::Teach(a)) => teach::run(a, &config),
         Some(Command::Autoplay(a)) => autoplay::run(a, &config),
-        Some(Command::Experiment(a)) => crate::experiment::cli::run(a),
+        Some(Command::Experiment(a)) => experiment::run(a),
+        Some(Command::Sweep(a)) => sweep::run(a),
         Some(Command::Reproduce(a)) => reproduce::run(a),
         Some(Command::Stats(a)) => stats::run(a),
         Some(Command::Replay(a)) => replay::run(a, &config),

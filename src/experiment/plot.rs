@@ -48,16 +48,16 @@ pub fn best_score(max_steps: u32, grid: u16) -> f64 {
 /// The learning-curve data of an experiment's summaries.
 pub fn learning_curves(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> LearningCurves {
     LearningCurves {
-        episodes: spec.episodes,
+        episodes: spec.base.episodes,
         y_min: 0.0,
-        y_max: best_score(spec.max_steps, spec.grid),
+        y_max: best_score(spec.base.max_steps, spec.base.grid),
         y_label: format!(
             "Score ({} − steps if the goal was reached, else 0)",
-            spec.max_steps
+            spec.base.max_steps
         ),
         band_label: format!("95% CI of the mean ({} runs)", spec.runs),
-        attended: (0..spec.episodes)
-            .map(|e| spec.attention.attends_episode(e))
+        attended: (0..spec.base.episodes)
+            .map(|e| spec.base.attention.attends_episode(e))
             .collect(),
         series: summaries
             .iter()

@@ -56,14 +56,14 @@ impl Reproduction {
     fn plots(&self) -> (Vec<LearningCurves>, Interaction, ForestPlot) {
         // The paper's raw data under the schedule the paper states.
         let paper_spec = ExperimentSpec::paper(ProfileName::Paper.profile());
-        let paper_attended = (0..paper_spec.episodes)
-            .map(|e| paper_spec.attention.attends_episode(e))
+        let paper_attended = (0..paper_spec.base.episodes)
+            .map(|e| paper_spec.base.attention.attends_episode(e))
             .collect();
         let mut learning = vec![curves(
             &self.paper.rows,
             paper_attended,
-            paper_spec.max_steps,
-            paper_spec.grid,
+            paper_spec.base.max_steps,
+            paper_spec.base.grid,
         )];
         learning.extend(
             self.simulations
