@@ -37,7 +37,7 @@ fn coordinate_code(grid: Grid, c: Cell) -> u32 {
     u32::from(c.row) | u32::from(c.col) << coordinate_bits(grid)
 }
 
-/// The published code's relation on wall bits (design/algorithms.md §7).
+/// The published code's relation on wall bits (docs/algorithms.md §7).
 fn seed_code_similar(f: u32, g: u32) -> bool {
     if f == g {
         return false;

@@ -1,7 +1,7 @@
 //! Profiles: every choice the learner makes, as data.
 //!
 //! `paper` is the method as the paper describes it, with its open points settled
-//! (design/algorithms.md §2–6); `seed-code` is how the authors' published code behaves (§7).
+//! (docs/algorithms.md §2–6); `seed-code` is how the authors' published code behaves (§7).
 //! Every field has a default so a user can mix readings in a TOML file, and the session header
 //! records them all.
 
@@ -108,7 +108,7 @@ pub enum Features {
     Coordinates,
 }
 
-/// Every choice the learner makes. See design/algorithms.md.
+/// Every choice the learner makes. See docs/algorithms.md.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, rename_all = "kebab-case")]
 pub struct Profile {
@@ -236,7 +236,7 @@ impl Profile {
         }
     }
 
-    /// How the authors' published code behaves (design/algorithms.md §7).
+    /// How the authors' published code behaves (docs/algorithms.md §7).
     pub fn seed_code() -> Profile {
         Profile {
             name: "seed-code".into(),

@@ -48,7 +48,7 @@ pub struct AlgorithmReference {
     pub interval: (f64, f64),
 }
 
-/// The paper's values, in its order: AMPS, Best Action, Similarity (design/algorithms.md §8,
+/// The paper's values, in its order: AMPS, Best Action, Similarity (docs/algorithms.md §8,
 /// from the paper's R script and its raw data).
 pub const ALGORITHMS: [AlgorithmReference; 3] = [
     AlgorithmReference {

@@ -205,7 +205,7 @@ fn flip(v: LabelValue) -> LabelValue {
     }
 }
 
-/// design/algorithms.md §7: a +1 if the pair is already good; then a first visit only marks
+/// docs/algorithms.md §7: a +1 if the pair is already good; then a first visit only marks
 /// it seen; otherwise +1 if the update raised Q(s,a), else −1.
 fn seed_rule(v: &StepView) -> Labels {
     let first = v.good.then_some(LabelValue::Good);

@@ -10,7 +10,7 @@ use std::io::{Read, Write};
 use std::net::TcpListener;
 use std::time::Duration;
 
-/// gen3.md §3: CreateSession for admin/admin, 60000/2000 ms, message id 1, no session yet.
+/// docs/gen3.md §3: CreateSession for admin/admin, 60000/2000 ms, message id 1, no session yet.
 const WORKED_CREATE_SESSION: &str = "07 78 45 74 52 6f 4b 07 00 00 00 2d 0a 14 0d 00 00 00 11 15 \
 01 00 00 00 1d 01 00 01 10 25 15 00 00 00 12 15 0a 05 61 64 6d 69 6e 10 e0 d4 03 1a 05 61 64 6d \
 69 6e 20 d0 0f";

@@ -1,5 +1,5 @@
 //! The `seed-code` profile reproduces the paper's table: per-run mean scores inside the
-//! paper's 95% intervals (design/algorithms.md §8).
+//! paper's 95% intervals (docs/algorithms.md §8).
 
 use amps_lab::experiment::{ExperimentSpec, run_all, summarise};
 use amps_lab::learner::Algorithm;

@@ -1,4 +1,4 @@
-//! Where the grid lies on the table (gen3.md §2): the position of cell (0,0), the cell length,
+//! Where the grid lies on the table (docs/gen3.md §2): the position of cell (0,0), the cell length,
 //! and the table directions of "row +1" and "col +1".
 //!
 //! The table frame is the robot's base frame with z = 0 on the table top (the Gen3 stands on

@@ -1,4 +1,4 @@
-//! Kinematics of the 6-DOF Kinova Gen3 with a Robotiq 2F-85 gripper (gen3.md §1).
+//! Kinematics of the 6-DOF Kinova Gen3 with a Robotiq 2F-85 gripper (docs/gen3.md §1).
 //!
 //! Joint angles are radians here; degrees only at the edges (Kortex, the CLI, [`ArmState`]).
 //! Inverse kinematics is numerical (damped least squares on position and orientation) and
@@ -35,7 +35,7 @@ pub const RETRACT: Joints = [0.0, -0.35, -2.54, 0.0, -0.87, 1.5708];
 pub const VERTICAL: Joints = [0.0; 6];
 
 /// A seed on the branch the cup routine uses over the table (elbow up, wrist below the
-/// forearm, tool pointing down): the solution near the centre of the default grid, gen3.md §1.
+/// forearm, tool pointing down): the solution near the centre of the default grid, docs/gen3.md §1.
 pub const TABLE_SEED: Joints = [
     0.2 * PI / 180.0,
     35.4 * PI / 180.0,

@@ -9,7 +9,7 @@ use crate::task::{Action, Cell};
 use serde::{Deserialize, Serialize};
 use std::time::Duration;
 
-/// One step of the cup routine (gen3.md §2).
+/// One step of the cup routine (docs/gen3.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum RoutineStep {

@@ -1,4 +1,4 @@
-//! TCP framing of the Kortex protocol (gen3.md §3): an 8-byte magic, a 4-byte big-endian
+//! TCP framing of the Kortex protocol (docs/gen3.md §3): an 8-byte magic, a 4-byte big-endian
 //! length, then one serialized [`Frame`]. The header's four fixed32 words pack bit fields;
 //! [`HeaderFields`] is their typed form.
 

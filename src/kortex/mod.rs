@@ -1,4 +1,4 @@
-//! A bridge to a real Kinova Gen3 over the Kortex protocol (gen3.md §3), with no ROS and no
+//! A bridge to a real Kinova Gen3 over the Kortex protocol (docs/gen3.md §3), with no ROS and no
 //! vendor binary: the wire format ([`frame`], [`messages`]), a blocking client ([`client`]),
 //! the [`crate::arm::Arm`] driver on top of it ([`arm`]), and the simulated Gen3 served over
 //! the same protocol ([`server`]) so the client is tested end to end.

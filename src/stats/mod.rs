@@ -1,6 +1,6 @@
 //! Statistics for comparing the teaching methods: one-way ANOVA, Welch's ANOVA, Levene's test
 //! (median-centred), Tukey HSD and Games–Howell, with the studentized range distribution they
-//! need (algorithms.md §9).
+//! need (docs/algorithms.md §9).
 //!
 //! [`analyze`] (or [`analyze_with`], the pairwise tables optional) takes independent groups:
 //! groups in, every test out, in the groups' order. [`paired`] compares two conditions measured

@@ -345,7 +345,7 @@ fn one_way(groups: &[(f64, f64, f64)]) -> Result<Anova, StatsError> {
     })
 }
 
-/// Welch's ANOVA (algorithms.md §9).
+/// Welch's ANOVA (docs/algorithms.md §9).
 fn welch(groups: &[Scaled]) -> Result<Welch, StatsError> {
     let k = groups.len() as f64;
     let weights: Vec<f64> = groups.iter().map(|g| g.n / g.var).collect();

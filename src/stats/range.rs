@@ -582,7 +582,7 @@ mod tests {
         StudentizedRange::new(k, df).expect("valid parameters")
     }
 
-    /// algorithms.md §9, from SciPy.
+    /// docs/algorithms.md §9, from SciPy.
     #[test]
     fn cdf_matches_reference_table() {
         let table = [

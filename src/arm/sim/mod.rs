@@ -29,7 +29,7 @@ mod commands;
 mod motion;
 use motion::{GripEffect, Motion, Planner, Segment};
 
-/// The Gen3's Cartesian twist limits (gen3.md §1).
+/// The Gen3's Cartesian twist limits (docs/gen3.md §1).
 pub const MAX_LINEAR_SPEED: f64 = 0.5;
 pub const MAX_ANGULAR_SPEED_DEG: f64 = 99.7;
 /// Where the 2F-85's fingers stop on the cup; closing further means nothing is between them.

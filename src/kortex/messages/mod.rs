@@ -1,5 +1,5 @@
 //! The Kortex protobuf messages this crate speaks, declared by hand (no protoc) with the field
-//! numbers of Kinova's `.proto` files (gen3.md §3). proto3 omits zero fields on the wire, and
+//! numbers of Kinova's `.proto` files (docs/gen3.md §3). proto3 omits zero fields on the wire, and
 //! prost does the same, so encodings match Kinova's byte for byte. The enums are in
 //! [`super::enums`] (re-exported here).
 
