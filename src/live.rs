@@ -7,9 +7,8 @@ use crate::arm::calibration::{Calibration, CalibrationError};
 use crate::arm::sim::{FaultRates, SimArm, SimConfig, SimError};
 use crate::arm::{ArmError, ArmKind};
 use crate::driver::Driver;
-use crate::kortex::arm::{
-    AddressError, KortexAddress, KortexArm, KortexOptions, password_from_env,
-};
+use crate::kortex::address::{AddressError, KortexAddress, password_from_env};
+use crate::kortex::arm::{KortexArm, KortexOptions};
 use crate::kortex::client::KortexError;
 use crate::record::writer::{RecordError, Recorder, create_in};
 use crate::record::{ArmInfo, Header};

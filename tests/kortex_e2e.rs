@@ -3,7 +3,8 @@
 use amps_lab::arm::calibration::Calibration;
 use amps_lab::arm::sim::SimConfig;
 use amps_lab::arm::{Arm, ArmFault, ArmStatus, Progress, RoutineStep};
-use amps_lab::kortex::arm::{KortexAddress, KortexArm, KortexOptions};
+use amps_lab::kortex::address::KortexAddress;
+use amps_lab::kortex::arm::{KortexArm, KortexOptions};
 use amps_lab::kortex::client::{Credentials, KortexClient, KortexError};
 use amps_lab::kortex::frame::{FrameDecoder, FrameType, HeaderFields, Packet};
 use amps_lab::kortex::messages::{

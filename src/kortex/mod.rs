@@ -3,6 +3,7 @@
 //! the [`crate::arm::Arm`] driver on top of it ([`arm`]), and the simulated Gen3 served over
 //! the same protocol ([`server`]) so the client is tested end to end.
 
+pub mod address;
 pub mod arm;
 pub mod client;
 pub mod enums;

@@ -3,323 +3,20 @@
 //! [`Session::step`]) and [`Session::apply`]. Operator inputs arrive as data; randomness comes
 //! from the run's own named streams; nothing here reads a clock.
 
-use crate::attention::AttentionSchedule;
-use crate::feedback::LabelValue;
-use crate::learner::{Algorithm, Decision, Learner};
-use crate::profile::{Profile, ProfileError};
+mod config;
+mod input;
+mod records;
+mod trail;
+
+pub use config::{AttentionControl, ConfigError, SessionConfig};
+pub use input::{Applied, Input, InputError, KeyLabel, LabelSourceName, StepRef};
+pub use records::{EpisodeDiagnostics, EpisodeSummary, StepOutcome};
+pub use trail::Trail;
+
+use crate::learner::{Decision, Learner};
 use crate::rng::RunStreams;
-use crate::task::{
-    Action, Cell, DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid, TaskError,
-};
+use crate::task::{Action, Cell, Grid};
 use crate::teacher::{LabelSource, Labels, StepView, Teacher};
-use serde::{Deserialize, Serialize};
-
-/// Who controls attention.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AttentionControl {
-    /// The schedule decides; an operator override lasts until the end of the episode.
-    Schedule,
-    /// The operator toggles it; the schedule only sets the state at the start.
-    Operator,
-}
-
-/// Everything that determines a run. Recorded in session headers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub struct SessionConfig {
-    pub profile: Profile,
-    pub algorithm: Algorithm,
-    pub grid: u16,
-    pub episodes: u32,
-    pub max_steps: u32,
-    pub teacher: Teacher,
-    pub attention: AttentionSchedule,
-    pub attention_control: AttentionControl,
-    pub seed: u64,
-    /// Run index: a different run of the same seed draws from different streams.
-    pub run: u64,
-}
-
-impl SessionConfig {
-    /// The paper's experiment for one algorithm: 50 episodes of at most 40 steps, the
-    /// profile's attention schedule, its teacher.
-    pub fn new(profile: Profile, algorithm: Algorithm) -> Self {
-        let teacher = profile.teacher;
-        SessionConfig {
-            attention: profile.attention.clone(),
-            profile,
-            algorithm,
-            grid: DEFAULT_GRID,
-            episodes: DEFAULT_EPISODES,
-            max_steps: DEFAULT_MAX_STEPS,
-            teacher,
-            attention_control: AttentionControl::Schedule,
-            seed: 0,
-            run: 0,
-        }
-    }
-
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        Grid::new(self.grid)?;
-        self.profile.validate()?;
-        if self.episodes == 0 {
-            return Err(ConfigError::Invalid("episodes must be at least 1".into()));
-        }
-        if self.max_steps == 0 {
-            return Err(ConfigError::Invalid("max-steps must be at least 1".into()));
-        }
-        self.attention
-            .validate()
-            .map_err(|why| ConfigError::Invalid(format!("attention {why}")))?;
-
-        self.teacher.validate().map_err(ConfigError::Invalid)?;
-        Ok(())
-    }
-}
-
-/// Parameters that cannot make a run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ConfigError {
-    #[error(transparent)]
-    Task(#[from] TaskError),
-    #[error(transparent)]
-    Profile(#[from] ProfileError),
-    #[error("{0}")]
-    Invalid(String),
-}
-
-/// An operator input, applied between steps.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "input", rename_all = "kebab-case")]
-pub enum Input {
-    /// A good/bad label for the step just taken. Given while attention is off, it turns
-    /// attention on first: the operator is evidently watching.
-    Label {
-        value: LabelValue,
-        source: LabelSource,
-    },
-    /// Attention on or off.
-    Attention { on: bool },
-    /// Put the cup back at the start and begin the episode again (after an arm fault); the
-    /// learning so far is kept.
-    RestartEpisode,
-    /// Change who labels automatically (live teaching: `o` lets the oracle label while the
-    /// operator attends, and hands back to the human).
-    Teacher { teacher: Teacher },
-    /// Take back the most recent key label not yet taken back (the operator's undo); its
-    /// target is the step it was given to. Session format 1.1.
-    LabelUndone,
-}
-
-/// What an input did.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Applied {
-    pub input: Input,
-    /// The step a label applied to (global index) and its pair.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub target: Option<StepRef>,
-    /// Attention after the input.
-    pub attending: bool,
-    /// The label switched attention on.
-    #[serde(default)]
-    pub attention_turned_on: bool,
-}
-
-impl Applied {
-    /// How the input changed the count of labels given: +1 for a good or bad label, −1 for
-    /// an undo (which takes back one), 0 otherwise.
-    pub fn labels_change(&self) -> i64 {
-        match self.input {
-            Input::Label { value, .. } if value.is_verdict() => 1,
-            Input::LabelUndone => -1,
-            _ => 0,
-        }
-    }
-}
-
-/// The cells of the current episode, start first: what the grid draws as the trail. Kept by
-/// the session, and rebuilt the same way from a recording by the replay index.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Trail {
-    start: Cell,
-    cells: Vec<Cell>,
-}
-
-impl Trail {
-    pub fn new(start: Cell) -> Self {
-        Trail {
-            start,
-            cells: vec![start],
-        }
-    }
-    pub fn cells(&self) -> &[Cell] {
-        &self.cells
-    }
-    /// A committed step: its cell joins the trail, and an episode's last step starts the next
-    /// episode's trail.
-    pub fn step(&mut self, out: &StepOutcome) {
-        if out.episode_end.is_some() {
-            self.restart();
-        } else {
-            self.push(out.next);
-        }
-    }
-    /// The cup moved to `cell` (a replay shows an episode's last cell too).
-    pub fn push(&mut self, cell: Cell) {
-        self.cells.push(cell);
-    }
-    /// An applied input: a restart puts the cup back at the start.
-    pub fn input(&mut self, applied: &Applied) {
-        if matches!(applied.input, Input::RestartEpisode) {
-            self.restart();
-        }
-    }
-    fn restart(&mut self) {
-        self.cells.clear();
-        self.cells.push(self.start);
-    }
-}
-
-/// A committed step a label can refer to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct StepRef {
-    pub index: u64,
-    pub cell: Cell,
-    pub action: Action,
-}
-
-/// An input the session cannot take now.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-pub enum InputError {
-    #[error("no step has been taken yet, so there is nothing to label")]
-    NothingToLabel,
-    #[error("no label to take back")]
-    NothingToUndo,
-    #[error("a step is in progress; apply inputs between steps")]
-    StepPending,
-    #[error("the session has finished")]
-    Finished,
-    #[error("the teacher's parameters are out of range")]
-    InvalidTeacher,
-    #[error("{0} labels are given by the teacher, not as inputs")]
-    NotAnInputSource(LabelSourceName),
-}
-
-/// A label given with a key, kept so that it can be taken back.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct KeyLabel {
-    pub target: StepRef,
-    pub value: LabelValue,
-    /// The labelled step's place, 0-based: its episode and its step within the episode.
-    pub episode: u32,
-    pub step: u32,
-    /// The episode that was running when the label was given (its summary counts it).
-    given_in: u32,
-}
-
-/// A label source's display name (for errors).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct LabelSourceName(pub LabelSource);
-
-impl std::fmt::Display for LabelSourceName {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{:?}", self.0)
-    }
-}
-
-/// The metrics of a finished episode.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct EpisodeSummary {
-    pub episode: u32,
-    /// At least one step was taken with attention.
-    pub attended: bool,
-    pub attended_steps: u32,
-    /// Moves made, the goal-reaching move included.
-    pub steps: u32,
-    pub reached: bool,
-    /// Sum of rewards (plus the timeout penalty when the goal was not reached).
-    pub ret: f64,
-    /// `max_steps − steps` when the goal was reached, else 0: the paper's metric.
-    pub score: u32,
-    /// Labels with a verdict given during the episode.
-    pub labels: u32,
-}
-
-/// What the mechanism did during an episode: the diagnostics of `curves.csv` and the sweep
-/// tables. Kept beside [`EpisodeSummary`] rather than in it, so session files do not change.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
-pub struct EpisodeDiagnostics {
-    /// Steps where Best Action / Similarity boosted an action.
-    pub boosts: u32,
-    /// Boosted steps whose chosen action the boost changed (see [`crate::learner::Mechanism`]).
-    pub boosts_changed_choice: u32,
-    /// Boosts that revived an action the restriction had masked (`revive-from-unmasked`).
-    pub revived: u32,
-    /// Unattended steps in a cell whose `A_good` was empty.
-    pub unattended_empty_good: u32,
-    /// Verdict labels (+1 / −1) by who gave them.
-    pub labels_oracle: u32,
-    pub labels_noisy_oracle: u32,
-    pub labels_seed_rule: u32,
-    pub labels_key: u32,
-}
-
-impl EpisodeDiagnostics {
-    /// Count one decision.
-    fn count_decision(&mut self, d: &Decision) {
-        if let Some(b) = &d.boost {
-            self.boosts += 1;
-            self.boosts_changed_choice += u32::from(d.mechanism.boost_changed_choice);
-            self.revived += u32::from(b.effective && d.masked.contains(b.action));
-        }
-        self.unattended_empty_good += u32::from(d.mechanism.unattended_empty_good);
-    }
-
-    /// Count `n` verdict labels from `source`.
-    fn count_labels(&mut self, source: LabelSource, n: u32) {
-        *match source {
-            LabelSource::Oracle => &mut self.labels_oracle,
-            LabelSource::NoisyOracle => &mut self.labels_noisy_oracle,
-            LabelSource::SeedRule => &mut self.labels_seed_rule,
-            LabelSource::Key => &mut self.labels_key,
-        } += n;
-    }
-}
-
-/// One committed step.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct StepOutcome {
-    /// Global 0-based step index in the session.
-    pub index: u64,
-    pub decision: Decision,
-    pub next: Cell,
-    pub reward: f64,
-    pub q_before: f64,
-    pub q_after: f64,
-    /// The teacher's labels for this step (none for a human teacher: theirs come as inputs).
-    #[serde(with = "labels_serde", default)]
-    pub labels: Labels,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub label_source: Option<LabelSource>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub episode_end: Option<EpisodeSummary>,
-}
-
-mod labels_serde {
-    use crate::feedback::LabelValue;
-    use crate::teacher::Labels;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(l: &Labels, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(l.iter())
-    }
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Labels, D::Error> {
-        let v: Vec<LabelValue> = Vec::deserialize(d)?;
-        Labels::from_slice(&v)
-            .ok_or_else(|| serde::de::Error::custom("a step has at most two labels"))
-    }
-}
 
 /// One learning run and its step loop.
 #[derive(Debug, Clone)]
@@ -473,7 +170,7 @@ impl Session {
         let mut trail = Trail::new(self.grid.start());
         // Mid-episode (a resumed session) the trail starts at the cup's cell.
         if self.cell != self.grid.start() {
-            trail.cells.push(self.cell);
+            trail.push(self.cell);
         }
         self.trail = Some(trail);
     }
@@ -736,6 +433,10 @@ impl Session {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::attention::AttentionSchedule;
+    use crate::feedback::LabelValue;
+    use crate::learner::Algorithm;
+    use crate::profile::Profile;
     use crate::profile::ProfileName;
 
     fn session(profile: ProfileName, algorithm: Algorithm, seed: u64) -> Session {

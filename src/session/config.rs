@@ -1,0 +1,84 @@
+//! What determines a run: the profile, the algorithm, the task's size, the teacher and the
+//! attention schedule, as recorded in session headers.
+
+use crate::attention::AttentionSchedule;
+use crate::learner::Algorithm;
+use crate::profile::{Profile, ProfileError};
+use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid, TaskError};
+use crate::teacher::Teacher;
+use serde::{Deserialize, Serialize};
+
+/// Who controls attention.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AttentionControl {
+    /// The schedule decides; an operator override lasts until the end of the episode.
+    Schedule,
+    /// The operator toggles it; the schedule only sets the state at the start.
+    Operator,
+}
+
+/// Everything that determines a run. Recorded in session headers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub struct SessionConfig {
+    pub profile: Profile,
+    pub algorithm: Algorithm,
+    pub grid: u16,
+    pub episodes: u32,
+    pub max_steps: u32,
+    pub teacher: Teacher,
+    pub attention: AttentionSchedule,
+    pub attention_control: AttentionControl,
+    pub seed: u64,
+    /// Run index: a different run of the same seed draws from different streams.
+    pub run: u64,
+}
+
+impl SessionConfig {
+    /// The paper's experiment for one algorithm: 50 episodes of at most 40 steps, the
+    /// profile's attention schedule, its teacher.
+    pub fn new(profile: Profile, algorithm: Algorithm) -> Self {
+        let teacher = profile.teacher;
+        SessionConfig {
+            attention: profile.attention.clone(),
+            profile,
+            algorithm,
+            grid: DEFAULT_GRID,
+            episodes: DEFAULT_EPISODES,
+            max_steps: DEFAULT_MAX_STEPS,
+            teacher,
+            attention_control: AttentionControl::Schedule,
+            seed: 0,
+            run: 0,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        Grid::new(self.grid)?;
+        self.profile.validate()?;
+        if self.episodes == 0 {
+            return Err(ConfigError::Invalid("episodes must be at least 1".into()));
+        }
+        if self.max_steps == 0 {
+            return Err(ConfigError::Invalid("max-steps must be at least 1".into()));
+        }
+        self.attention
+            .validate()
+            .map_err(|why| ConfigError::Invalid(format!("attention {why}")))?;
+
+        self.teacher.validate().map_err(ConfigError::Invalid)?;
+        Ok(())
+    }
+}
+
+/// Parameters that cannot make a run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    #[error(transparent)]
+    Task(#[from] TaskError),
+    #[error(transparent)]
+    Profile(#[from] ProfileError),
+    #[error("{0}")]
+    Invalid(String),
+}
