@@ -1,6 +1,6 @@
 //! `amps-lab gen3-serve`: the simulated Gen3 served over Kortex until SIGINT or SIGTERM.
 
-use crate::arm::sim::SimConfig;
+use crate::arm::sim::{SimArm, SimConfig};
 use crate::kortex::client::Credentials;
 use crate::kortex::server::{Gen3Server, ServerConfig};
 use std::net::SocketAddr;
@@ -31,17 +31,17 @@ pub struct Gen3ServeArgs {
         hide_env_values = true
     )]
     pub password: String,
-    /// Most simultaneous connections; more are reset as they arrive.
-    #[arg(long, default_value_t = 8)]
-    pub max_connections: usize,
+    /// Most simultaneous connections (at least 1); more are reset as they arrive.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..), allow_negative_numbers = true)]
+    pub max_connections: u32,
     /// Simulated seconds per real second (rehearsals and tests run faster than a real arm).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub speed: f64,
     /// The grid the simulated table is laid out for.
     #[arg(long, default_value_t = 7)]
     pub grid: u16,
     /// Cell length on the table, metres.
-    #[arg(long, default_value_t = 0.03)]
+    #[arg(long, default_value_t = 0.03, allow_negative_numbers = true)]
     pub cell_length: f64,
 }
 
@@ -59,9 +59,20 @@ pub fn run(args: Gen3ServeArgs) -> anyhow::Result<()> {
         .into());
     }
     sim.speed = args.speed;
+    // The table must be within the arm's reach before anyone connects.
+    if let Err(e) = SimArm::new(sim.clone()) {
+        return Err(crate::cmd::UsageError::new(format!(
+            "--grid {} with {} m cells: {e}; the simulated Gen3 reaches grids up to {} with \
+             the default cells: choose a smaller --grid or --cell-length",
+            args.grid,
+            args.cell_length,
+            crate::live::largest_sim_grid()
+        ))
+        .into());
+    }
     let config = ServerConfig {
         credentials: Credentials::new(args.user, args.password),
-        max_connections: args.max_connections,
+        max_connections: args.max_connections as usize,
         sim: Some(sim),
         udp: Some(args.udp_listen.unwrap_or_else(|| {
             let mut udp = args.listen;
