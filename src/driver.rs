@@ -142,16 +142,21 @@ const INSTANT: Duration = Duration::from_secs(3600);
 
 impl Driver {
     /// Attach an arm (or none) and a recorder (or none). With an arm, the run starts with the
-    /// cup routine's first steps: Home, then grip the cup at the start cell.
+    /// cup routine's first steps: Home, then grip the cup where the session stands (the start
+    /// cell, or a resumed episode's cell).
     pub fn new(
         mut session: Session,
         arm: Option<Box<dyn Arm>>,
         recorder: Option<Recorder>,
     ) -> Driver {
         session.track_trail();
-        let start = session.grid().start();
         let routine = if arm.is_some() {
-            VecDeque::from([RoutineStep::Home, RoutineStep::Grip { cell: start }])
+            VecDeque::from([
+                RoutineStep::Home,
+                RoutineStep::Grip {
+                    cell: session.cell(),
+                },
+            ])
         } else {
             VecDeque::new()
         };

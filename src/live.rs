@@ -10,11 +10,12 @@ use crate::driver::Driver;
 use crate::kortex::address::{AddressError, KortexAddress, password_from_env};
 use crate::kortex::arm::{KortexArm, KortexOptions};
 use crate::kortex::client::KortexError;
+use crate::record::verify::{Rebuilt, VerifyError, rebuild};
 use crate::record::writer::{RecordError, Recorder, create_in};
-use crate::record::{ArmInfo, Header};
+use crate::record::{ArmInfo, Header, ParentLink, shown};
 use crate::session::{ConfigError, Session, SessionConfig};
-use crate::task::Grid;
-use std::path::PathBuf;
+use crate::task::{Cell, Grid};
+use std::path::{Path, PathBuf};
 
 /// How the session is run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,6 +124,13 @@ pub enum LiveError {
     Password(std::io::Error),
     #[error(transparent)]
     Record(#[from] RecordError),
+    #[error("cannot resume: {0}")]
+    Resume(#[from] VerifyError),
+    #[error(
+        "cannot resume {}: it finished all its {episodes} episodes; give --episodes N to run N more",
+        shown(.path)
+    )]
+    ResumeFinished { path: PathBuf, episodes: u32 },
 }
 
 impl LiveError {
@@ -135,6 +143,7 @@ impl LiveError {
                 | LiveError::SimUnreachable { .. }
                 | LiveError::Sim(_)
                 | LiveError::SimFaults(_)
+                | LiveError::ResumeFinished { .. }
         )
     }
 }
@@ -143,16 +152,23 @@ impl LiveError {
 pub fn largest_sim_grid() -> u16 {
     let cell = crate::arm::calibration::DEFAULT_CELL_LENGTH;
     (Grid::MIN_SIZE..=Grid::MAX_SIZE)
-        .take_while(|&n| sim_arm(n, cell, FaultRates::default(), 0).is_ok())
+        .take_while(|&n| sim_arm(n, cell, FaultRates::default(), 0, Cell::new(0, 0)).is_ok())
         .last()
         .unwrap_or(Grid::MIN_SIZE)
 }
 
-fn sim_arm(grid: u16, cell_length: f64, faults: FaultRates, seed: u64) -> Result<SimArm, SimError> {
+fn sim_arm(
+    grid: u16,
+    cell_length: f64,
+    faults: FaultRates,
+    seed: u64,
+    cup_cell: Cell,
+) -> Result<SimArm, SimError> {
     let calibration = Calibration::centred_with(grid, cell_length, TOOL_HEIGHT)?;
     let mut sim = SimConfig::new(calibration);
     sim.seed = seed;
     sim.faults = faults;
+    sim.cup_cell = cup_cell;
     SimArm::new(sim)
 }
 
@@ -186,6 +202,81 @@ pub fn build_driver(
     password: impl FnOnce(&str) -> std::io::Result<String>,
 ) -> Result<Driver, LiveError> {
     config.validate()?;
+    start(mode, Session::new(config)?, None, opts, password)
+}
+
+/// A recorded session rebuilt to go on from where its file stops.
+#[derive(Debug)]
+pub struct Resumed {
+    rebuilt: Rebuilt,
+    parent: ParentLink,
+}
+
+impl Resumed {
+    /// Rebuild `path` by re-simulation and extend it by `more_episodes`. A finished session
+    /// needs more episodes; a quit or interrupted one goes on where it stopped.
+    pub fn open(path: &Path, more_episodes: u32) -> Result<Resumed, LiveError> {
+        let mut rebuilt = rebuild(path)?;
+        let episodes = rebuilt.header.config.episodes;
+        if rebuilt.session.is_finished() && more_episodes == 0 {
+            return Err(LiveError::ResumeFinished {
+                path: path.into(),
+                episodes,
+            });
+        }
+        rebuilt.session.extend_episodes(more_episodes);
+        let parent = ParentLink {
+            file: path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            created: rebuilt.header.created.clone(),
+            steps: rebuilt.report.steps,
+            episodes,
+        };
+        Ok(Resumed { rebuilt, parent })
+    }
+
+    /// The session as the file left it (extended).
+    pub fn session(&self) -> &Session {
+        &self.rebuilt.session
+    }
+
+    /// Where the cup must stand when the continued session starts.
+    pub fn cup_cell(&self) -> Cell {
+        self.rebuilt.session.cell()
+    }
+}
+
+/// Continue a recorded session: the same arm choices as [`build_driver`], a new recording that
+/// names its parent and starts with the parent's events.
+pub fn resume_driver(
+    mode: Mode,
+    resumed: Resumed,
+    opts: &LiveOptions,
+    password: impl FnOnce(&str) -> std::io::Result<String>,
+) -> Result<Driver, LiveError> {
+    let Resumed { rebuilt, parent } = resumed;
+    let events = (rebuilt.events, rebuilt.report.steps);
+    start(
+        mode,
+        rebuilt.session,
+        Some((parent, events)),
+        opts,
+        password,
+    )
+}
+
+/// Open the arm with the cup where `session` stands and start the recording (after the
+/// parent's events, for a resumed session).
+fn start(
+    mode: Mode,
+    session: Session,
+    parent: Option<(ParentLink, (Vec<u8>, u64))>,
+    opts: &LiveOptions,
+    password: impl FnOnce(&str) -> std::io::Result<String>,
+) -> Result<Driver, LiveError> {
+    let config = session.config();
     opts.validate()?;
     let cell_length = opts.cell_length;
     let (arm, info): (Option<Box<dyn Arm>>, ArmInfo) = match &opts.arm {
@@ -198,18 +289,22 @@ pub fn build_driver(
                 }
             })?;
             let seed = crate::rng::stream_seed(config.seed, 0, crate::rng::Stream::Faults);
-            let arm =
-                sim_arm(config.grid, cell_length, opts.sim_faults, seed).map_err(|source| {
-                    match source {
-                        SimError::Calibration(_) | SimError::Arm(_) => LiveError::SimUnreachable {
-                            grid: config.grid,
-                            cell_length,
-                            max_grid: largest_sim_grid(),
-                            source,
-                        },
-                        other => LiveError::Sim(other),
-                    }
-                })?;
+            let arm = sim_arm(
+                config.grid,
+                cell_length,
+                opts.sim_faults,
+                seed,
+                session.cell(),
+            )
+            .map_err(|source| match source {
+                SimError::Calibration(_) | SimError::Arm(_) => LiveError::SimUnreachable {
+                    grid: config.grid,
+                    cell_length,
+                    max_grid: largest_sim_grid(),
+                    source,
+                },
+                other => LiveError::Sim(other),
+            })?;
             let mut info = ArmInfo::new(ArmKind::Sim);
             info.calibration = serde_json::to_value(&arm.config().calibration).ok();
             (Some(Box::new(arm)), info)
@@ -247,13 +342,17 @@ pub fn build_driver(
             (Some(Box::new(arm)), info)
         }
     };
-    let header = Header::new(mode.as_str(), config.clone(), info);
-    let recorder = match &opts.recording {
+    let mut header = Header::new(mode.as_str(), config.clone(), info);
+    let (link, events) = parent.unzip();
+    header.parent = link;
+    let mut recorder = match &opts.recording {
         Recording::Off => None,
         Recording::File(path) => Some(Recorder::create(path, &header)?),
         Recording::In(dir) => Some(create_in(dir, &header)?),
     };
-    let session = Session::new(config)?;
+    if let (Some(r), Some((lines, steps))) = (recorder.as_mut(), events) {
+        r.copy_events(&lines, steps);
+    }
     Ok(Driver::new(session, arm, recorder))
 }
 

@@ -7,7 +7,10 @@ use assert_cmd::Command;
 fn settings_that_cannot_serve_are_usage_errors_naming_the_flag() {
     for (args, needle) in [
         (vec!["--max-connections", "0"], "--max-connections"),
-        (vec!["--speed", "-1"], "--speed -1 must be a positive number"),
+        (
+            vec!["--speed", "-1"],
+            "--speed -1 must be a positive number",
+        ),
         (vec!["--speed", "0"], "--speed 0 must be a positive number"),
         (vec!["--cell-length", "-1"], "cell length must be positive"),
         (vec!["--grid", "200"], "reaches grids up to 15"),

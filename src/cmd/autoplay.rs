@@ -121,7 +121,8 @@ pub fn run_headless(mut driver: Driver) -> anyhow::Result<()> {
     }
     driver.set_auto_recover(instant);
     let mut out = std::io::stdout().lock();
-    let mut printed = 0;
+    // A resumed session's earlier episodes were reported when they ran.
+    let mut printed = driver.session().summaries().len();
     let mut trouble = Trouble::default();
     let mut failures_seen = 0;
     let mut last = Instant::now();

@@ -79,6 +79,14 @@ fn table(out: &mut impl Write, rows: &[SessionRow]) -> std::io::Result<()> {
             r.status_text(),
             e(&r.file)
         )?;
+        if let Some(p) = &r.parent {
+            writeln!(
+                out,
+                "    continues {} (its first {} steps are that session's)",
+                e(&p.file),
+                p.steps
+            )?;
+        }
         if let Some(error) = &r.error {
             // Messages escape what they quote from files already.
             writeln!(out, "    {error}")?;

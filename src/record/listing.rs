@@ -44,6 +44,9 @@ pub struct SessionRow {
     /// Why the file is damaged or unreadable.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// The session this one continues (`--resume`) and the steps it took from it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub parent: Option<super::ParentLink>,
 }
 
 impl SessionRow {
@@ -147,6 +150,7 @@ fn row(path: &Path) -> SessionRow {
                 status,
                 damaged_line,
                 error,
+                parent: idx.header.parent.clone(),
             }
         }
         Err(e) => SessionRow {
@@ -167,6 +171,7 @@ fn row(path: &Path) -> SessionRow {
             },
             damaged_line: e.damaged_line(),
             error: Some(e.to_string()),
+            parent: None,
         },
     }
 }

@@ -22,8 +22,8 @@ use serde::{Deserialize, Serialize};
 pub const FORMAT: &str = "amps-lab-session";
 /// The major version this build writes and reads.
 pub const MAJOR: u32 = 1;
-/// The minor version this build writes. 1.1 adds the `label-undone` input; a 1.0 file means
-/// what it always meant (docs/conventions.md).
+/// The minor version this build writes. 1.1 adds the `label-undone` input and the header's
+/// `parent` of a resumed session; a 1.0 file means what it always meant (docs/conventions.md).
 pub const MINOR: u32 = 1;
 
 /// The first line of a session file.
@@ -41,6 +41,22 @@ pub struct Header {
     /// Profile, every parameter, algorithm, teacher, attention, seed and run.
     pub config: SessionConfig,
     pub arm: ArmInfo,
+    /// The session this one continues (`--resume`), whose events it starts with.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<ParentLink>,
+}
+
+/// Where a continued session came from: its events up to `steps` are the parent's.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ParentLink {
+    /// The parent's file name (in the same folder, as recorded).
+    pub file: String,
+    /// The parent header's `created`.
+    pub created: String,
+    /// Steps the parent had recorded.
+    pub steps: u64,
+    /// Episodes the parent was to run (the continuation may run more).
+    pub episodes: u32,
 }
 
 /// The arm a session ran on. Never holds a credential.
@@ -76,6 +92,7 @@ impl Header {
             created: utc_timestamp(std::time::SystemTime::now()),
             config,
             arm,
+            parent: None,
         }
     }
 }

@@ -6,7 +6,7 @@
 //! (or was written by another version) is parsed and compared field by field.
 
 use super::reader::{Content, ReadError, SessionReader, parse_event};
-use super::{EndRecord, Event, StepFailed, escape_controls, is_encoding_of, shown};
+use super::{EndRecord, Event, Header, StepFailed, escape_controls, is_encoding_of, shown};
 use crate::session::Session;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -53,6 +53,43 @@ impl VerifyError {
 
 /// Verify one session file.
 pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
+    replay(path, |_| {}).map(|(_, _, report)| report)
+}
+
+/// A recorded session rebuilt by the re-simulation `--verify` runs: the learner exactly as it
+/// stood after the file's last event, ready to go on.
+#[derive(Debug)]
+pub struct Rebuilt {
+    pub header: Header,
+    pub session: Session,
+    pub report: VerifyReport,
+    /// Every event line but the `end`, each with its newline: a continued file starts with
+    /// them, so that it verifies and replays on its own.
+    pub events: Vec<u8>,
+}
+
+/// Rebuild the session a file recorded; the file must verify (a truncated last line is left
+/// out, as `--verify` leaves it out).
+pub fn rebuild(path: &Path) -> Result<Rebuilt, VerifyError> {
+    let mut events = Vec::new();
+    let (header, session, report) = replay(path, |line| {
+        events.extend_from_slice(line);
+        events.push(b'\n');
+    })?;
+    Ok(Rebuilt {
+        header,
+        session,
+        report,
+        events,
+    })
+}
+
+/// Re-run the file's session, handing every event line but the `end` to `keep` once it is
+/// checked.
+fn replay(
+    path: &Path,
+    mut keep: impl FnMut(&[u8]),
+) -> Result<(Header, Session, VerifyReport), VerifyError> {
     let mut reader = SessionReader::open(path)?;
     let mut session =
         Session::new(reader.header().config.clone()).map_err(|e| VerifyError::Config {
@@ -145,14 +182,16 @@ pub fn verify(path: &Path) -> Result<VerifyReport, VerifyError> {
             Content::Event(Event::End(end)) => {
                 check_end(&session, end).map_err(|what| mismatch(&session, line, what))?;
                 report.incomplete = false;
+                continue;
             }
             // Arm states and faults are given, not recomputed (the reader checked their
             // place); unknown kinds come from newer minor versions.
             Content::Event(Event::Arm(_) | Event::ArmFault(_)) | Content::Unknown => {}
         }
+        keep(raw.bytes);
     }
     report.truncated_line = reader.truncated();
-    Ok(report)
+    Ok((reader.header().clone(), session, report))
 }
 
 /// The end event's totals against the run's (the reader checked its step count).

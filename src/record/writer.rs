@@ -152,6 +152,21 @@ impl Recorder {
         })
     }
 
+    /// Append whole event lines another recording checked (a resumed session's parent), each
+    /// with its newline, in one write.
+    pub fn copy_events(&mut self, lines: &[u8], steps: u64) {
+        if lines.is_empty() {
+            return;
+        }
+        self.buf.clear();
+        self.buf.extend_from_slice(lines);
+        let events = lines.iter().filter(|&&b| b == b'\n').count() as u64;
+        if self.write_line() {
+            self.events += events - 1;
+            self.steps += steps;
+        }
+    }
+
     /// Append one event. After a failure further events are dropped; see [`Recorder::status`].
     pub fn write(&mut self, event: &Event) {
         self.buf.clear();

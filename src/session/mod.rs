@@ -140,6 +140,10 @@ impl Session {
     pub fn tau(&self) -> f64 {
         self.tau
     }
+    /// Run `more` episodes beyond the configured ones (a resumed session extended).
+    pub fn extend_episodes(&mut self, more: u32) {
+        self.config.episodes = self.config.episodes.saturating_add(more);
+    }
     pub fn is_finished(&self) -> bool {
         self.episode >= self.config.episodes
     }

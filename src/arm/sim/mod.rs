@@ -65,6 +65,8 @@ pub struct SimConfig {
     pub instant: bool,
     pub faults: FaultRates,
     pub seed: u64,
+    /// Where the cup stands at the start: the start cell, or a resumed episode's cell.
+    pub cup_cell: Cell,
 }
 
 impl SimConfig {
@@ -80,6 +82,7 @@ impl SimConfig {
             instant: false,
             faults: FaultRates::default(),
             seed: 0,
+            cup_cell: Cell::new(0, 0),
         }
     }
 }
@@ -170,7 +173,7 @@ impl SimArm {
             ..cal.clone()
         };
         lifted.solve_grid()?;
-        let [x, y] = cal.table_xy(0.0, 0.0);
+        let [x, y] = cal.table_xy(f64::from(cfg.cup_cell.row), f64::from(cfg.cup_cell.col));
         Ok(SimArm {
             rng: Pcg64Mcg::seed_from_u64(cfg.seed),
             cfg,
