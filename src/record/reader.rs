@@ -3,7 +3,7 @@
 //!
 //! Every line is checked as it is read: it must be an event (a cut-off **last** line is what a
 //! crash leaves and only stops the reading), and the events must follow the order the recorder
-//! writes them in (see [`Sequence`](super::sequence::Sequence)). Anything else is [`ReadError::Damaged`], naming the line.
+//! writes them in (see [`Sequence`]). Anything else is [`ReadError::Damaged`], naming the line.
 //! Errors name the file, and whatever they quote from it has its control characters escaped.
 
 use super::lines::{LineError, Lines, MAX_LINE};

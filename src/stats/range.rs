@@ -120,8 +120,8 @@ impl StudentizedRange {
     /// Newton's method on the logarithm of the smaller tail against `ln q`, so that `p` close
     /// to 1 is solved against `1 − p` given exactly, not against a CDF that has rounded to 1;
     /// the density comes from the same integral as the tail. The iterates start from the
-    /// Bonferroni bound and run on cheaper [`DRAFT`] integrals until they settle, then take
-    /// [`FULL`] steps: Newton converges quadratically, so the last full step is accurate to
+    /// Bonferroni bound and run on cheaper `DRAFT` integrals until they settle, then take
+    /// `FULL` steps: Newton converges quadratically, so the last full step is accurate to
     /// about the square of its length.
     pub fn quantile(&self, p: f64) -> Result<f64, StatsError> {
         check_probability(p)?;

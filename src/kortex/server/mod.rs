@@ -3,9 +3,9 @@
 //! Kinova's kortex_api 2.6 (TCP port 10000): see docs/kortex.md for what it serves.
 //!
 //! One thread accepts connections, one thread per connection reads requests and answers them
-//! ([`protocol`]), one thread answers UDP peers (when [`ServerConfig::udp`] is set, as Kinova's
-//! real-time port 10001 is), and one ticker thread advances the simulated arm ([`plant`]) and the job
-//! it executes ([`robot`]) in real time, sending the notifications.
+//! (`protocol`), one thread answers UDP peers (when [`ServerConfig::udp`] is set, as Kinova's
+//! real-time port 10001 is), and one ticker thread advances the simulated arm (`plant`) and the job
+//! it executes (`robot`) in real time, sending the notifications.
 //!
 //! No silence where a real robot answers, and no slot held for nothing: a connection beyond
 //! [`ServerConfig::max_connections`] is reset at once (the client's first call fails instead
