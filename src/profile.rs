@@ -271,6 +271,10 @@ impl Profile {
         if let Some((field, _)) = finite.iter().find(|(_, v)| !v.is_finite()) {
             return bad(field, "must be a finite number");
         }
+        // Returns are summed over episodes and runs: beyond this the means overflow to ±inf.
+        if self.timeout_penalty.abs() > 1e9 {
+            return bad("timeout-penalty", "must be within ±1e9");
+        }
         if !(0.0..=1.0).contains(&self.alpha) {
             return bad("alpha", "must be in [0, 1]");
         }
@@ -356,6 +360,12 @@ mod tests {
             ..Profile::paper()
         };
         assert_eq!(p.validate().unwrap_err().field, "tau-min");
+        // Large enough to overflow the summed returns into "mean return inf".
+        let p = Profile {
+            timeout_penalty: -1e308,
+            ..Profile::paper()
+        };
+        assert_eq!(p.validate().unwrap_err().field, "timeout-penalty");
     }
 }
 
