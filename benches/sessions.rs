@@ -1,7 +1,9 @@
-//! Session files: what recording adds per step, and how fast a recording verifies.
+//! Session files: what recording adds per step, how fast a recording verifies and a session
+//! resumes, and how soon a headless run stops on SIGINT with its file finalised.
 
 use amps_lab::driver::Driver;
 use amps_lab::learner::Algorithm;
+use amps_lab::live::Resumed;
 use amps_lab::profile::Profile;
 use amps_lab::record::verify::verify;
 use amps_lab::record::writer::Recorder;
@@ -79,5 +81,75 @@ fn verification(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, recording, verification);
+/// `--resume`'s rebuild of a 100,000-step session (the target is under a second).
+fn resumption(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("resume.jsonl");
+    // Paper episodes end early once learnt: enough of them for 100,000 steps.
+    let mut episodes = 2_500;
+    while record(&path, episodes) < 100_000 {
+        std::fs::remove_file(&path).unwrap();
+        episodes *= 2;
+    }
+    let steps = verify(&path).unwrap().steps;
+    let mut g = c.benchmark_group("resume");
+    g.throughput(Throughput::Elements(steps));
+    g.sample_size(10);
+    g.bench_function(format!("rebuild {steps} steps"), |b| {
+        b.iter(|| Resumed::open(&path, 1).unwrap())
+    });
+    g.finish();
+}
+
+/// From SIGINT to the exit of `autoplay --headless` with its recording finalised (the target
+/// is 100 ms). Measures the real binary, mid-run.
+fn interruption(c: &mut Criterion) {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    use std::time::Instant;
+    let dir = tempfile::tempdir().unwrap();
+    let mut g = c.benchmark_group("interrupt");
+    g.sample_size(10);
+    g.bench_function("SIGINT to exit, headless autoplay", |b| {
+        b.iter_custom(|iters| {
+            let mut total = Duration::ZERO;
+            for _ in 0..iters {
+                let mut child = Command::new(env!("CARGO_BIN_EXE_amps-lab"))
+                    .args([
+                        "autoplay",
+                        "--headless",
+                        "--arm",
+                        "none",
+                        "--episodes",
+                        "100000000",
+                    ])
+                    .arg("--sessions-dir")
+                    .arg(dir.path())
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::null())
+                    .spawn()
+                    .unwrap();
+                // Running: it has printed its first episode.
+                let mut out = BufReader::new(child.stdout.take().unwrap());
+                out.read_line(&mut String::new()).unwrap();
+                let drain =
+                    std::thread::spawn(move || std::io::copy(&mut out, &mut std::io::sink()));
+                // Timed from when `kill` has delivered the signal.
+                let kill = Command::new("kill")
+                    .args(["-INT", &child.id().to_string()])
+                    .status()
+                    .unwrap();
+                assert!(kill.success());
+                let sent = Instant::now();
+                child.wait().unwrap();
+                total += sent.elapsed();
+                drain.join().unwrap().unwrap();
+            }
+            total
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, recording, verification, resumption, interruption);
 criterion_main!(benches);
