@@ -7,15 +7,17 @@ use super::config::UserConfig;
 use crate::arm::calibration::DEFAULT_CELL_LENGTH;
 use crate::arm::sim::FaultRates;
 use crate::attention::AttentionSchedule;
+use crate::experiment::{ExperimentSpec, set_session};
 use crate::learner::Algorithm;
 use crate::live::{ArmSpec, LiveOptions, Recording};
-use crate::profile::Profile;
+use crate::profile::{Profile, SetError, split_assignment};
 use crate::session::{AttentionControl, SessionConfig};
-use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid};
+use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS, Grid, auto_max_steps};
 use crate::teacher::Teacher;
 use std::path::PathBuf;
 
-/// What the learner does: the profile and the task.
+/// What the learner does: the profile and the task, for every command that makes sessions.
+/// The algorithm (or algorithms) each command declares itself.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
     /// `paper`, `seed-code`, or a TOML profile file (see README).
@@ -42,17 +44,18 @@ pub struct RunArgs {
         value_parser = clap::value_parser!(u32).range(1..)
     )]
     pub episodes: u32,
-    /// Steps at most per episode.
+    /// Steps at most per episode: a number, or `auto` (6 × grid − 2: 40 on 7×7; resolved
+    /// against --grid).
     #[arg(
         long,
-        value_name = "N",
-        default_value_t = DEFAULT_MAX_STEPS,
+        value_name = "N|auto",
+        default_value_t = MaxSteps::Steps(DEFAULT_MAX_STEPS),
         allow_negative_numbers = true,
-        value_parser = clap::value_parser!(u32).range(1..)
+        value_parser = parse_max_steps
     )]
-    pub max_steps: u32,
+    pub max_steps: MaxSteps,
     /// Who labels automatically: oracle, noisy-oracle[:C], seed-rule, none (default: the
-    /// profile's). In `teach` the teacher is you.
+    /// profile's: oracle for paper, seed-rule for seed-code). In `teach` the teacher is you.
     #[arg(long, value_name = "T")]
     pub teacher: Option<Teacher>,
     /// paper, seed-code, always, never, p=PROB (per step), or episode ranges counted from 1,
@@ -60,54 +63,152 @@ pub struct RunArgs {
     /// starts on.
     #[arg(long, value_name = "S")]
     pub attention: Option<AttentionSchedule>,
+    /// Set a profile field or run parameter, VALUE as TOML (repeatable, applied in order after
+    /// the other flags): `--set alpha=0.3 --set 'teacher={kind="oracle"}'`.
+    #[arg(long = "set", value_name = "FIELD=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// `--max-steps`: a number of steps, or `auto` (resolved against the grid).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MaxSteps {
+    Steps(u32),
+    Auto,
+}
+
+impl std::fmt::Display for MaxSteps {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MaxSteps::Steps(n) => write!(f, "{n}"),
+            MaxSteps::Auto => f.write_str("auto"),
+        }
+    }
+}
+
+fn parse_max_steps(s: &str) -> Result<MaxSteps, String> {
+    if s == "auto" {
+        return Ok(MaxSteps::Auto);
+    }
+    match s.parse::<u32>() {
+        Ok(n) if n >= 1 => Ok(MaxSteps::Steps(n)),
+        _ => Err(format!(
+            "'{s}' is not a step limit (a number from 1, or auto)"
+        )),
+    }
 }
 
 impl RunArgs {
-    /// The profile the flags name.
-    pub fn profile(&self) -> Result<Profile, UsageError> {
-        Profile::load(&self.profile).map_err(|e| UsageError::new(e.to_string()))
-    }
-
-    /// The session these flags describe, for one algorithm; `teacher` overrides the flag and
-    /// the profile (the human in `teach`).
+    /// The session these flags describe, for one algorithm: the flags, then each `--set` in
+    /// order; `teacher` overrides both (the human in `teach`).
     pub fn config(
         &self,
         algorithm: Algorithm,
         control: AttentionControl,
         teacher: Option<Teacher>,
     ) -> Result<SessionConfig, UsageError> {
-        let profile = self.profile()?;
-        // A profile's schedule may outlast a shorter run; a range typed here is meant for it.
-        if let Some(e) = self
-            .attention
-            .as_ref()
-            .and_then(|a| a.beyond(self.episodes))
-        {
-            return Err(UsageError::new(format!(
-                "--attention names episode {e}, but the run has {} episodes",
-                self.episodes
-            )));
+        let mut config = self.flags()?;
+        for (field, value) in self.assignments()? {
+            set_session(&mut config, field, value).map_err(set_error)?;
         }
-        let config = SessionConfig {
-            attention: self
-                .attention
-                .clone()
-                .unwrap_or_else(|| profile.attention.clone()),
-            attention_control: control,
-            algorithm,
-            grid: self.grid,
-            episodes: self.episodes,
-            max_steps: self.max_steps,
-            teacher: teacher.or(self.teacher).unwrap_or(profile.teacher),
-            seed: self.seed,
-            run: 0,
-            profile,
-        };
+        self.check_attention(&config)?;
+        config.algorithm = algorithm;
+        config.attention_control = control;
+        if let Some(t) = teacher {
+            config.teacher = t;
+        }
         config
             .validate()
             .map_err(|e| UsageError::new(e.to_string()))?;
         Ok(config)
     }
+
+    /// The experiment these flags describe around `algorithms` and `runs`: the flags, then
+    /// each `--set` in order (which may also set `algorithms` and `runs`).
+    pub fn spec(
+        &self,
+        algorithms: Vec<Algorithm>,
+        runs: u32,
+    ) -> Result<ExperimentSpec, UsageError> {
+        let mut spec = ExperimentSpec {
+            base: self.flags()?,
+            algorithms,
+            runs,
+        };
+        for (field, value) in self.assignments()? {
+            spec.set(field, value).map_err(set_error)?;
+        }
+        self.check_attention(&spec.base)?;
+        spec.validate()
+            .map_err(|e| UsageError::new(e.to_string()))?;
+        Ok(spec)
+    }
+
+    /// Whether the flags name a teacher, by `--teacher` or `--set teacher=…`.
+    pub fn names_teacher(&self) -> bool {
+        self.teacher.is_some() || self.sets("teacher")
+    }
+
+    /// Whether a `--set` names `field`.
+    fn sets(&self, field: &str) -> bool {
+        self.set
+            .iter()
+            .any(|s| split_assignment(s).is_ok_and(|(f, _)| f == field))
+    }
+
+    /// The profile with the flags applied (`teacher` and `attention` to the session and the
+    /// profile alike, as `--set` does).
+    fn flags(&self) -> Result<SessionConfig, UsageError> {
+        let profile = Profile::load(&self.profile).map_err(|e| UsageError::new(e.to_string()))?;
+        let mut config = SessionConfig::new(profile, Algorithm::Amps);
+        config.grid = self.grid;
+        config.episodes = self.episodes;
+        config.seed = self.seed;
+        config.max_steps = match self.max_steps {
+            MaxSteps::Steps(n) => n,
+            MaxSteps::Auto => auto_max_steps(self.grid),
+        };
+        if let Some(t) = self.teacher {
+            config.teacher = t;
+            config.profile.teacher = t;
+        }
+        if let Some(a) = &self.attention {
+            config.attention = a.clone();
+            config.profile.attention = a.clone();
+        }
+        Ok(config)
+    }
+
+    /// Each `--set` split into its field and value.
+    fn assignments(&self) -> Result<Vec<(&str, &str)>, UsageError> {
+        self.set
+            .iter()
+            .map(|s| split_assignment(s).map_err(|e| UsageError::new(format!("--set: {e}"))))
+            .collect()
+    }
+
+    /// A profile's schedule may outlast a shorter run; a schedule typed here (`--attention`,
+    /// `--set attention=…`) is meant for it.
+    fn check_attention(&self, config: &SessionConfig) -> Result<(), UsageError> {
+        let flag = if self.sets("attention") {
+            "--set attention"
+        } else if self.attention.is_some() {
+            "--attention"
+        } else {
+            return Ok(());
+        };
+        match config.attention.beyond(config.episodes) {
+            Some(e) => Err(UsageError::new(format!(
+                "{flag} names episode {e}, but the run has {} episodes",
+                config.episodes
+            ))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// A `--set` that cannot be applied, as a usage error.
+fn set_error(e: SetError) -> UsageError {
+    UsageError::new(format!("--set: {e}"))
 }
 
 /// How a live session meets the world: the arm and the recording.
@@ -336,6 +437,69 @@ impl LiveConsoleArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(clap::Parser)]
+    struct Run {
+        #[command(flatten)]
+        run: RunArgs,
+    }
+
+    fn run_args(args: &[&str]) -> RunArgs {
+        use clap::Parser as _;
+        Run::try_parse_from(std::iter::once("amps-lab").chain(args.iter().copied()))
+            .unwrap()
+            .run
+    }
+
+    #[test]
+    fn live_sessions_and_experiments_resolve_the_flags_alike() {
+        let args = run_args(&[
+            "--profile",
+            "seed-code",
+            "--grid",
+            "12",
+            "--max-steps",
+            "auto",
+            "--teacher",
+            "oracle",
+            "--set",
+            "alpha=0.3",
+            "--set",
+            "episodes=8",
+            "--attention",
+            "1-2",
+        ]);
+        let live = args
+            .config(Algorithm::Amps, AttentionControl::Schedule, None)
+            .unwrap();
+        assert_eq!((live.grid, live.max_steps, live.episodes), (12, 70, 8));
+        assert_eq!((live.profile.alpha, live.teacher), (0.3, Teacher::Oracle));
+        let spec = args.spec(vec![Algorithm::Amps], 3).unwrap();
+        assert_eq!(spec.session(Algorithm::Amps, 0), live);
+        // `runs` and `algorithms` belong to experiments; a live session lists what it takes.
+        let e = run_args(&["--set", "runs=3"])
+            .config(Algorithm::Amps, AttentionControl::Schedule, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'runs'") && e.contains("max-steps, seed, alpha"),
+            "{e}"
+        );
+        assert!(!e.contains("algorithms"), "{e}");
+        assert_eq!(
+            run_args(&["--set", "runs=3"])
+                .spec(vec![Algorithm::Amps], 1)
+                .unwrap()
+                .runs,
+            3
+        );
+        // A schedule typed here is checked against the run as set.
+        let e = run_args(&["--attention", "9-10", "--set", "episodes=8"])
+            .spec(vec![Algorithm::Amps], 1)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "--attention names episode 9, but the run has 8 episodes");
+    }
 
     #[test]
     fn fault_rates_take_the_documented_form() {

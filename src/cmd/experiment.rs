@@ -1,13 +1,12 @@
 //! `amps-lab experiment`: run, print the table and the statistics, write the files.
 
 use crate::cmd::UsageError;
+use crate::cmd::args::RunArgs;
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
 };
 use crate::experiment::plot::render_svg;
 use crate::experiment::{ExperimentSpec, parse_algorithms, run_all, summarise};
-use crate::profile::{Profile, split_assignment};
-use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -15,37 +14,14 @@ use std::path::{Path, PathBuf};
 /// Headless batch runs that reproduce the paper's table and figure, and go past them.
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
-    /// `paper`, `seed-code`, or a TOML profile file (see README).
-    #[arg(long, default_value = "paper")]
-    pub profile: String,
-    /// Set a profile field or run parameter, VALUE as TOML (repeatable, applied in order after
-    /// the other flags): `--set selection=sample --set 'teacher={kind="oracle"}'`.
-    #[arg(long = "set", value_name = "FIELD=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub run: RunArgs,
     /// Comma-separated: q-learning, policy-shaping, amps, best-action, similarity.
     #[arg(long, default_value = "amps,best-action,similarity")]
     pub algorithms: String,
     /// Independent runs per algorithm.
     #[arg(long, default_value_t = 15)]
     pub runs: u32,
-    #[arg(long, default_value_t = DEFAULT_EPISODES)]
-    pub episodes: u32,
-    /// A number, or `auto` (6 × grid − 2: 40 on 7×7; resolved against --grid).
-    #[arg(long, default_value_t = DEFAULT_MAX_STEPS.to_string())]
-    pub max_steps: String,
-    /// Grid side length.
-    #[arg(long, default_value_t = DEFAULT_GRID)]
-    pub grid: u16,
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// oracle, noisy-oracle[:C], seed-rule, none (default: the profile's: oracle for paper,
-    /// seed-rule for seed-code).
-    #[arg(long)]
-    pub teacher: Option<String>,
-    /// paper, seed-code, always, never, p=PROB, or episode ranges counted from 1 like 1-5,21-26
-    /// (default: the profile's).
-    #[arg(long)]
-    pub attention: Option<String>,
     /// Worker threads (0 = every core). Results are identical for any value.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -58,33 +34,11 @@ pub struct ExperimentArgs {
 }
 
 impl ExperimentArgs {
-    /// The flags, then each `--set` in order.
+    /// The run arguments around the algorithms and the runs.
     fn spec(&self) -> Result<ExperimentSpec, UsageError> {
-        let usage = |e: String| UsageError::new(e);
-        let profile = Profile::load(&self.profile).map_err(|e| usage(e.to_string()))?;
-        let mut spec = ExperimentSpec::paper(profile);
-        spec.algorithms =
-            parse_algorithms(&self.algorithms).map_err(|e| usage(format!("--algorithms: {e}")))?;
-        spec.runs = self.runs;
-        spec.base.episodes = self.episodes;
-        spec.base.grid = self.grid;
-        spec.base.seed = self.seed;
-        // Flags first, so `auto` sees the grid flag; then each `--set` in order.
-        let mut assignments: Vec<(&str, &str)> = vec![("max-steps", &self.max_steps)];
-        if let Some(t) = &self.teacher {
-            assignments.push(("teacher", t));
-        }
-        if let Some(a) = &self.attention {
-            assignments.push(("attention", a));
-        }
-        for s in &self.set {
-            assignments.push(split_assignment(s).map_err(|e| usage(format!("--set: {e}")))?);
-        }
-        for (field, value) in assignments {
-            spec.set(field, value).map_err(|e| usage(e.to_string()))?;
-        }
-        spec.validate().map_err(|e| usage(e.to_string()))?;
-        Ok(spec)
+        let algorithms = parse_algorithms(&self.algorithms)
+            .map_err(|e| UsageError::new(format!("--algorithms: {e}")))?;
+        self.run.spec(algorithms, self.runs)
     }
 }
 

@@ -36,9 +36,9 @@ struct Resolved {
 
 impl Args {
     fn resolve(&self, config: &UserConfig) -> anyhow::Result<Resolved> {
-        if self.run.teacher.is_some() {
+        if self.run.names_teacher() {
             return Err(UsageError::new(
-                "--teacher: in teach the teacher is you (press o to let the oracle label for a while)",
+                "--teacher, --set teacher: in teach the teacher is you (press o to let the oracle label for a while)",
             )
             .into());
         }

@@ -26,16 +26,63 @@ pub struct ExperimentSpec {
     pub runs: u32,
 }
 
-/// The run parameters `--set` and a sweep's factors can change besides the profile's fields.
-pub const RUN_PARAMETERS: [&str; 7] = [
-    "algorithms",
-    "runs",
-    "grid",
-    "episodes",
-    "max-steps",
-    "seed",
-    "attention",
-];
+/// The session parameters `--set` can change besides the profile's fields (`teacher` and
+/// `attention` among them), on every command that makes sessions.
+pub const SESSION_PARAMETERS: [&str; 4] = ["grid", "episodes", "max-steps", "seed"];
+
+/// The run parameters an experiment has besides the session parameters; `--set` and a sweep's
+/// factors can change both, and the profile's fields.
+pub const EXPERIMENT_PARAMETERS: [&str; 2] = ["algorithms", "runs"];
+
+/// `--set FIELD=VALUE` on one session: a session parameter ([`SESSION_PARAMETERS`];
+/// `max-steps` also takes `auto`, resolved against the grid as set so far) or a profile field
+/// (`teacher` and `attention` set the session's and the profile's alike). Nothing changes on
+/// an error; an unknown field's error lists the valid ones.
+pub fn set_session(config: &mut SessionConfig, field: &str, value: &str) -> Result<(), SetError> {
+    let bad = |message: String| SetError::BadValue {
+        field: field.to_string(),
+        message,
+    };
+    let number = |what: &str| -> Result<u64, SetError> {
+        match toml_value(value) {
+            toml::Value::Integer(n) if n >= 0 => Ok(n as u64),
+            _ => Err(bad(format!("'{value}' is not {what}"))),
+        }
+    };
+    let fits = |n: u64| -> Result<u32, SetError> {
+        u32::try_from(n).map_err(|_| bad(format!("{n} is too large")))
+    };
+    match field {
+        "grid" => {
+            config.grid = u16::try_from(number("a grid side")?)
+                .map_err(|_| bad(format!("'{value}' is too large a grid")))?;
+        }
+        "episodes" => config.episodes = fits(number("a number of episodes")?)?,
+        "max-steps" if matches!(toml_value(value), toml::Value::String(s) if s == "auto") => {
+            config.max_steps = auto_max_steps(config.grid);
+        }
+        "max-steps" => config.max_steps = fits(number("a step limit or auto")?)?,
+        "seed" => config.seed = number("a seed")?,
+        _ => {
+            let mut profile = config.profile.clone();
+            profile.set(field, value).map_err(|e| match e {
+                SetError::UnknownField { field, valid } => SetError::UnknownField {
+                    field,
+                    valid: format!("{}, {valid}", SESSION_PARAMETERS.join(", ")),
+                },
+                other => other,
+            })?;
+            if field == "teacher" {
+                config.teacher = profile.teacher;
+            }
+            if field == "attention" {
+                config.attention = profile.attention.clone();
+            }
+            config.profile = profile;
+        }
+    }
+    Ok(())
+}
 
 impl ExperimentSpec {
     /// The paper's experiment under `profile`: AMPS, Best Action and Similarity, 15 runs of 50
@@ -67,53 +114,29 @@ impl ExperimentSpec {
         &self.base.profile.name
     }
 
-    /// `--set FIELD=VALUE` on a run parameter ([`RUN_PARAMETERS`]; `max-steps` also takes
-    /// `auto`, resolved against the grid as set so far) or a profile field (`teacher` and
-    /// `attention` set the run's and the profile's alike). Nothing changes on an error.
+    /// `--set FIELD=VALUE` on a run parameter ([`EXPERIMENT_PARAMETERS`]) or, as
+    /// [`set_session`], on the base. Nothing changes on an error.
     pub fn set(&mut self, field: &str, value: &str) -> Result<(), SetError> {
         let bad = |message: String| SetError::BadValue {
             field: field.to_string(),
             message,
         };
-        let number = |what: &str| -> Result<u64, SetError> {
-            match toml_value(value) {
-                toml::Value::Integer(n) if n >= 0 => Ok(n as u64),
-                _ => Err(bad(format!("'{value}' is not {what}"))),
-            }
-        };
-        let fits = |n: u64| -> Result<u32, SetError> {
-            u32::try_from(n).map_err(|_| bad(format!("{n} is too large")))
-        };
         match field {
             "algorithms" => self.algorithms = parse_algorithms(value).map_err(bad)?,
-            "runs" => self.runs = fits(number("a number of runs")?)?,
-            "grid" => {
-                self.base.grid = u16::try_from(number("a grid side")?)
-                    .map_err(|_| bad(format!("'{value}' is too large a grid")))?;
-            }
-            "episodes" => self.base.episodes = fits(number("a number of episodes")?)?,
-            "max-steps" if matches!(toml_value(value), toml::Value::String(s) if s == "auto") => {
-                self.base.max_steps = auto_max_steps(self.base.grid);
-            }
-            "max-steps" => self.base.max_steps = fits(number("a step limit or auto")?)?,
-            "seed" => self.base.seed = number("a seed")?,
-            _ => {
-                let mut profile = self.base.profile.clone();
-                profile.set(field, value).map_err(|e| match e {
-                    SetError::UnknownField { field, valid } => SetError::UnknownField {
-                        field,
-                        valid: format!("{}, {valid}", RUN_PARAMETERS.join(", ")),
-                    },
-                    other => other,
-                })?;
-                if field == "teacher" {
-                    self.base.teacher = profile.teacher;
+            "runs" => {
+                self.runs = match toml_value(value) {
+                    toml::Value::Integer(n) => u32::try_from(n)
+                        .map_err(|_| bad(format!("'{value}' is not a number of runs")))?,
+                    _ => return Err(bad(format!("'{value}' is not a number of runs"))),
                 }
-                if field == "attention" {
-                    self.base.attention = profile.attention.clone();
-                }
-                self.base.profile = profile;
             }
+            _ => set_session(&mut self.base, field, value).map_err(|e| match e {
+                SetError::UnknownField { field, valid } => SetError::UnknownField {
+                    field,
+                    valid: format!("{}, {valid}", EXPERIMENT_PARAMETERS.join(", ")),
+                },
+                other => other,
+            })?,
         }
         Ok(())
     }
