@@ -229,3 +229,96 @@ fn sessions_lists_the_shipped_examples() {
     );
     assert!(rows.iter().all(|r| r["status"] == "finished"));
 }
+
+/// The recorded header's session configuration of the one session file in `dir`.
+fn recorded_config(dir: &Path) -> serde_json::Value {
+    let files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    header["config"].clone()
+}
+
+#[test]
+fn set_reaches_autoplay_and_its_recording() {
+    let out = amps()
+        .args(["autoplay", "--headless", "--no-record"])
+        .args(["--set", "alpha=0.5", "--episodes", "2"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("episode")).count(),
+        2,
+        "{text}"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    amps()
+        .args(["autoplay", "--headless", "--episodes", "2", "--grid", "5"])
+        .args([
+            "--set",
+            "alpha=0.5",
+            "--set",
+            "max-steps=auto",
+            "--set",
+            "seed=7",
+        ])
+        .arg("--sessions-dir")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let config = recorded_config(dir.path());
+    assert_eq!(config["profile"]["alpha"], 0.5);
+    assert_eq!(
+        (&config["max-steps"], &config["seed"]),
+        (&28.into(), &7.into())
+    );
+}
+
+#[test]
+fn a_bad_set_on_a_live_command_names_the_field_and_lists_the_valid_ones() {
+    for needle in [
+        "unknown field 'nosuch'",
+        "grid, episodes, max-steps, seed",
+        "alpha",
+    ] {
+        fails(
+            &["autoplay", "--headless", "--no-record", "--set", "nosuch=1"],
+            2,
+            needle,
+        );
+    }
+    // An experiment's run parameters are not a live session's.
+    fails(
+        &["autoplay", "--headless", "--no-record", "--set", "runs=3"],
+        2,
+        "unknown field 'runs'",
+    );
+    fails(
+        &["autoplay", "--headless", "--no-record", "--set", "alpha=2"],
+        2,
+        "alpha",
+    );
+    if cfg!(feature = "tui") {
+        fails(
+            &["teach", "--no-record", "--set", "teacher=oracle"],
+            2,
+            "the teacher is you",
+        );
+    }
+    // `auto` is accepted everywhere a step limit is.
+    amps()
+        .args(["autoplay", "--headless", "--no-record", "--episodes", "1"])
+        .args(["--max-steps", "auto"])
+        .assert()
+        .success();
+}
