@@ -1,7 +1,7 @@
 //! The `amps-lab` command: parse the command line, run it, and turn the outcome into an exit
 //! code (docs/conventions.md). Everything else is in the command layer, `amps_lab::cmd`.
 
-use amps_lab::cmd::{Cli, Outcome, UsageError, run};
+use amps_lab::cmd::{Cli, Interrupted, Outcome, UsageError, run};
 use clap::Parser as _;
 use std::io::Write as _;
 use std::process::ExitCode;
@@ -29,6 +29,8 @@ fn main() -> ExitCode {
             let _ = writeln!(std::io::stderr(), "amps-lab: {}", message(&e));
             if e.downcast_ref::<UsageError>().is_some() {
                 ExitCode::from(2)
+            } else if e.downcast_ref::<Interrupted>().is_some() {
+                ExitCode::from(130)
             } else {
                 ExitCode::FAILURE
             }

@@ -322,3 +322,128 @@ fn a_bad_set_on_a_live_command_names_the_field_and_lists_the_valid_ones() {
         .assert()
         .success();
 }
+
+/// The names in a folder, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn a_bad_out_fails_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("results");
+    std::fs::write(&file, "a file").unwrap();
+    // A run this long would take hours: the error comes first.
+    let out = amps()
+        .args(["experiment", "--runs", "100000", "--out"])
+        .arg(&file)
+        .timeout(std::time::Duration::from_secs(20))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("is not a folder"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "a file");
+    // As root a read-only folder is writable anyway; for anyone else it is refused up front.
+    let locked = dir.path().join("locked");
+    std::fs::create_dir(&locked).unwrap();
+    std::fs::write(locked.join("summary.json"), "old").unwrap();
+    let mut perms = std::fs::metadata(&locked).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&locked, perms.clone()).unwrap();
+    if std::fs::write(locked.join("probe"), "").is_err() {
+        let out = amps()
+            .args(["experiment", "--runs", "100000", "--out"])
+            .arg(&locked)
+            .timeout(std::time::Duration::from_secs(20))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("cannot write in"), "{err}");
+        assert_eq!(names(&locked), ["summary.json"]);
+    }
+    #[allow(clippy::permissions_set_readonly_false)]
+    perms.set_readonly(false);
+    std::fs::set_permissions(&locked, perms).unwrap();
+}
+
+#[test]
+fn old_results_are_replaced_whole_or_left_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path();
+    std::fs::write(results.join("summary.json"), "old").unwrap();
+    // A file that cannot be put in place (here a folder in its way) fails the whole write.
+    std::fs::create_dir(results.join("learning-curves.svg")).unwrap();
+    let run = || {
+        amps()
+            .args(["experiment", "--runs", "2", "--episodes", "3", "--out"])
+            .arg(results)
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("learning-curves.svg"), "{err}");
+    assert_eq!(names(results), ["learning-curves.svg", "summary.json"]);
+    assert_eq!(
+        std::fs::read_to_string(results.join("summary.json")).unwrap(),
+        "old"
+    );
+    std::fs::remove_dir(results.join("learning-curves.svg")).unwrap();
+    let out = run();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        names(results),
+        ["curves.csv", "learning-curves.svg", "summary.json"]
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(results.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"]["runs"], 2);
+}
+
+#[test]
+fn an_interrupted_experiment_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("summary.json"), "old").unwrap();
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("amps-lab"))
+        .args(["experiment", "--runs", "100000", "--out"])
+        .arg(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(5) {
+            child.kill().unwrap();
+            panic!("still running 5 s after SIGINT");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert_eq!(err.trim(), "amps-lab: interrupted: no files written");
+    assert_eq!(names(dir.path()), ["summary.json"]);
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+        "old"
+    );
+}

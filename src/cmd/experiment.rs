@@ -1,15 +1,17 @@
 //! `amps-lab experiment`: run, print the table and the statistics, write the files.
 
-use crate::cmd::UsageError;
 use crate::cmd::args::RunArgs;
+use crate::cmd::{Interrupted, UsageError};
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
 };
 use crate::experiment::plot::render_svg;
-use crate::experiment::{ExperimentSpec, parse_algorithms, run_all, summarise};
+use crate::experiment::{ExperimentSpec, parse_algorithms, run_until, summarise};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Headless batch runs that reproduce the paper's table and figure, and go past them.
 #[derive(Debug, clap::Args)]
@@ -63,19 +65,116 @@ pub fn pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
         .context("cannot start worker threads")
 }
 
-/// Write `bytes` to `dir/name`, naming the file on failure.
+/// Make sure `dir` is a folder this process can write in, creating it if need be: checked
+/// before any run, so a bad `--out` fails at once rather than after the computing.
+pub fn writable_dir(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!("--out {} is not a folder", dir.display());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let probe = dir.join(format!(".amps-lab-probe-{}", std::process::id()));
+    std::fs::File::create_new(&probe)
+        .with_context(|| format!("cannot write in {}", dir.display()))?;
+    std::fs::remove_file(&probe).with_context(|| format!("cannot write in {}", dir.display()))
+}
+
+/// Files written into one folder as a whole or not at all: each to a temporary file beside
+/// its name, then all renamed over their names at [`Staged::commit`]. Until then the old
+/// files are untouched; a failure (a full disk) names the file, and the temporary files are
+/// removed when the stage is dropped.
+#[derive(Debug)]
+pub struct Staged {
+    dir: PathBuf,
+    /// (temporary file, its final name) of every file written so far.
+    files: Vec<(PathBuf, PathBuf)>,
+}
+
+impl Staged {
+    pub fn new(dir: &Path) -> Self {
+        Staged {
+            dir: dir.to_path_buf(),
+            files: Vec::new(),
+        }
+    }
+
+    /// Write `name` with `write`, to the disk (synced) before it counts as written.
+    pub fn write(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    ) -> anyhow::Result<()> {
+        let path = self.dir.join(name);
+        let temp = self
+            .dir
+            .join(format!(".{name}.{}.partial", std::process::id()));
+        let result = (|| {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(&temp)?);
+            write(&mut w)?;
+            w.into_inner().map_err(|e| e.into_error())?.sync_all()
+        })();
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&temp);
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+        self.files.push((temp, path));
+        Ok(())
+    }
+
+    /// [`Staged::write`] of bytes.
+    pub fn bytes(&mut self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+        self.write(name, |w| w.write_all(bytes))
+    }
+
+    /// Put every file written in its place.
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        // What would stop a rename half way, found before the first.
+        if let Some((_, path)) = self.files.iter().find(|(_, path)| path.is_dir()) {
+            anyhow::bail!("cannot write {}: it is a folder", path.display());
+        }
+        for (temp, path) in std::mem::take(&mut self.files) {
+            if let Err(e) = std::fs::rename(&temp, &path) {
+                let _ = std::fs::remove_file(&temp);
+                return Err(e).with_context(|| format!("cannot write {}", path.display()));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (temp, _) in &self.files {
+            let _ = std::fs::remove_file(temp);
+        }
+    }
+}
+
+/// Write `bytes` to `dir/name` whole or not at all, naming the file on failure.
 pub fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    let mut staged = Staged::new(dir);
+    staged.bytes(name, bytes)?;
+    staged.commit()
 }
 
 pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let spec = args.spec()?;
+    writable_dir(&args.out)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // A second signal ends the program at once.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))
+            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&stop)))
+            .context("cannot install signal handlers")?;
+    }
     let bar = progress_bar(u64::from(spec.runs) * spec.algorithms.len() as u64, "runs");
     let results = pool(args.threads)?
-        .install(|| run_all(&spec, &|| bar.inc(1)))
+        .install(|| run_until(&spec, &|| bar.inc(1), &stop))
         .map_err(|e| UsageError::new(e.to_string()))?;
     bar.finish_and_clear();
+    // From here the files are written whatever signal comes: they are whole or not at all.
+    let Some(results) = results.filter(|_| !stop.load(Ordering::Relaxed)) else {
+        return Err(Interrupted("no files written".into()).into());
+    };
 
     let summaries = summarise(&spec.algorithms, &results);
     let stats = if args.no_stats {
@@ -88,13 +187,8 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
         statistics(&summaries)
     };
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let path = args.out.join("curves.csv");
-    let file =
-        std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-    write_curves(file, spec.variant(), &results)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut staged = Staged::new(&args.out);
+    staged.write("curves.csv", |w| write_curves(w, spec.variant(), &results))?;
     let summary = Summary {
         program: "amps-lab",
         version: env!("CARGO_PKG_VERSION"),
@@ -104,11 +198,11 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     };
     let mut json = serde_json::to_vec_pretty(&summary)?;
     json.push(b'\n');
-    write_file(&args.out, "summary.json", &json)?;
+    staged.bytes("summary.json", &json)?;
     let svg = render_svg(&spec, &summaries)
         .map_err(|e| anyhow::anyhow!("cannot draw the figure: {e}"))?;
-    write_file(&args.out, "learning-curves.svg", svg.as_bytes())?;
-
+    staged.bytes("learning-curves.svg", svg.as_bytes())?;
+    staged.commit()?;
     let mut out = std::io::stdout().lock();
     write!(out, "{}", render_table(&spec, &summaries))?;
     if let Some(a) = &stats.per_run {

@@ -2,7 +2,7 @@
 //! `DIR/cells/`, and write the per-run table, the paired comparisons and `summary.json`.
 
 use crate::cmd::UsageError;
-use crate::cmd::experiment::{pool, progress_bar, write_file};
+use crate::cmd::experiment::{Staged, pool, progress_bar, write_file};
 use crate::experiment::mean_sd;
 use crate::experiment::sweep::{
     Cell, CellRecord, Comparison, Design, RunRow, comparisons, field_text, run_cells,
@@ -209,14 +209,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             )?;
         }
     }
-    write_file(&args.out, "runs.csv", &runs.into_inner()?)?;
+    let mut staged = Staged::new(&args.out);
+    staged.bytes("runs.csv", &runs.into_inner()?)?;
 
     let comparisons = comparisons(&cells, &rows, design.reference);
     let mut table = csv::Writer::from_writer(Vec::new());
     for c in &comparisons {
         table.serialize(c)?;
     }
-    write_file(&args.out, "comparisons.csv", &table.into_inner()?)?;
+    staged.bytes("comparisons.csv", &table.into_inner()?)?;
 
     let summary = SweepSummary {
         program: "amps-lab",
@@ -231,7 +232,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     };
     let mut json = serde_json::to_vec_pretty(&summary)?;
     json.push(b'\n');
-    write_file(&args.out, "summary.json", &json)?;
+    staged.bytes("summary.json", &json)?;
+    staged.commit()?;
 
     let mut out = std::io::stdout().lock();
     let width = cells

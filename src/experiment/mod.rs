@@ -15,6 +15,7 @@ use crate::task::auto_max_steps;
 use crate::teacher::Teacher;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What to run: one base session configuration, run under each algorithm `runs` times (run
 /// `r` of every algorithm draws from the same seeded streams, so runs pair across algorithms).
@@ -202,6 +203,17 @@ pub fn run_all(
     spec: &ExperimentSpec,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunResult>, ConfigError> {
+    let never = AtomicBool::new(false);
+    Ok(run_until(spec, progress, &never)?.expect("never stopped"))
+}
+
+/// [`run_all`], stopping between runs once `stop` is set: then `None`, and the runs done are
+/// dropped (a run under way finishes first).
+pub fn run_until(
+    spec: &ExperimentSpec,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Result<Option<Vec<RunResult>>, ConfigError> {
     spec.validate()?;
     let jobs: Vec<(Algorithm, u32)> = spec
         .algorithms
@@ -211,15 +223,18 @@ pub fn run_all(
     Ok(jobs
         .into_par_iter()
         .map(|(algorithm, run)| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
             let mut s = Session::new(spec.session(algorithm, run)).expect("validated above");
             s.run_to_end();
             progress();
-            RunResult {
+            Some(RunResult {
                 algorithm,
                 run,
                 episodes: s.summaries().to_vec(),
                 diagnostics: s.diagnostics().to_vec(),
-            }
+            })
         })
         .collect())
 }
@@ -337,6 +352,12 @@ mod tests {
             (one[0].algorithm, one[0].run, one[17].algorithm),
             (Algorithm::Amps, 0, Algorithm::Similarity)
         );
+    }
+
+    #[test]
+    fn a_stopped_experiment_returns_nothing() {
+        let spec = ExperimentSpec::paper(Profile::paper());
+        assert_eq!(run_until(&spec, &|| {}, &AtomicBool::new(true)), Ok(None));
     }
 
     #[test]
