@@ -118,6 +118,15 @@ fn bad_experiment_flags_are_usage_errors() {
         "max-steps",
     );
     fails(&["experiment", "--attention", "5-2", "--out", o], 2, "5-2");
+    // A thread count far beyond any machine is a typo, refused before anything starts.
+    for n in ["257", "100000", "-1"] {
+        fails(&["experiment", "--threads", n, "--out", o], 2, "--threads");
+        fails(
+            &["sweep", "design.toml", "--threads", n, "--out", o],
+            2,
+            "--threads",
+        );
+    }
     fails(
         &["experiment", "--teacher", "human", "--out", o],
         2,

@@ -211,6 +211,35 @@ fn set_error(e: SetError) -> UsageError {
     UsageError::new(format!("--set: {e}"))
 }
 
+/// The most worker threads `--threads` takes: far more than any machine this runs on has
+/// cores, few enough that a typo (`--threads 100000`) is caught rather than started.
+pub const MAX_THREADS: usize = 256;
+
+/// How many threads the batch commands (`experiment`, `sweep`) run on.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ThreadArgs {
+    /// Worker threads, 0 = one per core, at most 256. Results are identical for any value.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0,
+        allow_negative_numbers = true,
+        value_parser = clap::value_parser!(u16).range(0..=MAX_THREADS as i64)
+    )]
+    pub threads: u16,
+}
+
+impl ThreadArgs {
+    /// A worker pool of `--threads` threads.
+    pub fn pool(&self) -> anyhow::Result<rayon::ThreadPool> {
+        use anyhow::Context as _;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(usize::from(self.threads))
+            .build()
+            .context("cannot start worker threads")
+    }
+}
+
 /// How a live session meets the world: the arm and the recording.
 #[derive(Debug, Clone, clap::Args)]
 pub struct LiveArgs {

@@ -1,6 +1,6 @@
 //! `amps-lab experiment`: run, print the table and the statistics, write the files.
 
-use crate::cmd::args::RunArgs;
+use crate::cmd::args::{RunArgs, ThreadArgs};
 use crate::cmd::{Interrupted, UsageError};
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
@@ -24,9 +24,8 @@ pub struct ExperimentArgs {
     /// Independent runs per algorithm.
     #[arg(long, default_value_t = 15)]
     pub runs: u32,
-    /// Worker threads (0 = every core). Results are identical for any value.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    #[command(flatten)]
+    pub threads: ThreadArgs,
     /// Folder for curves.csv, summary.json and learning-curves.svg.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
@@ -55,14 +54,6 @@ pub fn progress_bar(total: u64, unit: &str) -> indicatif::ProgressBar {
         ))
         .expect("a valid template"),
     )
-}
-
-/// A worker pool of `threads` threads (0 = every core).
-pub fn pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start worker threads")
 }
 
 /// Make sure `dir` is a folder this process can write in, creating it if need be: checked
@@ -167,7 +158,9 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
             .context("cannot install signal handlers")?;
     }
     let bar = progress_bar(u64::from(spec.runs) * spec.algorithms.len() as u64, "runs");
-    let results = pool(args.threads)?
+    let results = args
+        .threads
+        .pool()?
         .install(|| run_until(&spec, &|| bar.inc(1), &stop))
         .map_err(|e| UsageError::new(e.to_string()))?;
     bar.finish_and_clear();

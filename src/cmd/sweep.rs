@@ -2,7 +2,8 @@
 //! `DIR/cells/`, and write the per-run table, the paired comparisons and `summary.json`.
 
 use crate::cmd::UsageError;
-use crate::cmd::experiment::{Staged, pool, progress_bar, write_file};
+use crate::cmd::args::ThreadArgs;
+use crate::cmd::experiment::{Staged, progress_bar, write_file};
 use crate::experiment::mean_sd;
 use crate::experiment::sweep::{
     Cell, CellRecord, Comparison, Design, RunRow, comparisons, field_text, run_cells,
@@ -26,9 +27,8 @@ pub struct SweepArgs {
     /// Set a profile field or run parameter in every part's base, VALUE as TOML (repeatable).
     #[arg(long = "set", value_name = "FIELD=VALUE")]
     pub set: Vec<String>,
-    /// Worker threads (0 = every core). Results are identical for any value.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    #[command(flatten)]
+    pub threads: ThreadArgs,
 }
 
 /// The per-run table's columns after the variant, the part and the factor levels.
@@ -178,7 +178,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .map(|&i| u64::from(cells[i].spec.runs) * cells[i].spec.algorithms.len() as u64)
         .sum();
     let bar = progress_bar(total, "runs");
-    let fresh = pool(args.threads)?.install(|| run_cells(&cells, &todo, &|| bar.inc(1)));
+    let fresh = args
+        .threads
+        .pool()?
+        .install(|| run_cells(&cells, &todo, &|| bar.inc(1)));
     bar.finish_and_clear();
     for r in fresh {
         let mut json = serde_json::to_vec(&r)?;
