@@ -31,7 +31,12 @@ fn experiment_outputs_are_byte_identical_for_any_thread_count() {
     let (a, b) = (dir.path().join("one"), dir.path().join("two"));
     experiment(&a, "1");
     experiment(&b, "2");
-    for f in ["curves.csv", "summary.json", "learning-curves.svg"] {
+    for f in [
+        "curves.csv",
+        "summary.json",
+        "learning-curves.svg",
+        "learning-curves.png",
+    ] {
         let (x, y) = (
             std::fs::read(a.join(f)).unwrap(),
             std::fs::read(b.join(f)).unwrap(),
@@ -44,6 +49,8 @@ fn experiment_outputs_are_byte_identical_for_any_thread_count() {
         "variant,algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels,"
     ));
     assert_eq!(csv.lines().count(), 1 + 3 * 6 * 50);
+    let png = std::fs::read(a.join("learning-curves.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 10_000);
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["parameters"]["runs"], 6);
@@ -414,7 +421,12 @@ fn old_results_are_replaced_whole_or_left_untouched() {
     );
     assert_eq!(
         names(results),
-        ["curves.csv", "learning-curves.svg", "summary.json"]
+        [
+            "curves.csv",
+            "learning-curves.png",
+            "learning-curves.svg",
+            "summary.json"
+        ]
     );
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(results.join("summary.json")).unwrap()).unwrap();

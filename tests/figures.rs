@@ -4,7 +4,7 @@
 
 use amps_lab::experiment::plot::{
     Cell, CurveSeries, Difference, FigureError, ForestPlot, Interaction, LearningCurves, PNG_SCALE,
-    Trace, render_svg,
+    Trace, learning_curves,
 };
 use amps_lab::experiment::{ExperimentSpec, run_all, summarise};
 use amps_lab::profile::Profile;
@@ -307,16 +307,19 @@ fn the_written_files_are_the_rendered_bytes() {
 }
 
 #[test]
-fn the_experiment_figure_keeps_working_through_the_adapter() {
+fn the_experiment_figure_is_drawn_from_its_summaries() {
     let spec = ExperimentSpec {
         runs: 3,
         ..ExperimentSpec::paper(Profile::paper())
     };
     let results = run_all(&spec, &|| {}).unwrap();
-    let svg = render_svg(&spec, &summarise(&spec.algorithms, &results)).unwrap();
-    let t = texts(&svg);
+    let figure = learning_curves(&spec, &summarise(&spec.algorithms, &results))
+        .render()
+        .unwrap();
+    let t = texts(&figure.svg);
     assert!(t.iter().any(|s| s.starts_with("AMPS (M = ")), "{t:?}");
     assert_eq!(count(&t, "95% CI of the mean (3 runs)"), 1, "{t:?}");
     assert_eq!(count(&t, "Teacher attending"), 1);
     assert_eq!(count(&t, "Episode"), 1);
+    assert!(figure.png.starts_with(b"\x89PNG\r\n\x1a\n"));
 }

@@ -5,7 +5,7 @@ use crate::cmd::{Interrupted, UsageError};
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
 };
-use crate::experiment::plot::render_svg;
+use crate::experiment::plot::learning_curves;
 use crate::experiment::{ExperimentSpec, parse_algorithms, run_until, summarise};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
@@ -26,7 +26,7 @@ pub struct ExperimentArgs {
     pub runs: u32,
     #[command(flatten)]
     pub threads: ThreadArgs,
-    /// Folder for curves.csv, summary.json and learning-curves.svg.
+    /// Folder for curves.csv, summary.json, learning-curves.svg and learning-curves.png.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
     /// Skip the statistics (faster for very many runs of one algorithm).
@@ -192,9 +192,11 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let mut json = serde_json::to_vec_pretty(&summary)?;
     json.push(b'\n');
     staged.bytes("summary.json", &json)?;
-    let svg = render_svg(&spec, &summaries)
-        .map_err(|e| anyhow::anyhow!("cannot draw the figure: {e}"))?;
-    staged.bytes("learning-curves.svg", svg.as_bytes())?;
+    let figure = learning_curves(&spec, &summaries)
+        .render()
+        .context("cannot draw the figure")?;
+    staged.bytes("learning-curves.svg", figure.svg.as_bytes())?;
+    staged.bytes("learning-curves.png", &figure.png)?;
     staged.commit()?;
     let mut out = std::io::stdout().lock();
     write!(out, "{}", render_table(&spec, &summaries))?;
@@ -217,7 +219,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     }
     writeln!(
         out,
-        "wrote {}/{{curves.csv, summary.json, learning-curves.svg}}",
+        "wrote {}/{{curves.csv, summary.json, learning-curves.svg, learning-curves.png}}",
         args.out.display()
     )?;
     Ok(())

@@ -72,8 +72,3 @@ pub fn learning_curves(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) ->
             .collect(),
     }
 }
-
-/// `learning-curves.svg` of an experiment (the adapter `experiment` calls today).
-pub fn render_svg(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> Result<String, String> {
-    style::render_svg_only(&learning_curves(spec, summaries)).map_err(|e| e.to_string())
-}

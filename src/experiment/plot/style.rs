@@ -123,7 +123,7 @@ pub(crate) trait Plot {
 
 /// Draw `plot` as SVG (at its size) and as PNG (at its size × [`PNG_SCALE`]).
 pub(crate) fn render(plot: &impl Plot) -> Result<Figure, FigureError> {
-    let svg = render_svg_only(plot)?;
+    let svg = render_svg(plot)?;
     let (w, h) = (plot.size().0 * PNG_SCALE, plot.size().1 * PNG_SCALE);
     let mut rgb = vec![0u8; (w * h * 3) as usize];
     {
@@ -138,8 +138,8 @@ pub(crate) fn render(plot: &impl Plot) -> Result<Figure, FigureError> {
     })
 }
 
-/// Only the SVG, for callers that write no PNG.
-pub(crate) fn render_svg_only(plot: &impl Plot) -> Result<String, FigureError> {
+/// The SVG of `plot`, checked first.
+fn render_svg(plot: &impl Plot) -> Result<String, FigureError> {
     plot.check()?;
     register_bundled_font()?;
     let mut svg = String::new();
