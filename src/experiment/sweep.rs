@@ -11,6 +11,7 @@ use super::{ExperimentSpec, RunResult};
 use crate::learner::Algorithm;
 use crate::profile::{Profile, ProfileLoadError, SetError};
 use crate::session::ConfigError;
+use crate::stats::{self, StatsError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -459,28 +460,27 @@ pub struct Comparison {
     pub dz: f64,
 }
 
-/// The paired t analysis of `a − b`.
-///
-/// Written here until `stats::paired` lands on main, which the sweep should then call: this
-/// is the one place the sweep computes it. Identical pairs give a zero-width interval, p = 1
-/// for a zero mean difference and p = 0 otherwise; fewer than two pairs give NaN bounds.
+/// The paired t analysis of `a − b` by [`stats::paired_with`], without its bootstrap (the
+/// sweep reports the t interval; thousands of resamples per comparison would cost more than
+/// the runs of a small cell): `(diff, lower, upper, p, d_z)`. Differences all equal give a
+/// zero-width interval at the difference, p = 1 for a zero difference and p = 0 otherwise,
+/// and no d_z; fewer than two pairs give NaN for all but the difference.
 pub fn paired_t(a: &[f64], b: &[f64]) -> (f64, f64, f64, f64, f64) {
-    use statrs::distribution::{ContinuousCDF, StudentsT};
-    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
-    let (mean, sd) = super::mean_sd(&d);
-    let n = d.len() as f64;
-    if d.len() < 2 {
-        return (mean, f64::NAN, f64::NAN, f64::NAN, f64::NAN);
+    let no_bootstrap = stats::Bootstrap {
+        resamples: 0,
+        seed: 0,
+    };
+    match stats::paired_with(b, a, &no_bootstrap) {
+        Ok(c) => (c.mean_diff, c.t_lower, c.t_upper, c.t_p, c.d_z),
+        Err(StatsError::ConstantDifferences { value }) => {
+            let p = if value == 0.0 { 1.0 } else { 0.0 };
+            (value, value, value, p, f64::NAN)
+        }
+        Err(_) => {
+            let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+            (super::mean_sd(&d).0, f64::NAN, f64::NAN, f64::NAN, f64::NAN)
+        }
     }
-    if sd == 0.0 {
-        let p = if mean == 0.0 { 1.0 } else { 0.0 };
-        return (mean, mean, mean, p, f64::NAN);
-    }
-    let se = sd / n.sqrt();
-    let t = StudentsT::new(0.0, 1.0, n - 1.0).expect("n ≥ 2");
-    let q = t.inverse_cdf(0.975);
-    let p = 2.0 * t.cdf(-(mean / se).abs());
-    (mean, mean - q * se, mean + q * se, p, mean / sd)
 }
 
 /// Every algorithm of each cell against the design's reference, in cell then algorithm order.
