@@ -414,6 +414,12 @@ impl Profile {
         };
         let mut merged = toml::Table::try_from(base.profile())
             .map_err(|e| FromTomlError::Parse(e.to_string()))?;
+        // A file that names no profile is named by its edits, as `--set` names them.
+        let edits: Vec<(String, toml::Value)> = if table.contains_key("name") {
+            Vec::new()
+        } else {
+            table.clone().into_iter().collect()
+        };
         for (key, value) in table {
             if !merged.contains_key(&key) {
                 let known: Vec<&str> = merged.keys().map(String::as_str).collect();
@@ -424,10 +430,13 @@ impl Profile {
             }
             merged.insert(key, value);
         }
-        let p: Profile = merged
+        let mut p: Profile = merged
             .try_into()
             .map_err(|e: toml::de::Error| FromTomlError::Parse(e.to_string()))?;
         p.validate().map_err(FromTomlError::Invalid)?;
+        for (key, value) in &edits {
+            p.mark_edit(key, value);
+        }
         Ok(p)
     }
 }
@@ -508,16 +517,41 @@ impl Profile {
             field: field.to_string(),
             message,
         };
+        let value = toml_value(value);
         table.insert(
             field.to_string(),
-            field_value(field, toml_value(value)).map_err(bad)?,
+            field_value(field, value.clone()).map_err(bad)?,
         );
-        let p: Profile = table
+        let mut p: Profile = table
             .try_into()
             .map_err(|e: toml::de::Error| bad(e.message().trim().to_string()))?;
         p.validate()?;
+        p.mark_edit(field, &value);
         *self = p;
         Ok(())
+    }
+
+    /// Take an edit of `field` into the name while the name is a built-in profile's or one
+    /// made from it: `seed-code` becomes `seed-code+alpha=0.3`, so an edited profile is never
+    /// reported as the published one. A name the user gave is theirs and stays. `name` itself,
+    /// and `teacher` and `attention` (the run's, reported beside the profile), leave it as is.
+    fn mark_edit(&mut self, field: &str, value: &toml::Value) {
+        let built_in = self
+            .name
+            .split('+')
+            .next()
+            .is_some_and(|base| base.parse::<ProfileName>().is_ok());
+        if built_in && !matches!(field, "name" | "teacher" | "attention") {
+            self.name = format!("{}+{field}={}", self.name, value_text(value));
+        }
+    }
+}
+
+/// A TOML value as names and tables write it: strings bare, anything else as TOML.
+pub fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
     }
 }
 
@@ -567,12 +601,26 @@ mod set_tests {
             p.set(field, value)
                 .unwrap_or_else(|e| panic!("{field}: {e}"));
             let after = toml::Table::try_from(&p).unwrap();
-            // Exactly this field changed.
-            for key in fields.keys() {
+            // Exactly this field changed, and the name says so.
+            for key in fields.keys().filter(|&k| k != "name") {
                 let changed = fields[key] != after[key];
                 assert_eq!(changed, key == field, "{field}: {key}");
             }
+            let name = match field {
+                "name" => value.to_string(),
+                "teacher" | "attention" => "paper".to_string(),
+                _ => format!("paper+{field}={}", value_text(&toml_value(value))),
+            };
+            assert_eq!(p.name, name);
         }
+        // Edits add up; a name given stays through later edits.
+        let mut p = Profile::seed_code();
+        p.set("alpha", "0.3").unwrap();
+        p.set("selection", "sample").unwrap();
+        assert_eq!(p.name, "seed-code+alpha=0.3+selection=sample");
+        p.set("name", "\"mine\"").unwrap();
+        p.set("gamma", "0.8").unwrap();
+        assert_eq!(p.name, "mine");
         let mut p = Profile::paper();
         p.set("teacher", "{kind=\"noisy-oracle\", correctness=0.6}")
             .unwrap();
@@ -627,8 +675,13 @@ mod load_tests {
         assert_eq!(p.selection, Selection::Argmax);
         assert_eq!(p.attention, AttentionSchedule::paper());
         // The teacher comes with the base, whatever the profile is called.
+        assert_eq!(p.name, "seed-code");
         let p = Profile::from_toml("base = \"seed-code\"\nname = \"lab-variant\"").unwrap();
         assert_eq!(p.teacher, Teacher::SeedRule);
+        assert_eq!(p.name, "lab-variant");
+        // Edits without a name are named by the edits, never as the base.
+        let p = Profile::from_toml("base = \"seed-code\"\nalpha = 0.3\ngamma = 0.8").unwrap();
+        assert_eq!(p.name, "seed-code+alpha=0.3+gamma=0.8");
         let p = Profile::from_toml("teacher = { kind = \"noisy-oracle\", correctness = 2.0 }");
         assert!(
             matches!(&p, Err(FromTomlError::Invalid(e)) if e.field == "teacher"),

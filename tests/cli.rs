@@ -294,6 +294,7 @@ fn set_reaches_autoplay_and_its_recording() {
         .success();
     let config = recorded_config(dir.path());
     assert_eq!(config["profile"]["alpha"], 0.5);
+    assert_eq!(config["profile"]["name"], "paper+alpha=0.5");
     assert_eq!(
         (&config["max-steps"], &config["seed"]),
         (&28.into(), &7.into())
@@ -466,5 +467,36 @@ fn an_interrupted_experiment_writes_nothing() {
     assert_eq!(
         std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
         "old"
+    );
+}
+
+#[test]
+fn an_edited_profile_is_never_reported_under_a_built_in_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = amps()
+        .args(["experiment", "--profile", "seed-code", "--set", "alpha=0.3"])
+        .args(["--runs", "2", "--episodes", "3", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("profile seed-code+alpha=0.3 ·"), "{text}");
+    let curves = std::fs::read_to_string(dir.path().join("curves.csv")).unwrap();
+    assert!(
+        curves
+            .lines()
+            .skip(1)
+            .all(|l| l.starts_with("seed-code+alpha=0.3,"))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["parameters"]["base"]["profile"]["name"],
+        "seed-code+alpha=0.3"
     );
 }

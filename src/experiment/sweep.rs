@@ -9,7 +9,7 @@
 
 use super::{ExperimentSpec, RunResult};
 use crate::learner::Algorithm;
-use crate::profile::{Profile, ProfileLoadError, SetError};
+use crate::profile::{Profile, ProfileLoadError, SetError, value_text};
 use crate::session::ConfigError;
 use crate::stats::{self, StatsError};
 use rayon::prelude::*;
@@ -119,14 +119,6 @@ pub struct Cell {
     pub key: String,
 }
 
-/// A level as written in variant names and tables: strings bare, anything else as TOML.
-pub fn level_text(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
 /// Assignments in the order they apply: `grid` first and `max-steps` last, so `auto` sees the
 /// cell's grid whatever order the file lists them in; otherwise in the given order.
 fn ordered(mut assignments: Vec<(String, String)>) -> Vec<(String, String)> {
@@ -219,7 +211,7 @@ impl Design {
         let name = |levels: &[(String, toml::Value)]| {
             levels
                 .iter()
-                .map(|(f, v)| format!("{f}={}", level_text(v)))
+                .map(|(f, v)| format!("{f}={}", value_text(v)))
                 .collect::<Vec<_>>()
                 .join(", ")
         };
@@ -321,7 +313,7 @@ pub fn field_text(spec: &ExperimentSpec, field: &str) -> String {
         "attention" => b.attention.to_string(),
         _ => toml::Table::try_from(&b.profile)
             .ok()
-            .and_then(|t| t.get(field).map(level_text))
+            .and_then(|t| t.get(field).map(value_text))
             .unwrap_or_default(),
     }
 }
