@@ -31,7 +31,12 @@ fn experiment_outputs_are_byte_identical_for_any_thread_count() {
     let (a, b) = (dir.path().join("one"), dir.path().join("two"));
     experiment(&a, "1");
     experiment(&b, "2");
-    for f in ["curves.csv", "summary.json", "learning-curves.svg"] {
+    for f in [
+        "curves.csv",
+        "summary.json",
+        "learning-curves.svg",
+        "learning-curves.png",
+    ] {
         let (x, y) = (
             std::fs::read(a.join(f)).unwrap(),
             std::fs::read(b.join(f)).unwrap(),
@@ -44,6 +49,8 @@ fn experiment_outputs_are_byte_identical_for_any_thread_count() {
         "variant,algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels,"
     ));
     assert_eq!(csv.lines().count(), 1 + 3 * 6 * 50);
+    let png = std::fs::read(a.join("learning-curves.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG\r\n\x1a\n") && png.len() > 10_000);
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["parameters"]["runs"], 6);
@@ -118,6 +125,15 @@ fn bad_experiment_flags_are_usage_errors() {
         "max-steps",
     );
     fails(&["experiment", "--attention", "5-2", "--out", o], 2, "5-2");
+    // A thread count far beyond any machine is a typo, refused before anything starts.
+    for n in ["257", "100000", "-1"] {
+        fails(&["experiment", "--threads", n, "--out", o], 2, "--threads");
+        fails(
+            &["sweep", "design.toml", "--threads", n, "--out", o],
+            2,
+            "--threads",
+        );
+    }
     fails(
         &["experiment", "--teacher", "human", "--out", o],
         2,
@@ -228,4 +244,259 @@ fn sessions_lists_the_shipped_examples() {
             .any(|r| r["mode"] == "teach" && r["labels"].as_u64().unwrap() > 0)
     );
     assert!(rows.iter().all(|r| r["status"] == "finished"));
+}
+
+/// The recorded header's session configuration of the one session file in `dir`.
+fn recorded_config(dir: &Path) -> serde_json::Value {
+    let files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    let header: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    header["config"].clone()
+}
+
+#[test]
+fn set_reaches_autoplay_and_its_recording() {
+    let out = amps()
+        .args(["autoplay", "--headless", "--no-record"])
+        .args(["--set", "alpha=0.5", "--episodes", "2"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.lines().filter(|l| l.starts_with("episode")).count(),
+        2,
+        "{text}"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    amps()
+        .args(["autoplay", "--headless", "--episodes", "2", "--grid", "5"])
+        .args([
+            "--set",
+            "alpha=0.5",
+            "--set",
+            "max-steps=auto",
+            "--set",
+            "seed=7",
+        ])
+        .arg("--sessions-dir")
+        .arg(dir.path())
+        .assert()
+        .success();
+    let config = recorded_config(dir.path());
+    assert_eq!(config["profile"]["alpha"], 0.5);
+    assert_eq!(config["profile"]["name"], "paper+alpha=0.5");
+    assert_eq!(
+        (&config["max-steps"], &config["seed"]),
+        (&28.into(), &7.into())
+    );
+}
+
+#[test]
+fn a_bad_set_on_a_live_command_names_the_field_and_lists_the_valid_ones() {
+    for needle in [
+        "unknown field 'nosuch'",
+        "grid, episodes, max-steps, seed",
+        "alpha",
+    ] {
+        fails(
+            &["autoplay", "--headless", "--no-record", "--set", "nosuch=1"],
+            2,
+            needle,
+        );
+    }
+    // An experiment's run parameters are not a live session's.
+    fails(
+        &["autoplay", "--headless", "--no-record", "--set", "runs=3"],
+        2,
+        "unknown field 'runs'",
+    );
+    fails(
+        &["autoplay", "--headless", "--no-record", "--set", "alpha=2"],
+        2,
+        "alpha",
+    );
+    if cfg!(feature = "tui") {
+        fails(
+            &["teach", "--no-record", "--set", "teacher=oracle"],
+            2,
+            "the teacher is you",
+        );
+    }
+    // `auto` is accepted everywhere a step limit is.
+    amps()
+        .args(["autoplay", "--headless", "--no-record", "--episodes", "1"])
+        .args(["--max-steps", "auto"])
+        .assert()
+        .success();
+}
+
+/// The names in a folder, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn a_bad_out_fails_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("results");
+    std::fs::write(&file, "a file").unwrap();
+    // A run this long would take hours: the error comes first.
+    let out = amps()
+        .args(["experiment", "--runs", "100000", "--out"])
+        .arg(&file)
+        .timeout(std::time::Duration::from_secs(20))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("is not a folder"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "a file");
+    // As root a read-only folder is writable anyway; for anyone else it is refused up front.
+    let locked = dir.path().join("locked");
+    std::fs::create_dir(&locked).unwrap();
+    std::fs::write(locked.join("summary.json"), "old").unwrap();
+    let mut perms = std::fs::metadata(&locked).unwrap().permissions();
+    perms.set_readonly(true);
+    std::fs::set_permissions(&locked, perms.clone()).unwrap();
+    if std::fs::write(locked.join("probe"), "").is_err() {
+        let out = amps()
+            .args(["experiment", "--runs", "100000", "--out"])
+            .arg(&locked)
+            .timeout(std::time::Duration::from_secs(20))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("cannot write in"), "{err}");
+        assert_eq!(names(&locked), ["summary.json"]);
+    }
+    #[allow(clippy::permissions_set_readonly_false)]
+    perms.set_readonly(false);
+    std::fs::set_permissions(&locked, perms).unwrap();
+}
+
+#[test]
+fn old_results_are_replaced_whole_or_left_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let results = dir.path();
+    std::fs::write(results.join("summary.json"), "old").unwrap();
+    // A file that cannot be put in place (here a folder in its way) fails the whole write.
+    std::fs::create_dir(results.join("learning-curves.svg")).unwrap();
+    let run = || {
+        amps()
+            .args(["experiment", "--runs", "2", "--episodes", "3", "--out"])
+            .arg(results)
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("learning-curves.svg"), "{err}");
+    assert_eq!(names(results), ["learning-curves.svg", "summary.json"]);
+    assert_eq!(
+        std::fs::read_to_string(results.join("summary.json")).unwrap(),
+        "old"
+    );
+    std::fs::remove_dir(results.join("learning-curves.svg")).unwrap();
+    let out = run();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        names(results),
+        [
+            "curves.csv",
+            "learning-curves.png",
+            "learning-curves.svg",
+            "summary.json"
+        ]
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(results.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"]["runs"], 2);
+}
+
+#[test]
+fn an_interrupted_experiment_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("summary.json"), "old").unwrap();
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("amps-lab"))
+        .args(["experiment", "--runs", "100000", "--out"])
+        .arg(dir.path())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > std::time::Duration::from_secs(5) {
+            child.kill().unwrap();
+            panic!("still running 5 s after SIGINT");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert_eq!(err.trim(), "amps-lab: interrupted: no files written");
+    assert_eq!(names(dir.path()), ["summary.json"]);
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+        "old"
+    );
+}
+
+#[test]
+fn an_edited_profile_is_never_reported_under_a_built_in_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = amps()
+        .args(["experiment", "--profile", "seed-code", "--set", "alpha=0.3"])
+        .args(["--runs", "2", "--episodes", "3", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.starts_with("profile seed-code+alpha=0.3 ·"), "{text}");
+    let curves = std::fs::read_to_string(dir.path().join("curves.csv")).unwrap();
+    assert!(
+        curves
+            .lines()
+            .skip(1)
+            .all(|l| l.starts_with("seed-code+alpha=0.3,"))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["parameters"]["base"]["profile"]["name"],
+        "seed-code+alpha=0.3"
+    );
 }

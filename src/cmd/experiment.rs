@@ -1,55 +1,32 @@
 //! `amps-lab experiment`: run, print the table and the statistics, write the files.
 
-use crate::cmd::UsageError;
+use crate::cmd::args::{RunArgs, ThreadArgs};
+use crate::cmd::{Interrupted, UsageError};
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
 };
-use crate::experiment::plot::render_svg;
-use crate::experiment::{ExperimentSpec, parse_algorithms, run_all, summarise};
-use crate::profile::{Profile, split_assignment};
-use crate::task::{DEFAULT_EPISODES, DEFAULT_GRID, DEFAULT_MAX_STEPS};
+use crate::experiment::plot::learning_curves;
+use crate::experiment::{ExperimentSpec, parse_algorithms, run_until, summarise};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Headless batch runs that reproduce the paper's table and figure, and go past them.
 #[derive(Debug, clap::Args)]
 pub struct ExperimentArgs {
-    /// `paper`, `seed-code`, or a TOML profile file (see README).
-    #[arg(long, default_value = "paper")]
-    pub profile: String,
-    /// Set a profile field or run parameter, VALUE as TOML (repeatable, applied in order after
-    /// the other flags): `--set selection=sample --set 'teacher={kind="oracle"}'`.
-    #[arg(long = "set", value_name = "FIELD=VALUE")]
-    pub set: Vec<String>,
+    #[command(flatten)]
+    pub run: RunArgs,
     /// Comma-separated: q-learning, policy-shaping, amps, best-action, similarity.
     #[arg(long, default_value = "amps,best-action,similarity")]
     pub algorithms: String,
     /// Independent runs per algorithm.
     #[arg(long, default_value_t = 15)]
     pub runs: u32,
-    #[arg(long, default_value_t = DEFAULT_EPISODES)]
-    pub episodes: u32,
-    /// A number, or `auto` (6 × grid − 2: 40 on 7×7; resolved against --grid).
-    #[arg(long, default_value_t = DEFAULT_MAX_STEPS.to_string())]
-    pub max_steps: String,
-    /// Grid side length.
-    #[arg(long, default_value_t = DEFAULT_GRID)]
-    pub grid: u16,
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
-    /// oracle, noisy-oracle[:C], seed-rule, none (default: the profile's: oracle for paper,
-    /// seed-rule for seed-code).
-    #[arg(long)]
-    pub teacher: Option<String>,
-    /// paper, seed-code, always, never, p=PROB, or episode ranges counted from 1 like 1-5,21-26
-    /// (default: the profile's).
-    #[arg(long)]
-    pub attention: Option<String>,
-    /// Worker threads (0 = every core). Results are identical for any value.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
-    /// Folder for curves.csv, summary.json and learning-curves.svg.
+    #[command(flatten)]
+    pub threads: ThreadArgs,
+    /// Folder for curves.csv, summary.json, learning-curves.svg and learning-curves.png.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
     /// Skip the statistics (faster for very many runs of one algorithm).
@@ -58,33 +35,11 @@ pub struct ExperimentArgs {
 }
 
 impl ExperimentArgs {
-    /// The flags, then each `--set` in order.
+    /// The run arguments around the algorithms and the runs.
     fn spec(&self) -> Result<ExperimentSpec, UsageError> {
-        let usage = |e: String| UsageError::new(e);
-        let profile = Profile::load(&self.profile).map_err(|e| usage(e.to_string()))?;
-        let mut spec = ExperimentSpec::paper(profile);
-        spec.algorithms =
-            parse_algorithms(&self.algorithms).map_err(|e| usage(format!("--algorithms: {e}")))?;
-        spec.runs = self.runs;
-        spec.base.episodes = self.episodes;
-        spec.base.grid = self.grid;
-        spec.base.seed = self.seed;
-        // Flags first, so `auto` sees the grid flag; then each `--set` in order.
-        let mut assignments: Vec<(&str, &str)> = vec![("max-steps", &self.max_steps)];
-        if let Some(t) = &self.teacher {
-            assignments.push(("teacher", t));
-        }
-        if let Some(a) = &self.attention {
-            assignments.push(("attention", a));
-        }
-        for s in &self.set {
-            assignments.push(split_assignment(s).map_err(|e| usage(format!("--set: {e}")))?);
-        }
-        for (field, value) in assignments {
-            spec.set(field, value).map_err(|e| usage(e.to_string()))?;
-        }
-        spec.validate().map_err(|e| usage(e.to_string()))?;
-        Ok(spec)
+        let algorithms = parse_algorithms(&self.algorithms)
+            .map_err(|e| UsageError::new(format!("--algorithms: {e}")))?;
+        self.run.spec(algorithms, self.runs)
     }
 }
 
@@ -101,27 +56,118 @@ pub fn progress_bar(total: u64, unit: &str) -> indicatif::ProgressBar {
     )
 }
 
-/// A worker pool of `threads` threads (0 = every core).
-pub fn pool(threads: usize) -> anyhow::Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start worker threads")
+/// Make sure `dir` is a folder this process can write in, creating it if need be: checked
+/// before any run, so a bad `--out` fails at once rather than after the computing.
+pub fn writable_dir(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!("--out {} is not a folder", dir.display());
+    }
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let probe = dir.join(format!(".amps-lab-probe-{}", std::process::id()));
+    std::fs::File::create_new(&probe)
+        .with_context(|| format!("cannot write in {}", dir.display()))?;
+    std::fs::remove_file(&probe).with_context(|| format!("cannot write in {}", dir.display()))
 }
 
-/// Write `bytes` to `dir/name`, naming the file on failure.
+/// Files written into one folder as a whole or not at all: each to a temporary file beside
+/// its name, then all renamed over their names at [`Staged::commit`]. Until then the old
+/// files are untouched; a failure (a full disk) names the file, and the temporary files are
+/// removed when the stage is dropped.
+#[derive(Debug)]
+pub struct Staged {
+    dir: PathBuf,
+    /// (temporary file, its final name) of every file written so far.
+    files: Vec<(PathBuf, PathBuf)>,
+}
+
+impl Staged {
+    pub fn new(dir: &Path) -> Self {
+        Staged {
+            dir: dir.to_path_buf(),
+            files: Vec::new(),
+        }
+    }
+
+    /// Write `name` with `write`, to the disk (synced) before it counts as written.
+    pub fn write(
+        &mut self,
+        name: &str,
+        write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    ) -> anyhow::Result<()> {
+        let path = self.dir.join(name);
+        let temp = self
+            .dir
+            .join(format!(".{name}.{}.partial", std::process::id()));
+        let result = (|| {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(&temp)?);
+            write(&mut w)?;
+            w.into_inner().map_err(|e| e.into_error())?.sync_all()
+        })();
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&temp);
+            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        }
+        self.files.push((temp, path));
+        Ok(())
+    }
+
+    /// [`Staged::write`] of bytes.
+    pub fn bytes(&mut self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+        self.write(name, |w| w.write_all(bytes))
+    }
+
+    /// Put every file written in its place.
+    pub fn commit(mut self) -> anyhow::Result<()> {
+        // What would stop a rename half way, found before the first.
+        if let Some((_, path)) = self.files.iter().find(|(_, path)| path.is_dir()) {
+            anyhow::bail!("cannot write {}: it is a folder", path.display());
+        }
+        for (temp, path) in std::mem::take(&mut self.files) {
+            if let Err(e) = std::fs::rename(&temp, &path) {
+                let _ = std::fs::remove_file(&temp);
+                return Err(e).with_context(|| format!("cannot write {}", path.display()));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (temp, _) in &self.files {
+            let _ = std::fs::remove_file(temp);
+        }
+    }
+}
+
+/// Write `bytes` to `dir/name` whole or not at all, naming the file on failure.
 pub fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    let mut staged = Staged::new(dir);
+    staged.bytes(name, bytes)?;
+    staged.commit()
 }
 
 pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let spec = args.spec()?;
+    writable_dir(&args.out)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // A second signal ends the program at once.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&stop))
+            .and_then(|_| signal_hook::flag::register(sig, Arc::clone(&stop)))
+            .context("cannot install signal handlers")?;
+    }
     let bar = progress_bar(u64::from(spec.runs) * spec.algorithms.len() as u64, "runs");
-    let results = pool(args.threads)?
-        .install(|| run_all(&spec, &|| bar.inc(1)))
+    let results = args
+        .threads
+        .pool()?
+        .install(|| run_until(&spec, &|| bar.inc(1), &stop))
         .map_err(|e| UsageError::new(e.to_string()))?;
     bar.finish_and_clear();
+    // From here the files are written whatever signal comes: they are whole or not at all.
+    let Some(results) = results.filter(|_| !stop.load(Ordering::Relaxed)) else {
+        return Err(Interrupted("no files written".into()).into());
+    };
 
     let summaries = summarise(&spec.algorithms, &results);
     let stats = if args.no_stats {
@@ -134,13 +180,8 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
         statistics(&summaries)
     };
 
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let path = args.out.join("curves.csv");
-    let file =
-        std::fs::File::create(&path).with_context(|| format!("cannot write {}", path.display()))?;
-    write_curves(file, spec.variant(), &results)
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let mut staged = Staged::new(&args.out);
+    staged.write("curves.csv", |w| write_curves(w, spec.variant(), &results))?;
     let summary = Summary {
         program: "amps-lab",
         version: env!("CARGO_PKG_VERSION"),
@@ -150,11 +191,13 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     };
     let mut json = serde_json::to_vec_pretty(&summary)?;
     json.push(b'\n');
-    write_file(&args.out, "summary.json", &json)?;
-    let svg = render_svg(&spec, &summaries)
-        .map_err(|e| anyhow::anyhow!("cannot draw the figure: {e}"))?;
-    write_file(&args.out, "learning-curves.svg", svg.as_bytes())?;
-
+    staged.bytes("summary.json", &json)?;
+    let figure = learning_curves(&spec, &summaries)
+        .render()
+        .context("cannot draw the figure")?;
+    staged.bytes("learning-curves.svg", figure.svg.as_bytes())?;
+    staged.bytes("learning-curves.png", &figure.png)?;
+    staged.commit()?;
     let mut out = std::io::stdout().lock();
     write!(out, "{}", render_table(&spec, &summaries))?;
     if let Some(a) = &stats.per_run {
@@ -176,7 +219,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     }
     writeln!(
         out,
-        "wrote {}/{{curves.csv, summary.json, learning-curves.svg}}",
+        "wrote {}/{{curves.csv, summary.json, learning-curves.svg, learning-curves.png}}",
         args.out.display()
     )?;
     Ok(())

@@ -15,6 +15,7 @@ use crate::task::auto_max_steps;
 use crate::teacher::Teacher;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What to run: one base session configuration, run under each algorithm `runs` times (run
 /// `r` of every algorithm draws from the same seeded streams, so runs pair across algorithms).
@@ -26,16 +27,63 @@ pub struct ExperimentSpec {
     pub runs: u32,
 }
 
-/// The run parameters `--set` and a sweep's factors can change besides the profile's fields.
-pub const RUN_PARAMETERS: [&str; 7] = [
-    "algorithms",
-    "runs",
-    "grid",
-    "episodes",
-    "max-steps",
-    "seed",
-    "attention",
-];
+/// The session parameters `--set` can change besides the profile's fields (`teacher` and
+/// `attention` among them), on every command that makes sessions.
+pub const SESSION_PARAMETERS: [&str; 4] = ["grid", "episodes", "max-steps", "seed"];
+
+/// The run parameters an experiment has besides the session parameters; `--set` and a sweep's
+/// factors can change both, and the profile's fields.
+pub const EXPERIMENT_PARAMETERS: [&str; 2] = ["algorithms", "runs"];
+
+/// `--set FIELD=VALUE` on one session: a session parameter ([`SESSION_PARAMETERS`];
+/// `max-steps` also takes `auto`, resolved against the grid as set so far) or a profile field
+/// (`teacher` and `attention` set the session's and the profile's alike). Nothing changes on
+/// an error; an unknown field's error lists the valid ones.
+pub fn set_session(config: &mut SessionConfig, field: &str, value: &str) -> Result<(), SetError> {
+    let bad = |message: String| SetError::BadValue {
+        field: field.to_string(),
+        message,
+    };
+    let number = |what: &str| -> Result<u64, SetError> {
+        match toml_value(value) {
+            toml::Value::Integer(n) if n >= 0 => Ok(n as u64),
+            _ => Err(bad(format!("'{value}' is not {what}"))),
+        }
+    };
+    let fits = |n: u64| -> Result<u32, SetError> {
+        u32::try_from(n).map_err(|_| bad(format!("{n} is too large")))
+    };
+    match field {
+        "grid" => {
+            config.grid = u16::try_from(number("a grid side")?)
+                .map_err(|_| bad(format!("'{value}' is too large a grid")))?;
+        }
+        "episodes" => config.episodes = fits(number("a number of episodes")?)?,
+        "max-steps" if matches!(toml_value(value), toml::Value::String(s) if s == "auto") => {
+            config.max_steps = auto_max_steps(config.grid);
+        }
+        "max-steps" => config.max_steps = fits(number("a step limit or auto")?)?,
+        "seed" => config.seed = number("a seed")?,
+        _ => {
+            let mut profile = config.profile.clone();
+            profile.set(field, value).map_err(|e| match e {
+                SetError::UnknownField { field, valid } => SetError::UnknownField {
+                    field,
+                    valid: format!("{}, {valid}", SESSION_PARAMETERS.join(", ")),
+                },
+                other => other,
+            })?;
+            if field == "teacher" {
+                config.teacher = profile.teacher;
+            }
+            if field == "attention" {
+                config.attention = profile.attention.clone();
+            }
+            config.profile = profile;
+        }
+    }
+    Ok(())
+}
 
 impl ExperimentSpec {
     /// The paper's experiment under `profile`: AMPS, Best Action and Similarity, 15 runs of 50
@@ -67,53 +115,29 @@ impl ExperimentSpec {
         &self.base.profile.name
     }
 
-    /// `--set FIELD=VALUE` on a run parameter ([`RUN_PARAMETERS`]; `max-steps` also takes
-    /// `auto`, resolved against the grid as set so far) or a profile field (`teacher` and
-    /// `attention` set the run's and the profile's alike). Nothing changes on an error.
+    /// `--set FIELD=VALUE` on a run parameter ([`EXPERIMENT_PARAMETERS`]) or, as
+    /// [`set_session`], on the base. Nothing changes on an error.
     pub fn set(&mut self, field: &str, value: &str) -> Result<(), SetError> {
         let bad = |message: String| SetError::BadValue {
             field: field.to_string(),
             message,
         };
-        let number = |what: &str| -> Result<u64, SetError> {
-            match toml_value(value) {
-                toml::Value::Integer(n) if n >= 0 => Ok(n as u64),
-                _ => Err(bad(format!("'{value}' is not {what}"))),
-            }
-        };
-        let fits = |n: u64| -> Result<u32, SetError> {
-            u32::try_from(n).map_err(|_| bad(format!("{n} is too large")))
-        };
         match field {
             "algorithms" => self.algorithms = parse_algorithms(value).map_err(bad)?,
-            "runs" => self.runs = fits(number("a number of runs")?)?,
-            "grid" => {
-                self.base.grid = u16::try_from(number("a grid side")?)
-                    .map_err(|_| bad(format!("'{value}' is too large a grid")))?;
-            }
-            "episodes" => self.base.episodes = fits(number("a number of episodes")?)?,
-            "max-steps" if matches!(toml_value(value), toml::Value::String(s) if s == "auto") => {
-                self.base.max_steps = auto_max_steps(self.base.grid);
-            }
-            "max-steps" => self.base.max_steps = fits(number("a step limit or auto")?)?,
-            "seed" => self.base.seed = number("a seed")?,
-            _ => {
-                let mut profile = self.base.profile.clone();
-                profile.set(field, value).map_err(|e| match e {
-                    SetError::UnknownField { field, valid } => SetError::UnknownField {
-                        field,
-                        valid: format!("{}, {valid}", RUN_PARAMETERS.join(", ")),
-                    },
-                    other => other,
-                })?;
-                if field == "teacher" {
-                    self.base.teacher = profile.teacher;
+            "runs" => {
+                self.runs = match toml_value(value) {
+                    toml::Value::Integer(n) => u32::try_from(n)
+                        .map_err(|_| bad(format!("'{value}' is not a number of runs")))?,
+                    _ => return Err(bad(format!("'{value}' is not a number of runs"))),
                 }
-                if field == "attention" {
-                    self.base.attention = profile.attention.clone();
-                }
-                self.base.profile = profile;
             }
+            _ => set_session(&mut self.base, field, value).map_err(|e| match e {
+                SetError::UnknownField { field, valid } => SetError::UnknownField {
+                    field,
+                    valid: format!("{}, {valid}", EXPERIMENT_PARAMETERS.join(", ")),
+                },
+                other => other,
+            })?,
         }
         Ok(())
     }
@@ -179,6 +203,17 @@ pub fn run_all(
     spec: &ExperimentSpec,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunResult>, ConfigError> {
+    let never = AtomicBool::new(false);
+    Ok(run_until(spec, progress, &never)?.expect("never stopped"))
+}
+
+/// [`run_all`], stopping between runs once `stop` is set: then `None`, and the runs done are
+/// dropped (a run under way finishes first).
+pub fn run_until(
+    spec: &ExperimentSpec,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Result<Option<Vec<RunResult>>, ConfigError> {
     spec.validate()?;
     let jobs: Vec<(Algorithm, u32)> = spec
         .algorithms
@@ -188,15 +223,18 @@ pub fn run_all(
     Ok(jobs
         .into_par_iter()
         .map(|(algorithm, run)| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
             let mut s = Session::new(spec.session(algorithm, run)).expect("validated above");
             s.run_to_end();
             progress();
-            RunResult {
+            Some(RunResult {
                 algorithm,
                 run,
                 episodes: s.summaries().to_vec(),
                 diagnostics: s.diagnostics().to_vec(),
-            }
+            })
         })
         .collect())
 }
@@ -314,6 +352,12 @@ mod tests {
             (one[0].algorithm, one[0].run, one[17].algorithm),
             (Algorithm::Amps, 0, Algorithm::Similarity)
         );
+    }
+
+    #[test]
+    fn a_stopped_experiment_returns_nothing() {
+        let spec = ExperimentSpec::paper(Profile::paper());
+        assert_eq!(run_until(&spec, &|| {}, &AtomicBool::new(true)), Ok(None));
     }
 
     #[test]
