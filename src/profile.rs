@@ -501,6 +501,8 @@ fn field_value(field: &str, value: toml::Value) -> Result<toml::Value, String> {
     match (field, &value) {
         ("teacher", toml::Value::String(s)) => short_form::<Teacher>(s),
         ("attention", toml::Value::String(s)) => short_form::<AttentionSchedule>(s),
+        // A single episode (`attention=3`) reads as a TOML number.
+        ("attention", toml::Value::Integer(n)) => short_form::<AttentionSchedule>(&n.to_string()),
         _ => Ok(value),
     }
 }
@@ -635,6 +637,8 @@ mod set_tests {
         p.set("teacher", "{kind=\"noisy-oracle\", correctness=0.6}")
             .unwrap();
         assert_eq!(p.teacher, Teacher::NoisyOracle { correctness: 0.6 });
+        p.set("attention", "3").unwrap();
+        assert_eq!(p.attention, "3-3".parse().unwrap());
         p.set("attention", "{kind=\"per-step\", probability=0.05}")
             .unwrap();
         assert_eq!(
