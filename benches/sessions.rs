@@ -96,7 +96,7 @@ fn resumption(c: &mut Criterion) {
     g.throughput(Throughput::Elements(steps));
     g.sample_size(10);
     g.bench_function(format!("rebuild {steps} steps"), |b| {
-        b.iter(|| Resumed::open(&path, 1).unwrap())
+        b.iter(|| Resumed::open(&path, amps_lab::live::Mode::Autoplay, 1).unwrap())
     });
     g.finish();
 }

@@ -12,7 +12,7 @@ use crate::kortex::arm::{KortexArm, KortexOptions};
 use crate::kortex::client::KortexError;
 use crate::record::verify::{Rebuilt, VerifyError, rebuild};
 use crate::record::writer::{RecordError, Recorder, create_in};
-use crate::record::{ArmInfo, Header, ParentLink, shown};
+use crate::record::{ArmInfo, Header, ParentLink, escape_controls, shown};
 use crate::session::{ConfigError, Session, SessionConfig};
 use crate::task::{Cell, Grid};
 use std::path::{Path, PathBuf};
@@ -131,6 +131,24 @@ pub enum LiveError {
         shown(.path)
     )]
     ResumeFinished { path: PathBuf, episodes: u32 },
+    #[error(
+        "cannot resume {} with {mode}: it was recorded by {recorded}; use `amps-lab {recorded} --resume`",
+        shown(.path),
+        recorded = escape_controls(.recorded)
+    )]
+    ResumeMode {
+        path: PathBuf,
+        recorded: String,
+        mode: &'static str,
+    },
+    #[error(
+        "cannot resume a session recorded with --arm {recorded} on {arm}: a session goes on with \
+         an arm (sim or kortex) if it began with one, and without one if it began without"
+    )]
+    ResumeArm {
+        recorded: ArmKind,
+        arm: &'static str,
+    },
 }
 
 impl LiveError {
@@ -144,6 +162,8 @@ impl LiveError {
                 | LiveError::Sim(_)
                 | LiveError::SimFaults(_)
                 | LiveError::ResumeFinished { .. }
+                | LiveError::ResumeMode { .. }
+                | LiveError::ResumeArm { .. }
         )
     }
 }
@@ -210,13 +230,21 @@ pub fn build_driver(
 pub struct Resumed {
     rebuilt: Rebuilt,
     parent: ParentLink,
+    folder: PathBuf,
 }
 
 impl Resumed {
     /// Rebuild `path` by re-simulation and extend it by `more_episodes`. A finished session
     /// needs more episodes; a quit or interrupted one goes on where it stopped.
-    pub fn open(path: &Path, more_episodes: u32) -> Result<Resumed, LiveError> {
+    pub fn open(path: &Path, mode: Mode, more_episodes: u32) -> Result<Resumed, LiveError> {
         let mut rebuilt = rebuild(path)?;
+        if rebuilt.header.mode != mode.as_str() {
+            return Err(LiveError::ResumeMode {
+                path: path.into(),
+                recorded: rebuilt.header.mode.clone(),
+                mode: mode.as_str(),
+            });
+        }
         let episodes = rebuilt.header.config.episodes;
         if rebuilt.session.is_finished() && more_episodes == 0 {
             return Err(LiveError::ResumeFinished {
@@ -234,12 +262,37 @@ impl Resumed {
             steps: rebuilt.report.steps,
             episodes,
         };
-        Ok(Resumed { rebuilt, parent })
+        let folder = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
+        Ok(Resumed {
+            rebuilt,
+            parent,
+            folder,
+        })
     }
 
     /// The session as the file left it (extended).
     pub fn session(&self) -> &Session {
         &self.rebuilt.session
+    }
+
+    /// The kind of arm the recorded session ran on.
+    pub fn recorded_arm(&self) -> ArmKind {
+        self.rebuilt.header.arm.kind
+    }
+
+    /// Whether the session can go on with `arm`.
+    pub fn check_arm(&self, arm: &ArmSpec) -> Result<(), LiveError> {
+        check_arm(self.recorded_arm(), arm)
+    }
+
+    /// The recorded file's folder: where its continuation is recorded by default, so that
+    /// `parent` (a file name) is found beside it.
+    pub fn folder(&self) -> PathBuf {
+        self.folder.clone()
     }
 
     /// Where the cup must stand when the continued session starts.
@@ -256,7 +309,10 @@ pub fn resume_driver(
     opts: &LiveOptions,
     password: impl FnOnce(&str) -> std::io::Result<String>,
 ) -> Result<Driver, LiveError> {
-    let Resumed { rebuilt, parent } = resumed;
+    let Resumed {
+        rebuilt, parent, ..
+    } = resumed;
+    check_arm(rebuilt.header.arm.kind, &opts.arm)?;
     let events = (rebuilt.events, rebuilt.report.steps);
     start(
         mode,
@@ -265,6 +321,22 @@ pub fn resume_driver(
         opts,
         password,
     )
+}
+
+/// The copied steps have arm events exactly when the recorded session had an arm, so a
+/// session goes on with an arm if it began with one.
+fn check_arm(recorded: ArmKind, arm: &ArmSpec) -> Result<(), LiveError> {
+    if (recorded == ArmKind::None) == (*arm == ArmSpec::None) {
+        return Ok(());
+    }
+    Err(LiveError::ResumeArm {
+        recorded,
+        arm: if *arm == ArmSpec::None {
+            "no arm"
+        } else {
+            "an arm"
+        },
+    })
 }
 
 /// Open the arm with the cup where `session` stands and start the recording (after the

@@ -77,7 +77,7 @@ fn an_interrupted_session_goes_on_as_if_it_had_never_stopped() {
         let whole = recorded(dir.path(), "whole.jsonl", arm.clone(), 4, u64::MAX);
         // Stopped mid-episode: the cup is not on the start cell.
         let parent = recorded(dir.path(), "parent.jsonl", arm.clone(), 4, 23);
-        let resumed = Resumed::open(&parent, 0).unwrap();
+        let resumed = Resumed::open(&parent, Mode::Autoplay, 0).unwrap();
         assert_eq!(resumed.session().steps_taken(), 23);
         assert_ne!(resumed.cup_cell(), resumed.session().grid().start());
         let child = dir.path().join("child.jsonl");
@@ -106,11 +106,11 @@ fn an_interrupted_session_goes_on_as_if_it_had_never_stopped() {
 fn a_finished_session_is_extended_only_when_asked() {
     let dir = tempfile::tempdir().unwrap();
     let parent = recorded(dir.path(), "parent.jsonl", ArmSpec::Sim, 2, u64::MAX);
-    let e = Resumed::open(&parent, 0).unwrap_err();
+    let e = Resumed::open(&parent, Mode::Autoplay, 0).unwrap_err();
     assert!(e.is_usage());
     assert!(e.to_string().contains("--episodes"), "{e}");
 
-    let resumed = Resumed::open(&parent, 3).unwrap();
+    let resumed = Resumed::open(&parent, Mode::Autoplay, 3).unwrap();
     assert_eq!(resumed.session().config().episodes, 5);
     let child = dir.path().join("child.jsonl");
     let mut d = resume_driver(
@@ -138,7 +138,7 @@ fn a_damaged_parent_is_not_resumed() {
     let mut lines: Vec<&str> = text.lines().collect();
     lines.remove(5);
     std::fs::write(&parent, lines.join("\n") + "\n").unwrap();
-    let e = Resumed::open(&parent, 0).unwrap_err();
+    let e = Resumed::open(&parent, Mode::Autoplay, 0).unwrap_err();
     assert!(!e.is_usage());
     assert!(e.to_string().starts_with("cannot resume"), "{e}");
 }

@@ -4,6 +4,7 @@
 
 use super::UsageError;
 use super::config::UserConfig;
+use crate::arm::ArmKind;
 use crate::arm::calibration::DEFAULT_CELL_LENGTH;
 use crate::arm::sim::FaultRates;
 use crate::attention::AttentionSchedule;
@@ -35,15 +36,15 @@ pub struct RunArgs {
         value_parser = clap::value_parser!(u16).range(i64::from(Grid::MIN_SIZE)..=i64::from(Grid::MAX_SIZE))
     )]
     pub grid: u16,
-    /// Episodes in the run.
+    /// Episodes in the run [default: 50]; with --resume, how many more to run after the
+    /// recorded ones [default: none more].
     #[arg(
         long,
         value_name = "N",
-        default_value_t = DEFAULT_EPISODES,
         allow_negative_numbers = true,
         value_parser = clap::value_parser!(u32).range(1..)
     )]
-    pub episodes: u32,
+    pub episodes: Option<u32>,
     /// Steps at most per episode: a number, or `auto` (6 × grid − 2: 40 on 7×7; resolved
     /// against --grid).
     #[arg(
@@ -67,6 +68,38 @@ pub struct RunArgs {
     /// the other flags): `--set alpha=0.3 --set 'teacher={kind="oracle"}'`.
     #[arg(long = "set", value_name = "FIELD=VALUE")]
     pub set: Vec<String>,
+}
+
+/// `--resume FILE`: go on with a recorded session instead of starting one.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ResumeArgs {
+    /// Continue the session recorded in FILE (same mode): its learner is rebuilt by the
+    /// re-simulation --verify runs, and a new file, which names FILE as its parent, records
+    /// the rest. The run's parameters come from FILE; --episodes N adds N episodes.
+    #[arg(
+        long,
+        value_name = "FILE",
+        conflicts_with_all = ["profile", "seed", "grid", "max_steps", "teacher", "attention", "set", "algorithm"]
+    )]
+    pub resume: Option<PathBuf>,
+}
+
+impl ResumeArgs {
+    /// What the session starts from: FILE rebuilt and extended by `--episodes` with
+    /// `--resume`, else the run arguments' new session (`new`).
+    pub fn start(
+        &self,
+        mode: crate::live::Mode,
+        run: &RunArgs,
+        new: impl FnOnce() -> Result<SessionConfig, UsageError>,
+    ) -> anyhow::Result<super::Start> {
+        match &self.resume {
+            Some(path) => crate::live::Resumed::open(path, mode, run.episodes.unwrap_or(0))
+                .map(super::Start::Resume)
+                .map_err(super::live_error),
+            None => Ok(super::Start::New(new()?)),
+        }
+    }
 }
 
 /// `--max-steps`: a number of steps, or `auto` (resolved against the grid).
@@ -161,7 +194,7 @@ impl RunArgs {
         let profile = Profile::load(&self.profile).map_err(|e| UsageError::new(e.to_string()))?;
         let mut config = SessionConfig::new(profile, Algorithm::Amps);
         config.grid = self.grid;
-        config.episodes = self.episodes;
+        config.episodes = self.episodes.unwrap_or(DEFAULT_EPISODES);
         config.seed = self.seed;
         config.max_steps = match self.max_steps {
             MaxSteps::Steps(n) => n,
@@ -289,11 +322,27 @@ fn parse_fault_rates(s: &str) -> Result<FaultRates, String> {
 }
 
 impl LiveArgs {
-    /// The live options, with the user's config file filling what the flags leave unset.
-    pub fn options(&self, config: &UserConfig) -> Result<LiveOptions, UsageError> {
+    /// The live options, with the user's config file filling what the flags leave unset. A
+    /// resumed session (`start`) keeps its arm (sim or none) and its folder unless told.
+    pub fn options(
+        &self,
+        config: &UserConfig,
+        start: &super::Start,
+    ) -> Result<LiveOptions, UsageError> {
+        let resumed = match start {
+            super::Start::Resume(r) => Some(r),
+            super::Start::New(_) => None,
+        };
+        let recorded_arm = resumed.and_then(|r| match r.recorded_arm() {
+            ArmKind::None => Some("none"),
+            ArmKind::Sim => Some("sim"),
+            // A real arm's address and user are the operator's to give.
+            ArmKind::Kortex => None,
+        });
         let arm_text = self
             .arm
             .clone()
+            .or_else(|| recorded_arm.map(String::from))
             .or_else(|| config.arm.clone())
             .unwrap_or_else(|| "sim".into());
         let arm: ArmSpec = arm_text.parse().map_err(|e| {
@@ -301,6 +350,10 @@ impl LiveArgs {
                 "--arm {arm_text}: {e} (expected sim, none, or kortex://[USER@]HOST[:PORT])"
             ))
         })?;
+        if let Some(r) = resumed {
+            r.check_arm(&arm)
+                .map_err(|e| UsageError::new(e.to_string()))?;
+        }
         if self.calibrate_here && !matches!(arm, ArmSpec::Kortex(_)) {
             return Err(UsageError::new(
                 "--calibrate-here calibrates a real arm: it needs --arm kortex://HOST",
@@ -322,6 +375,7 @@ impl LiveArgs {
             (None, false) => Recording::In(
                 self.sessions_dir
                     .clone()
+                    .or_else(|| resumed.map(|r| r.folder()))
                     .or_else(|| config.sessions_dir.clone())
                     .unwrap_or_else(|| PathBuf::from("sessions")),
             ),

@@ -2,7 +2,7 @@
 //! `--headless`.
 
 use super::UsageError;
-use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, RunArgs};
+use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, ResumeArgs, RunArgs};
 use super::config::UserConfig;
 use crate::arm::ArmKind;
 use crate::driver::{ArmTime, Driver, MAX_AUTO_RECOVERIES, Phase};
@@ -26,6 +26,8 @@ pub struct Args {
     #[arg(long, default_value = "amps")]
     pub algorithm: Algorithm,
     #[command(flatten)]
+    pub resume: ResumeArgs,
+    #[command(flatten)]
     pub live: LiveArgs,
     /// No screen: run to the end and print one line per episode as it ends (a simulated arm
     /// runs instantly, a real one in real time).
@@ -46,17 +48,19 @@ const SLICE: u32 = 64;
 impl Args {
     /// The driver these flags build: the session, its arm and its recording.
     pub fn driver(&self, config: &UserConfig) -> anyhow::Result<Driver> {
-        let session = self
-            .run
-            .config(self.algorithm, AttentionControl::Schedule, None)?;
-        if session.teacher == Teacher::Human {
-            return Err(UsageError::new(
-                "autoplay needs an automatic teacher (oracle, noisy-oracle, seed-rule, none)",
-            )
-            .into());
-        }
-        let live = self.live.options(config)?;
-        super::live_driver(Mode::Autoplay, session, &live, prompt_password)
+        let start = self.resume.start(Mode::Autoplay, &self.run, || {
+            let session = self
+                .run
+                .config(self.algorithm, AttentionControl::Schedule, None)?;
+            if session.teacher == Teacher::Human {
+                return Err(UsageError::new(
+                    "autoplay needs an automatic teacher (oracle, noisy-oracle, seed-rule, none)",
+                ));
+            }
+            Ok(session)
+        })?;
+        let live = self.live.options(config, &start)?;
+        super::live_driver(Mode::Autoplay, start, &live, prompt_password)
     }
 }
 
@@ -80,9 +84,11 @@ pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
         let console = args
             .console
             .live_options(config, DEFAULT_SPEED, &args.live_console)?;
-        args.run
-            .config(args.algorithm, AttentionControl::Schedule, None)?;
-        args.live.options(config)?;
+        let start = args.resume.start(Mode::Autoplay, &args.run, || {
+            args.run
+                .config(args.algorithm, AttentionControl::Schedule, None)
+        })?;
+        args.live.options(config, &start)?;
         super::require_terminal(
             "autoplay",
             "add --headless to run without a screen, one line per episode",

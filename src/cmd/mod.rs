@@ -18,6 +18,7 @@ pub mod sweep;
 #[cfg(feature = "tui")]
 pub mod teach;
 
+use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 
 /// Teach a robot arm by reinforcement learning with human feedback when the human is not
@@ -99,20 +100,63 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Build a live session's driver; what the flags got wrong is a usage error.
+/// What a live command starts from: a new session, or a recorded one continued (`--resume`).
+/// Made once per command and moved into the driver, so its size does not matter.
+#[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
+pub enum Start {
+    New(crate::session::SessionConfig),
+    Resume(crate::live::Resumed),
+}
+
+/// Build a live driver; an error in how it was asked for is a usage error.
 pub fn live_driver(
     mode: crate::live::Mode,
-    session: crate::session::SessionConfig,
+    start: Start,
     live: &crate::live::LiveOptions,
     password: impl FnOnce(&str) -> std::io::Result<String>,
 ) -> anyhow::Result<crate::driver::Driver> {
-    crate::live::build_driver(mode, session, live, password).map_err(|e| {
-        if e.is_usage() {
-            UsageError::new(e.to_string()).into()
-        } else {
-            anyhow::Error::new(e)
+    match start {
+        Start::New(config) => crate::live::build_driver(mode, config, live, password),
+        Start::Resume(resumed) => {
+            if matches!(live.arm, crate::live::ArmSpec::Kortex(_)) {
+                place_cup(&resumed).context("cannot ask for the cup to be placed")?;
+            }
+            crate::live::resume_driver(mode, resumed, live, password)
         }
-    })
+    }
+    .map_err(live_error)
+}
+
+/// A real arm finds the cup where the operator puts it: say where, and wait for them.
+fn place_cup(resumed: &crate::live::Resumed) -> std::io::Result<()> {
+    use std::io::{BufRead as _, IsTerminal as _, Write as _};
+    let s = resumed.session();
+    let mut err = std::io::stderr();
+    write!(
+        err,
+        "resuming at episode {}, step {}: put the cup on cell {} (row, column from the start \
+         corner (0,0)); the arm grips it there",
+        s.episode() + 1,
+        s.step_in_episode() + 1,
+        resumed.cup_cell()
+    )?;
+    if std::io::stdin().is_terminal() {
+        write!(err, ". Press Enter when it is in place. ")?;
+        std::io::stdin().lock().read_line(&mut String::new())?;
+    } else {
+        writeln!(err)?;
+    }
+    Ok(())
+}
+
+/// A live session's error: a usage error (exit 2) when the invocation was wrong.
+pub fn live_error(e: crate::live::LiveError) -> anyhow::Error {
+    if e.is_usage() {
+        UsageError::new(e.to_string()).into()
+    } else {
+        anyhow::Error::new(e)
+    }
 }
 
 /// A console needs a terminal on stdin and stdout; without one (cron, `ssh host cmd`, CI) say

@@ -1,7 +1,7 @@
 //! `amps-lab teach` (and `amps-lab` alone): live keyboard teaching in the console.
 
 use super::UsageError;
-use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, RunArgs};
+use super::args::{ConsoleArgs, LiveArgs, LiveConsoleArgs, ResumeArgs, RunArgs};
 use super::config::UserConfig;
 use crate::learner::Algorithm;
 use crate::live::{Mode, prompt_password};
@@ -17,6 +17,8 @@ pub struct Args {
     #[arg(long, default_value = "amps")]
     pub algorithm: Algorithm,
     #[command(flatten)]
+    pub resume: ResumeArgs,
+    #[command(flatten)]
     pub live: LiveArgs,
     #[command(flatten)]
     pub console: ConsoleArgs,
@@ -29,7 +31,7 @@ pub const DEFAULT_SPEED: f64 = 1.0;
 
 /// What the flags resolve to, checked before anything starts.
 struct Resolved {
-    session: crate::session::SessionConfig,
+    start: super::Start,
     live: crate::live::LiveOptions,
     console: crate::tui::ConsoleOptions,
 }
@@ -42,13 +44,16 @@ impl Args {
             )
             .into());
         }
-        Ok(Resolved {
-            session: self.run.config(
+        let start = self.resume.start(Mode::Teach, &self.run, || {
+            self.run.config(
                 self.algorithm,
                 AttentionControl::Operator,
                 Some(Teacher::Human),
-            )?,
-            live: self.live.options(config)?,
+            )
+        })?;
+        Ok(Resolved {
+            live: self.live.options(config, &start)?,
+            start,
             console: self
                 .console
                 .live_options(config, DEFAULT_SPEED, &self.live_console)?,
@@ -58,7 +63,7 @@ impl Args {
     /// The console as these flags build it, without touching the terminal.
     pub fn app(&self, config: &UserConfig) -> anyhow::Result<crate::tui::app::App> {
         let r = self.resolve(config)?;
-        let driver = super::live_driver(Mode::Teach, r.session, &r.live, prompt_password)?;
+        let driver = super::live_driver(Mode::Teach, r.start, &r.live, prompt_password)?;
         Ok(crate::tui::build_app(Mode::Teach, driver, &r.console))
     }
 }

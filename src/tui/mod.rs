@@ -81,8 +81,9 @@ pub fn run_live(
     let result = stop_flag().map_err(LoopError::from).and_then(|stop| {
         let r = in_terminal(
             &mut Live {
+                // A resumed session's earlier episodes were logged when they ran.
+                episodes_logged: app.driver().session().summaries().len(),
                 app: &mut app,
-                episodes_logged: 0,
             },
             &stop,
         );
@@ -333,8 +334,8 @@ where
     event_loop(
         terminal,
         &mut Live {
+            episodes_logged: app.driver().session().summaries().len(),
             app,
-            episodes_logged: 0,
         },
         events,
         stop,
