@@ -1,6 +1,9 @@
 //! A blocking Kortex client: one TCP connection, a reader thread that routes responses by
 //! message id and notifications by subscription handle, and a keep-alive thread that keeps the
 //! robot's connection timer from expiring while the caller is busy. No async runtime.
+//!
+//! Longer than the project's ~600-line guide: beside the transport, one short typed method per
+//! Kortex call the arm driver and the examples use, kept with the `call` they all wrap.
 
 use super::frame::{FrameDecoder, FrameError, FrameType, HeaderFields, Packet};
 use super::messages::{
