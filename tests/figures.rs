@@ -231,6 +231,7 @@ fn interaction() -> Interaction {
                 cells: vec![cell(1.0), cell(10.6), cell(22.0)],
             },
         ],
+        zero_line: false,
     }
 }
 

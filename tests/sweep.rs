@@ -1,6 +1,6 @@
 //! `amps-lab sweep` and `--set` as a user meets them: the shipped design expands, a re-run
-//! skips the cells already done, the tables are the same bytes for any thread count, and bad
-//! designs and assignments are named.
+//! skips the cells already done, the tables and figures are the same bytes for any thread
+//! count, and bad designs and assignments are named.
 
 use assert_cmd::Command;
 use std::path::Path;
@@ -9,7 +9,8 @@ fn amps() -> Command {
     Command::cargo_bin("amps-lab").unwrap()
 }
 
-/// A small design: two parts, five distinct cells, a run parameter among the factors.
+/// A small design: two parts, seven distinct cells, a run parameter among the factors, a
+/// factorial of two factors.
 const DESIGN: &str = r#"
 algorithms = ["amps", "best-action"]
 runs = 4
@@ -31,6 +32,7 @@ profile = "paper"
 set = { episodes = 6, attention = "1-2" }
 factor = [
     { field = "extension-unattended", levels = ["good-only", "boost-only"] },
+    { field = "selection", levels = ["argmax", "sample"] },
 ]
 "#;
 
@@ -59,13 +61,18 @@ fn a_rerun_skips_done_cells_and_tables_do_not_depend_on_threads() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     let first = sweep(&design, &a, "1");
     assert!(
-        first.contains("5 cells (5 distinct): 5 run now, 0 already done"),
+        first.contains("7 cells (7 distinct): 7 run now, 0 already done"),
         "{first}"
     );
+    // A re-run that runs nothing still draws the figures.
+    std::fs::remove_dir_all(a.join("figures")).unwrap();
     let again = sweep(&design, &a, "2");
-    assert!(again.contains("0 run now, 5 already done"), "{again}");
+    assert!(again.contains("0 run now, 7 already done"), "{again}");
     sweep(&design, &b, "2");
-    for f in ["runs.csv", "comparisons.csv", "summary.json"] {
+    for f in ["runs.csv", "comparisons.csv", "summary.json"]
+        .into_iter()
+        .chain(FIGURES)
+    {
         assert_eq!(
             read(&a, f),
             read(&b, f),
@@ -76,30 +83,91 @@ fn a_rerun_skips_done_cells_and_tables_do_not_depend_on_threads() {
     let mut lines = runs.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "variant,part,teacher,grid,extension-unattended,algorithm,run,score,return,reached,\
+        "variant,part,teacher,grid,extension-unattended,selection,algorithm,run,score,return,reached,\
          boosts,boosts_changed_choice,revived,unattended_empty_good,labels,labels_oracle,\
          labels_noisy_oracle,labels_seed_rule,key"
     );
-    // 5 cells × 2 algorithms × 4 runs, 0-based runs, the levels of each cell.
-    assert_eq!(lines.clone().count(), 5 * 2 * 4);
+    // 7 cells × 2 algorithms × 4 runs, 0-based runs, the levels of each cell.
+    assert_eq!(lines.clone().count(), 7 * 2 * 4);
     let first_row = lines.next().unwrap();
     assert!(
-        first_row.starts_with("oat: base,oat,seed-rule,7,good-only,amps,0,"),
+        first_row.starts_with("oat: base,oat,seed-rule,7,good-only,argmax,amps,0,"),
         "{first_row}"
     );
-    assert!(runs.contains("\noat: grid=5,oat,seed-rule,5,good-only,best-action,3,"));
-    assert!(runs.contains("\nfact: extension-unattended=boost-only,fact,oracle,7,boost-only,"));
+    assert!(runs.contains("\noat: grid=5,oat,seed-rule,5,good-only,argmax,best-action,3,"));
+    assert!(runs.contains(
+        "\n\"fact: extension-unattended=boost-only, selection=sample\",fact,oracle,7,boost-only,sample,"
+    ));
 
     // Changing one cell's parameters re-runs that cell only.
     std::fs::write(&design, DESIGN.replace("levels = [5]", "levels = [6]")).unwrap();
     let changed = sweep(&design, &a, "2");
-    assert!(changed.contains("1 run now, 4 already done"), "{changed}");
+    assert!(changed.contains("1 run now, 6 already done"), "{changed}");
 
     let comparisons = String::from_utf8(read(&a, "comparisons.csv")).unwrap();
     assert!(comparisons.starts_with(
         "variant,algorithm,reference,n,mean_algorithm,mean_reference,diff,lower,upper,p,dz\n"
     ));
-    assert_eq!(comparisons.lines().count(), 1 + 5);
+    assert_eq!(comparisons.lines().count(), 1 + 7);
+}
+
+/// The figures of [`DESIGN`]: a forest plot per part, an interaction plot for the factorial.
+const FIGURES: [&str; 6] = [
+    "figures/oat-forest.svg",
+    "figures/oat-forest.png",
+    "figures/fact-forest.svg",
+    "figures/fact-forest.png",
+    "figures/fact-interaction-best-action.svg",
+    "figures/fact-interaction-best-action.png",
+];
+
+#[test]
+fn every_part_has_a_forest_plot_and_the_factorial_an_interaction_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("design.toml");
+    std::fs::write(&design, DESIGN).unwrap();
+    let out = dir.path().join("out");
+    let printed = sweep(&design, &out, "2");
+    assert!(printed.contains("and 3 figures"), "{printed}");
+    for f in FIGURES {
+        let bytes = read(&out, f);
+        if f.ends_with(".png") {
+            assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{f} is not a PNG");
+        }
+    }
+    let svg = |f: &str| String::from_utf8(read(&out, f)).unwrap();
+    let forest = svg("figures/oat-forest.svg");
+    // One row per (variant, algorithm other than the reference), the part's prefix dropped;
+    // the reference named on the axis.
+    for label in [
+        "base · Best Action",
+        "teacher=oracle · Best Action",
+        "grid=5 · Best Action",
+        "Mean score per run, algorithm − AMPS (paired, 95% t CI)",
+    ] {
+        assert!(forest.contains(label), "{label:?} not in oat-forest.svg");
+    }
+    assert!(
+        !forest.contains("oat: "),
+        "the part's prefix is in the labels"
+    );
+    let fact = svg("figures/fact-forest.svg");
+    assert!(fact.contains("extension-unattended=boost-only, selection=sample · Best Action"));
+    let interaction = svg("figures/fact-interaction-best-action.svg");
+    for label in [
+        "extension-unattended",
+        "good-only",
+        "boost-only",
+        "selection",
+        "argmax",
+        "sample",
+        "Best Action − AMPS, mean score per run",
+    ] {
+        assert!(
+            interaction.contains(label),
+            "{label:?} not in the interaction plot"
+        );
+    }
 }
 
 #[test]

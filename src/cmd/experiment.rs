@@ -5,7 +5,7 @@ use crate::cmd::{Interrupted, UsageError};
 use crate::experiment::output::{
     Statistics, Summary, render_table, statistics, table, write_curves,
 };
-use crate::experiment::plot::learning_curves;
+use crate::experiment::plot::{Figure, learning_curves};
 use crate::experiment::{ExperimentSpec, parse_algorithms, run_until, summarise};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
@@ -95,9 +95,9 @@ impl Staged {
         write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
     ) -> anyhow::Result<()> {
         let path = self.dir.join(name);
-        let temp = self
-            .dir
-            .join(format!(".{name}.{}.partial", std::process::id()));
+        // Beside its name, also when `name` is in a subfolder, so the rename stays in one folder.
+        let file_name = path.file_name().unwrap_or_default().to_string_lossy();
+        let temp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
         let result = (|| {
             let mut w = std::io::BufWriter::new(std::fs::File::create(&temp)?);
             write(&mut w)?;
@@ -114,6 +114,12 @@ impl Staged {
     /// [`Staged::write`] of bytes.
     pub fn bytes(&mut self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
         self.write(name, |w| w.write_all(bytes))
+    }
+
+    /// `STEM.svg` and `STEM.png` of `figure`, staged like the tables they are drawn from.
+    pub fn figure(&mut self, stem: &str, figure: &Figure) -> anyhow::Result<()> {
+        self.bytes(&format!("{stem}.svg"), figure.svg.as_bytes())?;
+        self.bytes(&format!("{stem}.png"), &figure.png)
     }
 
     /// Put every file written in its place.
@@ -195,8 +201,7 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let figure = learning_curves(&spec, &summaries)
         .render()
         .context("cannot draw the figure")?;
-    staged.bytes("learning-curves.svg", figure.svg.as_bytes())?;
-    staged.bytes("learning-curves.png", &figure.png)?;
+    staged.figure("learning-curves", &figure)?;
     staged.commit()?;
     let mut out = std::io::stdout().lock();
     write!(out, "{}", render_table(&spec, &summaries))?;

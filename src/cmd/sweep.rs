@@ -1,12 +1,13 @@
 //! `amps-lab sweep DESIGN.toml --out DIR`: expand the design, run the cells not already in
-//! `DIR/cells/`, and write the per-run table, the paired comparisons and `summary.json`.
+//! `DIR/cells/`, and write the per-run table, the paired comparisons, `summary.json` and the
+//! figures in `DIR/figures/`.
 
 use crate::cmd::UsageError;
 use crate::cmd::args::ThreadArgs;
 use crate::cmd::experiment::{Staged, progress_bar, write_file};
 use crate::experiment::mean_sd;
 use crate::experiment::sweep::{
-    Cell, CellRecord, Comparison, Design, RunRow, comparisons, field_text, run_cells,
+    Cell, CellRecord, Comparison, Design, RunRow, comparisons, field_text, figures, run_cells,
 };
 use crate::profile::{split_assignment, toml_value};
 use anyhow::Context as _;
@@ -21,7 +22,8 @@ use std::path::{Path, PathBuf};
 pub struct SweepArgs {
     /// The design file (TOML; see docs/sweeps/README.md).
     pub design: PathBuf,
-    /// Folder for runs.csv, comparisons.csv, summary.json and the cell cache `cells/`.
+    /// Folder for runs.csv, comparisons.csv, summary.json, `figures/` and the cell cache
+    /// `cells/`.
     #[arg(long, default_value = "sweep")]
     pub out: PathBuf,
     /// Set a profile field or run parameter in every part's base, VALUE as TOML (repeatable).
@@ -155,8 +157,10 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let fields = design.factor_fields();
 
     let cache = args.out.join("cells");
-    std::fs::create_dir_all(&cache)
-        .with_context(|| format!("cannot create {}", cache.display()))?;
+    let figures_dir = args.out.join("figures");
+    for dir in [&cache, &figures_dir] {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
     // One record per distinct key: cells with equal parameters share their runs.
     let mut records: BTreeMap<String, CellRecord> = BTreeMap::new();
     let mut todo = Vec::new();
@@ -236,6 +240,12 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let mut json = serde_json::to_vec_pretty(&summary)?;
     json.push(b'\n');
     staged.bytes("summary.json", &json)?;
+    // Drawn from the tables' data whether the cells ran now or came from the cache.
+    let figures =
+        figures(&design, &cells, &rows, &comparisons).context("cannot draw the figures")?;
+    for (stem, figure) in &figures {
+        staged.figure(&format!("figures/{stem}"), figure)?;
+    }
     staged.commit()?;
 
     let mut out = std::io::stdout().lock();
@@ -272,12 +282,14 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     }
     writeln!(
         out,
-        "{} cells ({} distinct): {} run now, {} already done; wrote {}/{{runs.csv, comparisons.csv, summary.json}}",
+        "{} cells ({} distinct): {} run now, {} already done; wrote {}/{{runs.csv, comparisons.csv, summary.json}} and {} figures in {}",
         cells.len(),
         skipped + todo.len(),
         todo.len(),
         skipped,
-        args.out.display()
+        args.out.display(),
+        figures.len(),
+        figures_dir.display()
     )?;
     Ok(())
 }

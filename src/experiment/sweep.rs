@@ -4,8 +4,8 @@
 //! go to one parallel pool, and each cell's per-run rows are cached under a hash of its
 //! parameters, so a re-run skips cells already done.
 //!
-//! Nothing here depends on the thread count or the clock: the tables are the same bytes for
-//! any `--threads`, whether a cell was run now or read from the cache.
+//! Nothing here depends on the thread count or the clock: the tables and figures are the same
+//! bytes for any `--threads`, whether a cell was run now or read from the cache.
 
 use super::{ExperimentSpec, RunResult};
 use crate::learner::Algorithm;
@@ -15,6 +15,9 @@ use crate::stats::{self, StatsError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+mod figures;
+pub use figures::figures;
 
 /// A design file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -72,6 +75,26 @@ pub struct Part {
 
 fn paper_name() -> String {
     "paper".into()
+}
+
+impl Part {
+    /// The part's name as a file stem: runs of anything but ASCII letters, digits, `-` and `_`
+    /// become one `-` (`from seed-code` → `from-seed-code`).
+    pub fn stem(&self) -> String {
+        let mut stem = String::new();
+        for c in self.name.chars() {
+            let c = if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '-'
+            };
+            if !(c == '-' && stem.ends_with('-')) {
+                stem.push(c);
+            }
+        }
+        let stem = stem.trim_matches('-');
+        if stem.is_empty() { "part" } else { stem }.to_string()
+    }
 }
 
 /// A factor: one field and the values it takes.
@@ -138,6 +161,17 @@ impl Design {
             return Err(DesignError::Parse(
                 "a design needs at least one [[part]]".into(),
             ));
+        }
+        // Each part's figures are named by its stem.
+        for (i, a) in d.parts.iter().enumerate() {
+            if let Some(b) = d.parts[..i].iter().find(|b| b.stem() == a.stem()) {
+                return Err(DesignError::Parse(format!(
+                    "parts '{}' and '{}' need different names: both would write figures/{}-*",
+                    b.name,
+                    a.name,
+                    a.stem()
+                )));
+            }
         }
         Ok(d)
     }
@@ -475,18 +509,21 @@ pub fn paired_t(a: &[f64], b: &[f64]) -> (f64, f64, f64, f64, f64) {
     }
 }
 
+/// The per-run mean scores of `a` in one cell's rows, in run order: run `r` of every
+/// algorithm at index `r`, so that two such lists pair.
+fn scores(rows: &[RunRow], a: Algorithm) -> Vec<f64> {
+    let mut r: Vec<&RunRow> = rows.iter().filter(|r| r.algorithm == a).collect();
+    r.sort_by_key(|r| r.run);
+    r.iter().map(|r| r.score).collect()
+}
+
 /// Every algorithm of each cell against the design's reference, in cell then algorithm order.
 pub fn comparisons(cells: &[Cell], rows: &[&[RunRow]], reference: Algorithm) -> Vec<Comparison> {
     let mut out = Vec::new();
     for (cell, rows) in cells.iter().zip(rows) {
-        let scores = |a: Algorithm| -> Vec<f64> {
-            let mut r: Vec<&RunRow> = rows.iter().filter(|r| r.algorithm == a).collect();
-            r.sort_by_key(|r| r.run);
-            r.iter().map(|r| r.score).collect()
-        };
-        let reference_scores = scores(reference);
+        let reference_scores = scores(rows, reference);
         for &a in cell.spec.algorithms.iter().filter(|&&a| a != reference) {
-            let s = scores(a);
+            let s = scores(rows, a);
             let (diff, lower, upper, p, dz) = paired_t(&s, &reference_scores);
             out.push(Comparison {
                 variant: cell.variant.clone(),
@@ -609,6 +646,18 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("reference"), "{e}");
+    }
+
+    #[test]
+    fn part_names_become_distinct_file_stems() {
+        let d = Design::from_toml(DESIGN).unwrap();
+        assert_eq!(d.parts[0].stem(), "oat");
+        let mut part = d.parts[0].clone();
+        part.name = " from seed-code / v2 ".into();
+        assert_eq!(part.stem(), "from-seed-code-v2");
+        let clash = DESIGN.replace("name = \"fact\"", "name = \"oat!\"");
+        let e = Design::from_toml(&clash).unwrap_err().to_string();
+        assert!(e.contains("'oat'") && e.contains("'oat!'"), "{e}");
     }
 
     /// Student's sleep data (Cushny and Peebles, in Student 1908): R's

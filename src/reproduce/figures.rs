@@ -96,6 +96,7 @@ impl Reproduction {
             y_label: "Mean score per run".into(),
             interval_label: "95% CI of the mean".into(),
             traces,
+            zero_line: false,
         };
 
         let mut rows = Vec::new();

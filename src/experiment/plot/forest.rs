@@ -5,7 +5,7 @@
 use super::curves::t_half_width;
 use super::style::{
     Axis, FigureError, GRID, INK, Plot, Scale, draw_err, finite, minus, nice_ticks, number,
-    series_colour, tick,
+    series_colour, text_width, tick,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -50,8 +50,10 @@ impl Difference {
 /// Height of one row, and the space above and below the rows, in SVG units.
 const ROW: u32 = 40;
 const FRAME: u32 = 100;
-/// The printed-numbers column.
+/// The least widths of the printed-numbers column and of the plot between names and numbers.
 const NUMBERS_WIDTH: u32 = 190;
+const PLOT_WIDTH: u32 = 420;
+const NUMBERS_TITLE: &str = "Difference [95% CI]";
 
 impl ForestPlot {
     fn x_range(&self) -> (f64, f64) {
@@ -62,21 +64,43 @@ impl ForestPlot {
         (lo - pad, hi + pad)
     }
 
-    /// Width of the row names' column: the longest name at 14 units, plus a gap.
+    /// Width of the row names' column: the longest name at 14 units, plus a gap; the canvas
+    /// widens with it, so that no name is cut and the plot keeps its width.
     fn names_width(&self) -> u32 {
-        let longest = self
-            .rows
+        let longest = self.rows.iter().map(|r| text_width(&r.name, 14)).max();
+        (longest.unwrap_or(0) + 24).max(80)
+    }
+
+    /// Each row's printed numbers, one decimal finer than the axis's tick step and at least two,
+    /// so that small differences are not printed as `0.03 [−0.00, 0.07]`.
+    fn numbers(&self) -> Vec<String> {
+        let (lo, hi) = self.x_range();
+        let ticks = nice_ticks(lo, hi, 8);
+        let step = ticks
+            .get(1)
+            .zip(ticks.first())
+            .map_or(hi - lo, |(b, a)| b - a);
+        let decimals = (1.0 - step.log10().floor()).max(2.0) as usize;
+        let n = |v: f64| number(v, decimals);
+        self.rows
             .iter()
-            .map(|r| r.name.chars().count())
-            .max()
-            .unwrap_or(0);
-        (longest as u32 * 8 + 24).clamp(80, 360)
+            .map(|r| format!("{} [{}, {}]", n(r.diff), n(r.lower), n(r.upper)))
+            .collect()
+    }
+
+    /// Width of the numbers' column: its widest line, plus a gap.
+    fn numbers_width(&self) -> u32 {
+        let widest = self.numbers().iter().map(|t| text_width(t, 14)).max();
+        (widest.unwrap_or(0).max(text_width(NUMBERS_TITLE, 14)) + 16).max(NUMBERS_WIDTH)
     }
 }
 
 impl Plot for ForestPlot {
     fn size(&self) -> (u32, u32) {
-        (860, FRAME + ROW * self.rows.len().max(1) as u32)
+        (
+            (self.names_width() + PLOT_WIDTH + self.numbers_width()).max(860),
+            FRAME + ROW * self.rows.len().max(1) as u32,
+        )
     }
 
     fn check(&self) -> Result<(), FigureError> {
@@ -97,7 +121,7 @@ impl Plot for ForestPlot {
         s: Scale,
     ) -> Result<(), FigureError> {
         let (w, _) = root.dim_in_pixel();
-        let (plot_area, numbers) = root.split_horizontally(w - s.px(NUMBERS_WIDTH));
+        let (plot_area, numbers) = root.split_horizontally(w - s.px(self.numbers_width()));
         let n = self.rows.len();
         let (lo, hi) = self.x_range();
         let top_margin = s.px(36);
@@ -183,19 +207,13 @@ impl Plot for ForestPlot {
         let style = s.text(14).pos(Pos::new(HPos::Left, VPos::Center));
         numbers
             .draw(&Text::new(
-                "Difference [95% CI]",
+                NUMBERS_TITLE,
                 (left, rows_top - s.i(16)),
                 s.text(14).pos(Pos::new(HPos::Left, VPos::Center)),
             ))
             .map_err(draw_err)?;
-        for (i, r) in self.rows.iter().enumerate() {
+        for (i, text) in self.numbers().into_iter().enumerate() {
             let y = rows_top + (row_h * (i as f64 + 0.5)).round() as i32;
-            let text = format!(
-                "{} [{}, {}]",
-                number(r.diff),
-                number(r.lower),
-                number(r.upper)
-            );
             numbers
                 .draw(&Text::new(text, (left, y), style.clone()))
                 .map_err(draw_err)?;

@@ -23,6 +23,8 @@ pub struct Interaction {
     pub interval_label: String,
     /// One per level of the traced factor, each with one cell per x level.
     pub traces: Vec<Trace>,
+    /// A dashed line at 0, in range: where a plot of differences shows none.
+    pub zero_line: bool,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -60,6 +62,12 @@ impl Interaction {
         let (lo, hi) = cells.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
             (lo.min(c.lower), hi.max(c.upper))
         });
+        if self.zero_line {
+            // Room on both sides of 0, so the line stands apart from the axis and the data.
+            let (lo, hi) = (lo.min(0.0), hi.max(0.0));
+            let pad = 0.06 * (hi - lo).max(1e-9);
+            return (lo - pad, hi + pad);
+        }
         // Start at zero unless the data are far from it, and leave headroom at the top.
         let lo = if lo >= 0.0 && lo < 0.5 * hi { 0.0 } else { lo };
         let pad = 0.06 * (hi - lo).max(1e-9);
@@ -153,6 +161,16 @@ impl Plot for Interaction {
             .draw()
             .map_err(draw_err)?;
 
+        if self.zero_line {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(-0.5, 0.0), (k as f64 - 0.5, 0.0)],
+                    s.px(6),
+                    s.px(4),
+                    INK.stroke_width(s.px(1)),
+                ))
+                .map_err(draw_err)?;
+        }
         let cap = 0.04;
         for (t, trace) in self.traces.iter().enumerate() {
             let colour = series_colour(t);

@@ -91,6 +91,21 @@ fn register_bundled_font() -> Result<(), FigureError> {
     if ok { Ok(()) } else { Err(FigureError::Font) }
 }
 
+/// The width of `text` at `size` SVG units in the bundled font, so that room made for it
+/// (a label column) fits the text rather than a guess at it. Without the font (which fails
+/// the drawing anyway) the guess: 0.6 `size` a character.
+pub(crate) fn text_width(text: &str, size: u32) -> u32 {
+    let guess = || (0.6 * f64::from(size) * text.chars().count() as f64).ceil() as u32;
+    match register_bundled_font() {
+        Ok(()) => Scale(1)
+            .text(size)
+            .font
+            .box_size(text)
+            .map_or_else(|_| guess(), |(w, _)| w),
+        Err(_) => guess(),
+    }
+}
+
 /// Sizes in SVG units, multiplied by the output's scale.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Scale(pub u32);
@@ -252,9 +267,15 @@ pub(crate) fn nice_ticks(lo: f64, hi: f64, max: usize) -> Vec<f64> {
     (first..=last).map(value).collect()
 }
 
-/// A number in a label: two decimals, with a true minus sign.
-pub(crate) fn number(v: f64) -> String {
-    minus(&format!("{v:.2}"))
+/// A number in a label at `decimals` places, with a true minus sign, unsigned if it rounds
+/// to zero (`0.00`, not `−0.00`).
+pub(crate) fn number(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.bytes().all(|b| matches!(b, b'-' | b'0' | b'.')) {
+        s.trim_start_matches('-').to_string()
+    } else {
+        minus(&s)
+    }
 }
 
 /// Typographic minus for negative numbers in labels.
@@ -374,7 +395,8 @@ mod tests {
         assert_eq!(tick(-10.0), "-10");
         assert_eq!(tick(2.5), "2.5");
         assert_eq!(tick(0.25), "0.25");
-        assert_eq!(number(-2.581333), "−2.58");
+        assert_eq!(number(-2.581333, 2), "−2.58");
+        assert_eq!(number(-0.0004, 3), "0.000");
     }
 
     #[test]

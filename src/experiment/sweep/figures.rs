@@ -1,0 +1,142 @@
+//! The sweep's figures, drawn from the same comparisons and rows as its tables: per part a
+//! forest plot of every variant's difference against the reference, and per factorial part
+//! of two or more factors one interaction plot per compared algorithm.
+
+use super::{Cell, Comparison, Design, Mode, Part, RunRow, scores};
+use crate::experiment::plot::{
+    self, Difference, Figure, FigureError, ForestPlot, Interaction, Trace,
+};
+use crate::learner::Algorithm;
+use crate::profile::value_text;
+use std::collections::BTreeSet;
+
+/// Every figure with its file stem, part by part: `PART-forest`, then
+/// `PART-interaction-ALGORITHM` for each algorithm compared with the reference.
+pub fn figures(
+    design: &Design,
+    cells: &[Cell],
+    rows: &[&[RunRow]],
+    comparisons: &[Comparison],
+) -> Result<Vec<(String, Figure)>, FigureError> {
+    let mut out = Vec::new();
+    for part in &design.parts {
+        let in_part: Vec<usize> = (0..cells.len())
+            .filter(|&i| cells[i].part == part.name)
+            .collect();
+        if let Some(f) = forest(part, design.reference, cells, &in_part, comparisons) {
+            out.push((format!("{}-forest", part.stem()), f.render()?));
+        }
+        for &a in design.algorithms.iter().filter(|&&a| a != design.reference) {
+            if let Some(i) = interaction(part, a, design.reference, cells, rows, &in_part) {
+                out.push((
+                    format!("{}-interaction-{}", part.stem(), a.as_str()),
+                    i.render()?,
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// One row per comparison of the part, in the table's order, named without the part's
+/// prefix (the file names the part); `None` if no comparison has an interval (one run).
+fn forest(
+    part: &Part,
+    reference: Algorithm,
+    cells: &[Cell],
+    in_part: &[usize],
+    comparisons: &[Comparison],
+) -> Option<ForestPlot> {
+    let prefix = format!("{}: ", part.name);
+    let variants: BTreeSet<&str> = in_part.iter().map(|&i| cells[i].variant.as_str()).collect();
+    let rows: Vec<Difference> = comparisons
+        .iter()
+        .filter(|c| variants.contains(c.variant.as_str()))
+        .filter(|c| c.lower.is_finite() && c.upper.is_finite())
+        .map(|c| Difference {
+            name: format!(
+                "{} · {}",
+                c.variant.strip_prefix(&prefix).unwrap_or(&c.variant),
+                c.algorithm.title()
+            ),
+            diff: c.diff,
+            lower: c.lower,
+            upper: c.upper,
+        })
+        .collect();
+    (!rows.is_empty()).then(|| ForestPlot {
+        x_label: format!(
+            "Mean score per run, algorithm − {} (paired, 95% t CI)",
+            reference.title()
+        ),
+        rows,
+    })
+}
+
+/// The paired difference `a − reference` over the first factor's levels, one trace per level
+/// of the second, the runs of the other factors' levels pooled: the difference, not the
+/// scores, because the sweep asks how the advantage over the reference depends on the
+/// factors, and the paired interval is far narrower than either score's. `None` unless the
+/// part is factorial in two or more factors and every cell runs `a`.
+fn interaction(
+    part: &Part,
+    a: Algorithm,
+    reference: Algorithm,
+    cells: &[Cell],
+    rows: &[&[RunRow]],
+    in_part: &[usize],
+) -> Option<Interaction> {
+    let [first, second, rest @ ..] = part.factors.as_slice() else {
+        return None;
+    };
+    if part.mode != Mode::Factorial
+        || in_part
+            .iter()
+            .any(|&i| !cells[i].spec.algorithms.contains(&a))
+    {
+        return None;
+    }
+    // The part's cell j has level (j / stride) % levels of a factor, its stride the product of
+    // the later factors' level counts: the last factor varies fastest.
+    let stride = |f: usize| -> usize {
+        part.factors[f + 1..]
+            .iter()
+            .map(|f| f.levels.len())
+            .product()
+    };
+    let (nx, nt) = (first.levels.len(), second.levels.len());
+    let mut diffs = vec![vec![Vec::new(); nx]; nt];
+    for (j, &c) in in_part.iter().enumerate() {
+        let d = scores(rows[c], a)
+            .into_iter()
+            .zip(scores(rows[c], reference))
+            .map(|(s, r)| s - r);
+        diffs[(j / stride(1)) % nt][(j / stride(0)) % nx].extend(d);
+    }
+    if diffs.iter().flatten().any(Vec::is_empty) {
+        return None;
+    }
+    let x_factor = if rest.is_empty() {
+        first.field.clone()
+    } else {
+        let others: Vec<&str> = rest.iter().map(|f| f.field.as_str()).collect();
+        format!("{} (runs pooled over {})", first.field, others.join(", "))
+    };
+    Some(Interaction {
+        x_factor,
+        x_levels: first.levels.iter().map(value_text).collect(),
+        trace_factor: second.field.clone(),
+        y_label: format!("{} − {}, mean score per run", a.title(), reference.title()),
+        interval_label: "95% t CI (paired runs)".into(),
+        zero_line: true,
+        traces: second
+            .levels
+            .iter()
+            .zip(&diffs)
+            .map(|(level, cells)| Trace {
+                level: value_text(level),
+                cells: cells.iter().map(|d| plot::Cell::from_values(d)).collect(),
+            })
+            .collect(),
+    })
+}
