@@ -182,10 +182,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         .map(|&i| u64::from(cells[i].spec.runs) * cells[i].spec.algorithms.len() as u64)
         .sum();
     let bar = progress_bar(total, "runs");
-    let fresh = args
-        .threads
-        .pool()?
-        .install(|| run_cells(&cells, &todo, &|| bar.inc(1)));
+    let pool = args.threads.pool()?;
+    let fresh = pool.install(|| run_cells(&cells, &todo, &|| bar.inc(1)));
     bar.finish_and_clear();
     for r in fresh {
         let mut json = serde_json::to_vec(&r)?;
@@ -241,8 +239,9 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     json.push(b'\n');
     staged.bytes("summary.json", &json)?;
     // Drawn from the tables' data whether the cells ran now or came from the cache.
-    let figures =
-        figures(&design, &cells, &rows, &comparisons).context("cannot draw the figures")?;
+    let figures = pool
+        .install(|| figures(&design, &cells, &rows, &comparisons))
+        .context("cannot draw the figures")?;
     for (stem, figure) in &figures {
         staged.figure(&format!("figures/{stem}"), figure)?;
     }

@@ -8,34 +8,42 @@ use crate::experiment::plot::{
 };
 use crate::learner::Algorithm;
 use crate::profile::value_text;
+use rayon::prelude::*;
 use std::collections::BTreeSet;
 
 /// Every figure with its file stem, part by part: `PART-forest`, then
-/// `PART-interaction-ALGORITHM` for each algorithm compared with the reference.
+/// `PART-interaction-ALGORITHM` for each algorithm compared with the reference. The parts
+/// are drawn in parallel on the current rayon pool (drawing costs about as much as a small
+/// sweep's runs), in an order that does not depend on it.
 pub fn figures(
     design: &Design,
     cells: &[Cell],
     rows: &[&[RunRow]],
     comparisons: &[Comparison],
 ) -> Result<Vec<(String, Figure)>, FigureError> {
-    let mut out = Vec::new();
-    for part in &design.parts {
-        let in_part: Vec<usize> = (0..cells.len())
-            .filter(|&i| cells[i].part == part.name)
-            .collect();
-        if let Some(f) = forest(part, design.reference, cells, &in_part, comparisons) {
-            out.push((format!("{}-forest", part.stem()), f.render()?));
-        }
-        for &a in design.algorithms.iter().filter(|&&a| a != design.reference) {
-            if let Some(i) = interaction(part, a, design.reference, cells, rows, &in_part) {
-                out.push((
-                    format!("{}-interaction-{}", part.stem(), a.as_str()),
-                    i.render()?,
-                ));
+    let per_part = design
+        .parts
+        .par_iter()
+        .map(|part| {
+            let in_part: Vec<usize> = (0..cells.len())
+                .filter(|&i| cells[i].part == part.name)
+                .collect();
+            let mut out = Vec::new();
+            if let Some(f) = forest(part, design.reference, cells, &in_part, comparisons) {
+                out.push((format!("{}-forest", part.stem()), f.render()?));
             }
-        }
-    }
-    Ok(out)
+            for &a in design.algorithms.iter().filter(|&&a| a != design.reference) {
+                if let Some(i) = interaction(part, a, design.reference, cells, rows, &in_part) {
+                    out.push((
+                        format!("{}-interaction-{}", part.stem(), a.as_str()),
+                        i.render()?,
+                    ));
+                }
+            }
+            Ok(out)
+        })
+        .collect::<Result<Vec<_>, FigureError>>()?;
+    Ok(per_part.into_iter().flatten().collect())
 }
 
 /// One row per comparison of the part, in the table's order, named without the part's
