@@ -8,65 +8,102 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::{self, Write};
 
-/// One row of `curves.csv`; the field order is the column order.
-#[derive(Debug, Serialize)]
-struct CurveRow<'a> {
-    variant: &'a str,
-    algorithm: Algorithm,
-    run: u32,
-    episode: u32,
-    attended: bool,
-    attended_steps: u32,
-    steps: u32,
-    reached: bool,
-    #[serde(rename = "return")]
-    ret: f64,
-    score: u32,
-    labels: u32,
-    boosts: u32,
-    boosts_changed_choice: u32,
-    revived: u32,
-    unattended_empty_good: u32,
-    labels_oracle: u32,
-    labels_noisy_oracle: u32,
-    labels_seed_rule: u32,
-    labels_key: u32,
-}
+/// The columns of `curves.csv`, in order.
+const CURVE_COLUMNS: [&str; 19] = [
+    "variant",
+    "algorithm",
+    "run",
+    "episode",
+    "attended",
+    "attended_steps",
+    "steps",
+    "reached",
+    "return",
+    "score",
+    "labels",
+    "boosts",
+    "boosts_changed_choice",
+    "revived",
+    "unattended_empty_good",
+    "labels_oracle",
+    "labels_noisy_oracle",
+    "labels_seed_rule",
+    "labels_key",
+];
 
 /// Write `curves.csv`: one row per (algorithm, run, episode), runs and episodes 0-based,
 /// `variant` the profile's name; the per-episode diagnostics after the paper's columns.
-pub fn write_curves(out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
-    // One buffer, the writer's own, large enough that a row never waits on a write call.
-    let mut w = csv::WriterBuilder::new()
-        .buffer_capacity(1 << 16)
-        .from_writer(out);
+///
+/// Rows are formatted by hand: at thousands of runs, the csv crate's serde calls and quoting
+/// scans per field cost more than the rest of the output. Only the text fields can need
+/// quoting, and they change only with the algorithm, so the csv crate quotes those once; the
+/// numbers are formatted as it formats them (`itoa`, `ryu`), so the bytes are its bytes.
+pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
+    // Flushed whenever it passes this size: few write calls, a bounded buffer.
+    const FLUSH_AT: usize = 1 << 16;
+    let mut buf = Vec::with_capacity(FLUSH_AT + 4096);
+    let mut header = true;
+    // The quoted `variant,algorithm` of the algorithm whose runs are being written.
+    let mut text: (Option<Algorithm>, Vec<u8>) = (None, Vec::new());
+    let mut ints = itoa::Buffer::new();
+    let mut floats = ryu::Buffer::new();
     for r in results {
+        if text.0 != Some(r.algorithm) {
+            text = (
+                Some(r.algorithm),
+                csv_fields(&[variant, r.algorithm.as_str()])?,
+            );
+        }
         for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
-            w.serialize(CurveRow {
-                variant,
-                algorithm: r.algorithm,
-                run: r.run,
-                episode: e.episode,
-                attended: e.attended,
-                attended_steps: e.attended_steps,
-                steps: e.steps,
-                reached: e.reached,
-                ret: e.ret,
-                score: e.score,
-                labels: e.labels,
-                boosts: d.boosts,
-                boosts_changed_choice: d.boosts_changed_choice,
-                revived: d.revived,
-                unattended_empty_good: d.unattended_empty_good,
-                labels_oracle: d.labels_oracle,
-                labels_noisy_oracle: d.labels_noisy_oracle,
-                labels_seed_rule: d.labels_seed_rule,
-                labels_key: d.labels_key,
-            })
-            .map_err(io::Error::other)?;
+            if std::mem::take(&mut header) {
+                buf.extend_from_slice(CURVE_COLUMNS.join(",").as_bytes());
+                buf.push(b'\n');
+            }
+            buf.extend_from_slice(&text.1);
+            let mut field = |s: &str| {
+                buf.push(b',');
+                buf.extend_from_slice(s.as_bytes());
+            };
+            field(ints.format(r.run));
+            field(ints.format(e.episode));
+            field(if e.attended { "true" } else { "false" });
+            field(ints.format(e.attended_steps));
+            field(ints.format(e.steps));
+            field(if e.reached { "true" } else { "false" });
+            field(floats.format(e.ret));
+            for n in [
+                e.score,
+                e.labels,
+                d.boosts,
+                d.boosts_changed_choice,
+                d.revived,
+                d.unattended_empty_good,
+                d.labels_oracle,
+                d.labels_noisy_oracle,
+                d.labels_seed_rule,
+                d.labels_key,
+            ] {
+                field(ints.format(n));
+            }
+            buf.push(b'\n');
+            if buf.len() >= FLUSH_AT {
+                out.write_all(&buf)?;
+                buf.clear();
+            }
         }
     }
-    w.flush()
+    out.write_all(&buf)?;
+    out.flush()
+}
+
+/// `fields` as the csv crate writes them at the start of a record (quoted where needed), with
+/// no separator after the last.
+fn csv_fields(fields: &[&str]) -> io::Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    w.write_record(fields)?;
+    let mut bytes = w.into_inner().map_err(|e| e.into_error())?;
+    bytes.pop(); // the record's terminator
+    Ok(bytes)
 }
 
 /// Statistics on per-run means and on the paper's aggregation; a test that cannot run is
