@@ -229,11 +229,12 @@ pub fn run_until(
             let mut s = Session::new(spec.session(algorithm, run)).expect("validated above");
             s.run_to_end();
             progress();
+            let (episodes, diagnostics) = s.into_records();
             Some(RunResult {
                 algorithm,
                 run,
-                episodes: s.summaries().to_vec(),
-                diagnostics: s.diagnostics().to_vec(),
+                episodes,
+                diagnostics,
             })
         })
         .collect())

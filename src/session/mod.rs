@@ -186,6 +186,11 @@ impl Session {
     pub fn diagnostics(&self) -> &[EpisodeDiagnostics] {
         &self.diagnostics
     }
+    /// The finished episodes' summaries and diagnostics, taken out of the session without a
+    /// copy (batch runs keep them past the session).
+    pub fn into_records(self) -> (Vec<EpisodeSummary>, Vec<EpisodeDiagnostics>) {
+        (self.summaries, self.diagnostics)
+    }
     /// Whether the teacher is attending now (for the next step). Per-step schedules decide at
     /// each step; between steps this shows the last step's draw.
     pub fn attending(&self) -> bool {
