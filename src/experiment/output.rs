@@ -60,17 +60,13 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
                 buf.push(b'\n');
             }
             buf.extend_from_slice(&text.1);
-            let mut field = |s: &str| {
-                buf.push(b',');
-                buf.extend_from_slice(s.as_bytes());
-            };
-            field(ints.format(r.run));
-            field(ints.format(e.episode));
-            field(if e.attended { "true" } else { "false" });
-            field(ints.format(e.attended_steps));
-            field(ints.format(e.steps));
-            field(if e.reached { "true" } else { "false" });
-            field(floats.format(e.ret));
+            push_field(&mut buf, ints.format(r.run));
+            push_field(&mut buf, ints.format(e.episode));
+            push_field(&mut buf, if e.attended { "true" } else { "false" });
+            push_field(&mut buf, ints.format(e.attended_steps));
+            push_field(&mut buf, ints.format(e.steps));
+            push_field(&mut buf, if e.reached { "true" } else { "false" });
+            push_f64(&mut buf, &mut ints, &mut floats, e.ret);
             for n in [
                 e.score,
                 e.labels,
@@ -83,7 +79,7 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
                 d.labels_seed_rule,
                 d.labels_key,
             ] {
-                field(ints.format(n));
+                push_field(&mut buf, ints.format(n));
             }
             buf.push(b'\n');
             if buf.len() >= FLUSH_AT {
@@ -94,6 +90,24 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
     }
     out.write_all(&buf)?;
     out.flush()
+}
+
+/// `,` and `s` at the end of `buf`.
+fn push_field(buf: &mut Vec<u8>, s: &str) {
+    buf.push(b',');
+    buf.extend_from_slice(s.as_bytes());
+}
+
+/// `,` and `v` as the csv crate writes it (`ryu`) at the end of `buf`. ryu writes a nonzero
+/// whole number below 1e15 as its digits and `.0`: those go through `itoa`, several times
+/// faster, and returns are nearly always whole.
+fn push_f64(buf: &mut Vec<u8>, ints: &mut itoa::Buffer, floats: &mut ryu::Buffer, v: f64) {
+    if v != 0.0 && v.fract() == 0.0 && v.abs() < 1e15 {
+        push_field(buf, ints.format(v as i64));
+        buf.extend_from_slice(b".0");
+    } else {
+        push_field(buf, floats.format(v));
+    }
 }
 
 /// `fields` as the csv crate writes them at the start of a record (quoted where needed), with
@@ -239,6 +253,20 @@ pub fn render_table(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> St
 mod tests {
     use super::*;
     use crate::session::{EpisodeDiagnostics, EpisodeSummary};
+
+    #[test]
+    fn floats_are_written_as_ryu_writes_them() {
+        let mut ints = itoa::Buffer::new();
+        let mut floats = ryu::Buffer::new();
+        let mut values = vec![0.0, -0.0, 1e15, -1e15, 1e16, 0.5, -2.25, 1e-7, f64::NAN];
+        values.extend([f64::INFINITY, f64::NEG_INFINITY, 999_999_999_999_999.0]);
+        values.extend((-2000..2000).map(f64::from));
+        for v in values {
+            let mut buf = Vec::new();
+            push_f64(&mut buf, &mut ints, &mut floats, v);
+            assert_eq!(buf, format!(",{}", ryu::Buffer::new().format(v)).as_bytes());
+        }
+    }
 
     #[test]
     fn curves_have_one_row_per_episode_with_the_variant_and_the_diagnostics() {
