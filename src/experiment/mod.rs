@@ -295,16 +295,17 @@ pub fn summarise(algorithms: &[Algorithm], results: &[RunResult]) -> Vec<Algorit
                 })
                 .collect();
             let (score_mean, score_sd) = mean_sd(&per_run_scores);
-            let (curve, curve_sd): (Vec<f64>, Vec<f64>) = (0..episodes)
-                .map(|e| {
-                    mean_sd(
-                        &runs
-                            .iter()
-                            .map(|r| f64::from(r.episodes[e].score))
-                            .collect::<Vec<_>>(),
-                    )
-                })
-                .unzip();
+            // Scores episode-major, each episode's runs one slice: read run by run, in memory
+            // order, rather than gathered from every run once per episode.
+            let n = runs.len().max(1);
+            let mut by_episode = vec![0.0; episodes * n];
+            for (i, r) in runs.iter().enumerate() {
+                for (e, ep) in r.episodes[..episodes].iter().enumerate() {
+                    by_episode[e * n + i] = f64::from(ep.score);
+                }
+            }
+            let (curve, curve_sd): (Vec<f64>, Vec<f64>) =
+                by_episode.chunks_exact(n).map(mean_sd).unzip();
             let (auc_mean, auc_sd) = mean_sd(&curve);
             let all = runs.iter().flat_map(|r| r.episodes.iter());
             let total = (runs.len() * episodes).max(1) as f64;
