@@ -444,11 +444,12 @@ pub fn run_cells(cells: &[Cell], todo: &[usize], progress: &(dyn Fn() + Sync)) -
                 .expect("cells are validated when expanded");
             s.run_to_end();
             progress();
+            let (episodes, diagnostics) = s.into_records();
             let result = RunResult {
                 algorithm,
                 run,
-                episodes: s.summaries().to_vec(),
-                diagnostics: s.diagnostics().to_vec(),
+                episodes,
+                diagnostics,
             };
             (c, RunRow::of(&result))
         })
