@@ -7,7 +7,7 @@ use super::config::UserConfig;
 use crate::arm::ArmKind;
 use crate::driver::{ArmTime, Driver, MAX_AUTO_RECOVERIES, Phase};
 use crate::learner::Algorithm;
-use crate::live::{Mode, prompt_password};
+use crate::live::{LiveOptions, Mode, prompt_password};
 use crate::record::EndReason;
 use crate::session::{AttentionControl, Input};
 use crate::teacher::Teacher;
@@ -48,6 +48,13 @@ const SLICE: u32 = 64;
 impl Args {
     /// The driver these flags build: the session, its arm and its recording.
     pub fn driver(&self, config: &UserConfig) -> anyhow::Result<Driver> {
+        let (start, live) = self.start(config)?;
+        super::live_driver(Mode::Autoplay, start, &live, prompt_password)
+    }
+
+    /// What the session starts from and how it meets the world, checked before anything is
+    /// opened (a resumed file is re-simulated here, once).
+    fn start(&self, config: &UserConfig) -> anyhow::Result<(super::Start, LiveOptions)> {
         let start = self.resume.start(Mode::Autoplay, &self.run, || {
             let session = self
                 .run
@@ -60,7 +67,7 @@ impl Args {
             Ok(session)
         })?;
         let live = self.live.options(config, &start)?;
-        super::live_driver(Mode::Autoplay, start, &live, prompt_password)
+        Ok((start, live))
     }
 }
 
@@ -84,16 +91,13 @@ pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
         let console = args
             .console
             .live_options(config, DEFAULT_SPEED, &args.live_console)?;
-        let start = args.resume.start(Mode::Autoplay, &args.run, || {
-            args.run
-                .config(args.algorithm, AttentionControl::Schedule, None)
-        })?;
-        args.live.options(config, &start)?;
+        let (start, live) = args.start(config)?;
         super::require_terminal(
             "autoplay",
             "add --headless to run without a screen, one line per episode",
         )?;
-        let app = crate::tui::build_app(Mode::Autoplay, args.driver(config)?, &console);
+        let driver = super::live_driver(Mode::Autoplay, start, &live, prompt_password)?;
+        let app = crate::tui::build_app(Mode::Autoplay, driver, &console);
         super::run_console(app, &console)
     }
     #[cfg(not(feature = "tui"))]

@@ -62,18 +62,24 @@ impl Args {
 
     /// The console as these flags build it, without touching the terminal.
     pub fn app(&self, config: &UserConfig) -> anyhow::Result<crate::tui::app::App> {
-        let r = self.resolve(config)?;
-        let driver = super::live_driver(Mode::Teach, r.start, &r.live, prompt_password)?;
-        Ok(crate::tui::build_app(Mode::Teach, driver, &r.console))
+        self.resolve(config)?.app()
+    }
+}
+
+impl Resolved {
+    fn app(self) -> anyhow::Result<crate::tui::app::App> {
+        let driver = super::live_driver(Mode::Teach, self.start, &self.live, prompt_password)?;
+        Ok(crate::tui::build_app(Mode::Teach, driver, &self.console))
     }
 }
 
 pub fn run(args: Args, config: &UserConfig) -> anyhow::Result<()> {
-    let console = args.resolve(config)?.console;
+    // Resolved once: a resumed file is re-simulated once.
+    let resolved = args.resolve(config)?;
     super::require_terminal(
         "teach",
         "for a run with no screen, use `amps-lab autoplay --headless`",
     )?;
-    let app = args.app(config)?;
-    super::run_console(app, &console)
+    let console = resolved.console.clone();
+    super::run_console(resolved.app()?, &console)
 }

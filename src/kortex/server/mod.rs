@@ -320,13 +320,7 @@ fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Resul
                     }
                 }
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::Interrupted
-                ) => {}
+            Err(e) if is_poll_timeout(&e) => {}
             Err(e) => break Err(e),
         }
         if let Some(reason) = state.expired(shared) {
@@ -338,6 +332,14 @@ fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Resul
     shared.deliver(notes);
     let _ = reader.shutdown(Shutdown::Both);
     result
+}
+
+/// A read that found nothing before its poll timeout (or was interrupted): not an error.
+fn is_poll_timeout(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
+    )
 }
 
 /// UDP: each datagram one frame, each peer address a connection with its own session and
@@ -368,13 +370,7 @@ fn udp_loop(shared: &Shared, socket: UdpSocket) {
                 }
                 Err(e) => tracing::debug!(%peer, "undecodable datagram dropped: {e}"),
             },
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock
-                        | io::ErrorKind::TimedOut
-                        | io::ErrorKind::Interrupted
-                ) => {}
+            Err(e) if is_poll_timeout(&e) => {}
             Err(e) => {
                 tracing::warn!("UDP receive failed: {e}");
                 thread::sleep(READ_POLL);
