@@ -1,7 +1,7 @@
 //! Learner throughput: steps per second per algorithm and profile, on 7×7 and 200×200 grids,
 //! in the paper's regime (runs of 50 episodes of at most 40 steps), and the paper's whole
-//! experiment. Session construction is outside the timed region, so the figures are the cost
-//! of a step.
+//! experiment. Session construction is outside the timed region of the step figures, so they
+//! are the cost of a step; `setup` times the construction itself.
 
 use amps_lab::experiment::{ExperimentSpec, run_all};
 use amps_lab::learner::Algorithm;
@@ -69,5 +69,15 @@ fn paper_experiment(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, steps, paper_experiment);
+/// Making a run's session: an experiment makes one per run, thousands per second.
+fn setup(c: &mut Criterion) {
+    let spec = ExperimentSpec::paper(ProfileName::Paper.profile());
+    for algorithm in [Algorithm::Amps, Algorithm::Similarity] {
+        c.bench_function(&format!("setup/{algorithm}"), |b| {
+            b.iter(|| Session::new(spec.session(algorithm, 3)).unwrap())
+        });
+    }
+}
+
+criterion_group!(benches, steps, paper_experiment, setup);
 criterion_main!(benches);

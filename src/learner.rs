@@ -283,7 +283,7 @@ fn form_distributions(
 }
 
 /// Pr_q: Boltzmann over the available actions, or uniform on the ε-mix's uniform branch.
-#[inline]
+#[inline(always)]
 fn base_distribution(
     q: &Probs,
     tau: f64,
@@ -297,7 +297,7 @@ fn base_distribution(
 }
 
 /// Pr_q · Pr_c, when shaping applies (given as Pr_c and ln Pr_c).
-#[inline]
+#[inline(always)]
 fn shape(pr_q: &Weights, shaping: Option<(&Probs, &Probs)>, available: ActionSet) -> Weights {
     match shaping {
         Some((pr_c, log_pr_c)) => reweight(pr_q, pr_c, log_pr_c, available),
@@ -321,7 +321,7 @@ pub fn amps_mask(rule: Rule, available: ActionSet, seen: ActionSet, good: Action
 }
 
 /// The shaped distribution restricted to `support`, with the boost applied.
-#[inline]
+#[inline(always)]
 fn restrict_and_boost(
     shaped: &Weights,
     support: ActionSet,
@@ -530,7 +530,12 @@ impl Learner {
     }
 
     /// [`Learner::decide`] writing into `out` (the step loop's own slot: nothing is copied).
+    ///
+    /// Always inlined, with the pieces of the distribution it calls: left to the inliner, the
+    /// program's larger call graph cut the step into three calls (the benchmark's did not),
+    /// and its experiments stepped a fifth slower than the benchmark.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn decide_into(
         &self,
         out: &mut Decision,

@@ -9,6 +9,14 @@ use crate::task::ActionSet;
 /// Four entries, one per action in index order; unavailable actions hold 0.
 pub type Probs = [f64; 4];
 
+/// The four lanes `[f(0), f(1), f(2), f(3)]`, always inlined: `array::map` and
+/// `array::from_fn` are calls of their own once the step they sit in grows large, and the
+/// step is where these lanes are formed.
+#[inline(always)]
+pub fn lanes(f: impl Fn(usize) -> f64) -> Probs {
+    [f(0), f(1), f(2), f(3)]
+}
+
 /// Largest magnitude a logit may take: keeps `x − max` finite when Q/τ overflows.
 const LOGIT_LIMIT: f64 = 1e300;
 /// Below this a sum of weights is recomputed in log space.
@@ -107,7 +115,7 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         // Every logit is −∞: no information, so uniform over the mask.
         return (*mask_ones(mask), f64::from(mask.len()));
     }
-    let d = masked.map(|x| x - m);
+    let d = lanes(|i| masked[i] - m);
     // τ at its floor puts every gap but the maximum's past the underflow: all the weight is
     // on the maximum, with no exponential to wait for. Runs settle there and stay, so the
     // branch predicts well.
@@ -115,7 +123,7 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
         .iter()
         .fold(true, |all, &x| all & ((x == 0.0) | (x < EXP_UNDERFLOW)));
     let out = if one_hot {
-        d.map(|x| if x == 0.0 { 1.0 } else { 0.0 })
+        lanes(|i| if d[i] == 0.0 { 1.0 } else { 0.0 })
     } else {
         exp_of_gaps(&d, mask)
     };
@@ -131,7 +139,7 @@ fn shifted_exp(logits: &Probs, mask: ActionSet) -> (Probs, f64) {
 fn exp_of_gaps(d: &Probs, mask: ActionSet) -> Probs {
     let e = exp_fast_lanes(*d);
     let keep = &MASK_BITS[usize::from(mask.0 & 15)];
-    let mut out: Probs = std::array::from_fn(|i| f64::from_bits(e[i].to_bits() & keep[i]));
+    let mut out = lanes(|i| f64::from_bits(e[i].to_bits() & keep[i]));
     // Cleared the same way, the lanes outside the mask read +0 and pass.
     let in_range = (0..4).fold(true, |all, i| {
         all & (f64::from_bits(d[i].to_bits() & keep[i]) >= EXP_FAST_MIN)
@@ -170,7 +178,7 @@ pub fn max_over(values: &Probs, mask: ActionSet) -> f64 {
 #[inline(always)]
 fn masked_values(values: &Probs, mask: ActionSet) -> Probs {
     let excluded = &MASK_EXCLUDED[usize::from(mask.0 & 15)];
-    std::array::from_fn(|i| values[i] + excluded[i])
+    lanes(|i| values[i] + excluded[i])
 }
 
 /// Added to a row, it removes the actions outside the mask from a maximum.
@@ -268,18 +276,23 @@ fn exp_fast_lanes(x: Probs) -> Probs {
     // ln 2 / 64 split so that `k · HI` is exact for every |k| < 2¹⁷.
     const LN2_OVER_64_HI: f64 = f64::from_bits(0x3f86_2e42_fe00_0000);
     const LN2_OVER_64_LO: f64 = f64::from_bits(0x3dbf_473d_e6af_278f);
-    let shifted = x.map(|v| v * SIXTY_FOUR_OVER_LN2 + ROUND);
-    let k_float = shifted.map(|s| s - ROUND);
-    let k_bits = shifted.map(f64::to_bits);
+    let shifted = lanes(|i| x[i] * SIXTY_FOUR_OVER_LN2 + ROUND);
+    let k_float = lanes(|i| shifted[i] - ROUND);
+    let k_bits = [
+        shifted[0].to_bits(),
+        shifted[1].to_bits(),
+        shifted[2].to_bits(),
+        shifted[3].to_bits(),
+    ];
     // |r| ≤ ln 2 / 128, where the degree-5 Taylor polynomial is exact to 4e-17.
-    let r: Probs =
-        std::array::from_fn(|i| (x[i] - k_float[i] * LN2_OVER_64_HI) - k_float[i] * LN2_OVER_64_LO);
+    let r = lanes(|i| (x[i] - k_float[i] * LN2_OVER_64_HI) - k_float[i] * LN2_OVER_64_LO);
     // e^r − 1: kept apart from the 1 so its rounding errors stay relative to a small number.
-    let expm1 = r.map(|r| {
+    let expm1 = lanes(|i| {
+        let r = r[i];
         let r2 = r * r;
         r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * (1.0 / 24.0 + r * (1.0 / 120.0)))
     });
-    std::array::from_fn(|i| {
+    lanes(|i| {
         let t = f64::from_bits(EXP2_SIXTY_FOURTHS[(k_bits[i] & 63) as usize]);
         let mantissa = t + t * expm1[i];
         // Multiply by 2^(k div 64) by adding to the exponent field (the result stays normal):
@@ -325,7 +338,7 @@ impl Weights {
     pub fn probs(&self) -> Probs {
         if self.total > 0.0 {
             let inverse = 1.0 / self.total;
-            self.w.map(|v| v * inverse)
+            lanes(|i| self.w[i] * inverse)
         } else {
             [0.0; 4]
         }
@@ -350,19 +363,20 @@ fn softmax(logits: &Probs, mask: ActionSet) -> Probs {
 #[inline]
 fn boltzmann_logits(q: &Probs, tau: f64) -> Probs {
     let inverse = 1.0 / tau;
-    let logits = q.map(|v| v * inverse);
+    let logits = lanes(|i| q[i] * inverse);
     let in_range = logits
         .iter()
         .fold(true, |all, v| all & (v.abs() <= LOGIT_LIMIT));
     if in_range {
         logits
     } else {
-        logits.map(clamp_logit)
+        lanes(|i| clamp_logit(logits[i]))
     }
 }
 
 /// The Boltzmann distribution `softmax(Q/τ)` over `mask`: the weights `exp((Q_a − max Q)/τ)`
 /// (the largest is exactly 1, so the total is at least 1).
+#[inline(always)]
 pub fn boltzmann(q: &Probs, tau: f64, mask: ActionSet) -> Weights {
     let (w, total) = shifted_exp(&boltzmann_logits(q, tau), mask);
     Weights { w, total }
@@ -385,7 +399,7 @@ pub fn reweight(base: &Weights, w: &Probs, log_w: &Probs, mask: ActionSet) -> We
     let ones = mask_ones(mask);
     // `w` is masked before it meets `base`: the same products (the mask is 0 or 1 and every
     // factor is finite and non-negative), with one multiplication on the step's path, not two.
-    let prod: Probs = std::array::from_fn(|i| base.w[i] * (w[i] * ones[i]));
+    let prod = lanes(|i| base.w[i] * (w[i] * ones[i]));
     let out = Weights {
         w: prod,
         total: (prod[0] + prod[1]) + (prod[2] + prod[3]),

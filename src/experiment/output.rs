@@ -42,11 +42,11 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
     // Flushed whenever it passes this size: few write calls, a bounded buffer.
     const FLUSH_AT: usize = 1 << 16;
     let mut buf = Vec::with_capacity(FLUSH_AT + 4096);
-    let mut header = true;
+    buf.extend_from_slice(CURVE_COLUMNS.join(",").as_bytes());
+    buf.push(b'\n');
     // The quoted `variant,algorithm` of the algorithm whose runs are being written.
     let mut text: (Option<Algorithm>, Vec<u8>) = (None, Vec::new());
-    let mut ints = itoa::Buffer::new();
-    let mut floats = ryu::Buffer::new();
+    let mut row = Row::default();
     for r in results {
         if text.0 != Some(r.algorithm) {
             text = (
@@ -55,18 +55,14 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
             );
         }
         for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
-            if std::mem::take(&mut header) {
-                buf.extend_from_slice(CURVE_COLUMNS.join(",").as_bytes());
-                buf.push(b'\n');
-            }
-            buf.extend_from_slice(&text.1);
-            push_field(&mut buf, ints.format(r.run));
-            push_field(&mut buf, ints.format(e.episode));
-            push_field(&mut buf, if e.attended { "true" } else { "false" });
-            push_field(&mut buf, ints.format(e.attended_steps));
-            push_field(&mut buf, ints.format(e.steps));
-            push_field(&mut buf, if e.reached { "true" } else { "false" });
-            push_f64(&mut buf, &mut ints, &mut floats, e.ret);
+            row.clear();
+            row.uint(u64::from(r.run));
+            row.uint(u64::from(e.episode));
+            row.boolean(e.attended);
+            row.uint(u64::from(e.attended_steps));
+            row.uint(u64::from(e.steps));
+            row.boolean(e.reached);
+            row.float(e.ret);
             for n in [
                 e.score,
                 e.labels,
@@ -79,9 +75,11 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
                 d.labels_seed_rule,
                 d.labels_key,
             ] {
-                push_field(&mut buf, ints.format(n));
+                row.uint(u64::from(n));
             }
-            buf.push(b'\n');
+            row.end();
+            buf.extend_from_slice(&text.1);
+            buf.extend_from_slice(row.bytes());
             if buf.len() >= FLUSH_AT {
                 out.write_all(&buf)?;
                 buf.clear();
@@ -92,22 +90,94 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
     out.flush()
 }
 
-/// `,` and `s` at the end of `buf`.
-fn push_field(buf: &mut Vec<u8>, s: &str) {
-    buf.push(b',');
-    buf.extend_from_slice(s.as_bytes());
+/// The numeric part of one `curves.csv` row (every field after `variant,algorithm`), built in
+/// a fixed buffer: one copy per row into the output rather than one per field. The numbers
+/// are formatted as the csv crate formats them (`itoa`, `ryu`), so the bytes are its bytes.
+struct Row {
+    bytes: [u8; Row::CAPACITY],
+    len: usize,
+    ints: itoa::Buffer,
+    floats: ryu::Buffer,
 }
 
-/// `,` and `v` as the csv crate writes it (`ryu`) at the end of `buf`. ryu writes a nonzero
-/// whole number below 1e15 as its digits and `.0`: those go through `itoa`, several times
-/// faster, and returns are nearly always whole.
-fn push_f64(buf: &mut Vec<u8>, ints: &mut itoa::Buffer, floats: &mut ryu::Buffer, v: f64) {
-    if v != 0.0 && v.fract() == 0.0 && v.abs() < 1e15 {
-        push_field(buf, ints.format(v as i64));
-        buf.extend_from_slice(b".0");
-    } else {
-        push_field(buf, floats.format(v));
+impl Default for Row {
+    fn default() -> Self {
+        Row {
+            bytes: [0; Row::CAPACITY],
+            len: 0,
+            ints: itoa::Buffer::new(),
+            floats: ryu::Buffer::new(),
+        }
     }
+}
+
+impl Row {
+    /// 17 fields of at most 20 digits and one float of at most 24 characters, each with its
+    /// comma, and the newline.
+    const CAPACITY: usize = 17 * 21 + 25 + 1;
+
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    fn bytes(&self) -> &[u8] {
+        &self.bytes[..self.len]
+    }
+
+    fn push(&mut self, s: &[u8]) {
+        put(&mut self.bytes, &mut self.len, s);
+    }
+
+    /// `,n`. Most counts are below 100: their digits without the general formatter.
+    fn uint(&mut self, n: u64) {
+        if n < 10 {
+            self.push(&[b',', b'0' + n as u8]);
+        } else if n < 100 {
+            self.push(&[b',', b'0' + (n / 10) as u8, b'0' + (n % 10) as u8]);
+        } else {
+            self.push(b",");
+            put(
+                &mut self.bytes,
+                &mut self.len,
+                self.ints.format(n).as_bytes(),
+            );
+        }
+    }
+
+    fn boolean(&mut self, b: bool) {
+        self.push(if b { b",true" } else { b",false" });
+    }
+
+    /// `,v` as the csv crate writes it (`ryu`). ryu writes a nonzero whole number below 1e15
+    /// as its digits and `.0`: those go through `itoa`, several times faster, and returns are
+    /// nearly always whole.
+    fn float(&mut self, v: f64) {
+        self.push(b",");
+        if v != 0.0 && v.fract() == 0.0 && v.abs() < 1e15 {
+            put(
+                &mut self.bytes,
+                &mut self.len,
+                self.ints.format(v as i64).as_bytes(),
+            );
+            self.push(b".0");
+        } else {
+            put(
+                &mut self.bytes,
+                &mut self.len,
+                self.floats.format(v).as_bytes(),
+            );
+        }
+    }
+
+    fn end(&mut self) {
+        self.push(b"\n");
+    }
+}
+
+/// `s` at `bytes[*len..]`.
+fn put(bytes: &mut [u8], len: &mut usize, s: &[u8]) {
+    bytes[*len..*len + s.len()].copy_from_slice(s);
+    *len += s.len();
 }
 
 /// `fields` as the csv crate writes them at the start of a record (quoted where needed), with
@@ -253,18 +323,21 @@ pub fn render_table(spec: &ExperimentSpec, summaries: &[AlgorithmSummary]) -> St
 mod tests {
     use super::*;
     use crate::session::{EpisodeDiagnostics, EpisodeSummary};
+    use proptest::prelude::*;
 
     #[test]
     fn floats_are_written_as_ryu_writes_them() {
-        let mut ints = itoa::Buffer::new();
-        let mut floats = ryu::Buffer::new();
+        let mut row = Row::default();
         let mut values = vec![0.0, -0.0, 1e15, -1e15, 1e16, 0.5, -2.25, 1e-7, f64::NAN];
         values.extend([f64::INFINITY, f64::NEG_INFINITY, 999_999_999_999_999.0]);
         values.extend((-2000..2000).map(f64::from));
         for v in values {
-            let mut buf = Vec::new();
-            push_f64(&mut buf, &mut ints, &mut floats, v);
-            assert_eq!(buf, format!(",{}", ryu::Buffer::new().format(v)).as_bytes());
+            row.clear();
+            row.float(v);
+            assert_eq!(
+                row.bytes(),
+                format!(",{}", ryu::Buffer::new().format(v)).as_bytes()
+            );
         }
     }
 
@@ -303,5 +376,109 @@ mod tests {
              labels_oracle,labels_noisy_oracle,labels_seed_rule,labels_key\n\
              \"lab, \"\"v2\"\"\",best-action,2,0,true,14,14,true,-3.0,26,14,5,2,1,4,14,0,0,0\n"
         );
+    }
+
+    /// A `curves.csv` row as the csv crate serialises it: the reference the hand-written
+    /// rows must match byte for byte.
+    #[derive(Serialize)]
+    struct ReferenceRow<'a> {
+        variant: &'a str,
+        algorithm: &'a str,
+        run: u32,
+        episode: u32,
+        attended: bool,
+        attended_steps: u32,
+        steps: u32,
+        reached: bool,
+        ret: f64,
+        score: u32,
+        labels: u32,
+        diagnostics: [u32; 8],
+    }
+
+    fn diagnostics_of(n: [u32; 8]) -> EpisodeDiagnostics {
+        EpisodeDiagnostics {
+            boosts: n[0],
+            boosts_changed_choice: n[1],
+            revived: n[2],
+            unattended_empty_good: n[3],
+            labels_oracle: n[4],
+            labels_noisy_oracle: n[5],
+            labels_seed_rule: n[6],
+            labels_key: n[7],
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn curves_are_the_bytes_the_csv_crate_writes(
+            variant in "[a-z ,\"+=.0-9]{0,12}",
+            runs in proptest::collection::vec(
+                (
+                    0..5usize,
+                    any::<u32>(),
+                    proptest::collection::vec(
+                        (
+                            any::<(u32, bool, u32, u32, bool)>(),
+                            prop_oneof![
+                                (-2000i32..2000).prop_map(f64::from),
+                                any::<f64>(),
+                                Just(0.0),
+                                Just(-0.0),
+                                Just(1e15),
+                            ],
+                            any::<(u32, u32)>(),
+                            prop_oneof![any::<[u32; 8]>(), any::<[u8; 8]>().prop_map(|b| b.map(u32::from))],
+                        ),
+                        0..4,
+                    ),
+                ),
+                0..4,
+            ),
+        ) {
+            let results: Vec<RunResult> = runs
+                .iter()
+                .map(|(a, run, episodes)| RunResult {
+                    algorithm: Algorithm::ALL[*a],
+                    run: *run,
+                    episodes: episodes
+                        .iter()
+                        .map(|&((episode, attended, attended_steps, steps, reached), ret, (score, labels), _)| {
+                            EpisodeSummary { episode, attended, attended_steps, steps, reached, ret, score, labels }
+                        })
+                        .collect(),
+                    diagnostics: episodes.iter().map(|e| diagnostics_of(e.3)).collect(),
+                })
+                .collect();
+            let mut ours = Vec::new();
+            write_curves(&mut ours, &variant, &results).unwrap();
+
+            let mut reference = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
+            reference.write_record(CURVE_COLUMNS).unwrap();
+            for r in &results {
+                for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
+                    let diagnostics = [
+                        d.boosts, d.boosts_changed_choice, d.revived, d.unattended_empty_good,
+                        d.labels_oracle, d.labels_noisy_oracle, d.labels_seed_rule, d.labels_key,
+                    ];
+                    reference.serialize(ReferenceRow {
+                        variant: &variant,
+                        algorithm: r.algorithm.as_str(),
+                        run: r.run,
+                        episode: e.episode,
+                        attended: e.attended,
+                        attended_steps: e.attended_steps,
+                        steps: e.steps,
+                        reached: e.reached,
+                        ret: e.ret,
+                        score: e.score,
+                        labels: e.labels,
+                        diagnostics,
+                    }).unwrap();
+                }
+            }
+            let reference = reference.into_inner().unwrap();
+            proptest::prop_assert_eq!(String::from_utf8(ours).unwrap(), String::from_utf8(reference).unwrap());
+        }
     }
 }

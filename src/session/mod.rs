@@ -207,6 +207,7 @@ impl Session {
 
     /// Choose the next action (idempotent until [`Session::commit`]): a driver with an arm
     /// decides, moves the arm, and commits when the move completes.
+    #[inline(always)]
     pub fn decide(&mut self) -> Option<&Decision> {
         if self.is_finished() {
             return None;

@@ -172,6 +172,9 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, FigureError> {
     let mut encoder = png::Encoder::new(&mut out, w, h);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
+    // fdeflate's PNG-tuned mode: a figure's flat colours compress nearly as well as with the
+    // default level, in a fraction of the time.
+    encoder.set_compression(png::Compression::Fast);
     // 96 SVG units per inch, so the PNG prints at the SVG's size.
     let per_metre = (96.0 * f64::from(PNG_SCALE) / 0.0254).round() as u32;
     encoder.set_pixel_dims(Some(png::PixelDimensions {
