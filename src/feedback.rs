@@ -6,6 +6,7 @@ use crate::policy::pr_c;
 use crate::profile::{Features, SimilarityRule};
 use crate::task::{Action, ActionSet, Cell, Grid};
 use std::collections::BTreeSet;
+use std::sync::{Arc, OnceLock};
 
 /// Labels are the teacher's vocabulary; the memory keeps them.
 pub use crate::teacher::LabelValue;
@@ -124,11 +125,6 @@ pub struct FeedbackMemory {
     negative: Vec<u32>,
     /// Per cell, row-major: what a step there reads.
     cells: Vec<CellFeedback>,
-    c: f64,
-    /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a lookup instead of an
-    /// `exp` and a `log1p` per label (the same bits either way). Filled as δs occur, so a
-    /// run pays only for the handful it meets.
-    pr_c_by_delta: Vec<Option<(f64, f64)>>,
     /// +1 labels per action over all cells (Best Action, `paper`).
     positive_by_action: [u64; 4],
     /// +1 labels per (feature code, action) (Similarity, `paper`).
@@ -136,8 +132,71 @@ pub struct FeedbackMemory {
     /// Cells with δ > 0, per (feature code, action), ordered row-major (the `seed-code` scans);
     /// empty, and not kept up to date, when no scan was asked for.
     delta_positive: Vec<[BTreeSet<u32>; 4]>,
-    features: FeatureIndex,
+    tables: Arc<FeedbackTables>,
     labels: u64,
+}
+
+/// What every run on one grid under one profile computes alike: the cells' feature codes, the
+/// codes similar to each, and `Pr_c` by δ. Built once and shared by the runs of an
+/// experiment, so that setting up a run is a handful of allocations rather than dozens and
+/// no run computes a `Pr_c` another has computed.
+#[derive(Debug)]
+pub struct FeedbackTables {
+    grid: Grid,
+    c: f64,
+    features: Features,
+    rule: SimilarityRule,
+    radius: u32,
+    index: FeatureIndex,
+    /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a lookup instead of an
+    /// `exp` and a `log1p` per label (the same bits either way). Filled as δs occur, each
+    /// once, so a lone run pays only for the handful it meets.
+    pr_c_by_delta: Box<[OnceLock<(f64, f64)>]>,
+}
+
+impl FeedbackTables {
+    pub fn new(
+        grid: Grid,
+        c: f64,
+        features: Features,
+        rule: SimilarityRule,
+        radius: u32,
+    ) -> Arc<Self> {
+        Arc::new(FeedbackTables {
+            grid,
+            c,
+            features,
+            rule,
+            radius,
+            index: FeatureIndex::new(grid, features, rule, radius),
+            pr_c_by_delta: (0..=2 * PR_C_TABLE).map(|_| OnceLock::new()).collect(),
+        })
+    }
+
+    /// Whether these are the tables of `grid` with these parameters.
+    pub fn fit(
+        &self,
+        grid: Grid,
+        c: f64,
+        features: Features,
+        rule: SimilarityRule,
+        radius: u32,
+    ) -> bool {
+        self.grid.size == grid.size
+            && self.c.to_bits() == c.to_bits()
+            && self.features == features
+            && self.rule == rule
+            && self.radius == radius
+    }
+
+    fn pr_c(&self, delta: i64) -> (f64, f64) {
+        match usize::try_from(delta + PR_C_TABLE) {
+            Ok(k) if k < self.pr_c_by_delta.len() => {
+                *self.pr_c_by_delta[k].get_or_init(|| pr_c(delta, self.c))
+            }
+            _ => pr_c(delta, self.c),
+        }
+    }
 }
 
 /// What the teacher has said about one cell, kept together because a step reads all of it.
@@ -174,10 +233,15 @@ impl FeedbackMemory {
         radius: u32,
         scans: bool,
     ) -> Self {
+        Self::sharing(FeedbackTables::new(grid, c, features, rule, radius), scans)
+    }
+
+    /// A memory on the grid of `tables`, with their parameters.
+    pub fn sharing(tables: Arc<FeedbackTables>, scans: bool) -> Self {
+        let grid = tables.grid;
         let n = grid.cells();
-        let features = FeatureIndex::new(grid, features, rule, radius);
-        let codes = features.similar.len();
-        let (p, lp) = pr_c(0, c);
+        let codes = tables.index.similar.len();
+        let (p, lp) = tables.pr_c(0);
         FeedbackMemory {
             grid,
             positive: vec![0; n * 4],
@@ -191,16 +255,19 @@ impl FeedbackMemory {
                 };
                 n
             ],
-            c,
-            pr_c_by_delta: vec![None; (2 * PR_C_TABLE + 1) as usize],
             positive_by_action: [0; 4],
             positive_by_code: vec![[0; 4]; codes],
             delta_positive: (0..if scans { codes } else { 0 })
                 .map(|_| Default::default())
                 .collect(),
-            features,
+            tables,
             labels: 0,
         }
+    }
+
+    /// The tables this memory reads, to share with other runs of its grid and profile.
+    pub fn tables(&self) -> &Arc<FeedbackTables> {
+        &self.tables
     }
 
     /// Record one label for `action` taken in `cell`.
@@ -216,7 +283,7 @@ impl FeedbackMemory {
         self.negative[i] += u32::from(bad);
         self.cells[ci].good.0 |= u8::from(good) << action.index();
         self.positive_by_action[action.index()] += u64::from(good);
-        self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] +=
+        self.positive_by_code[self.tables.index.cell_code[ci] as usize][action.index()] +=
             u64::from(good);
         self.cells[ci].seen = self.cells[ci].seen.with(action);
         self.labels += u64::from(value.is_verdict());
@@ -247,7 +314,7 @@ impl FeedbackMemory {
                 self.cells[ci].good = self.cells[ci].good.minus(ActionSet::EMPTY.with(action));
             }
             self.positive_by_action[action.index()] -= 1;
-            self.positive_by_code[self.features.cell_code[ci] as usize][action.index()] -= 1;
+            self.positive_by_code[self.tables.index.cell_code[ci] as usize][action.index()] -= 1;
         }
         if self.positive[i] == 0 && self.negative[i] == 0 {
             self.cells[ci].seen = self.cells[ci].seen.minus(ActionSet::EMPTY.with(action));
@@ -264,12 +331,12 @@ impl FeedbackMemory {
         if before == after {
             return;
         }
-        let (p, lp) = self.pr_c_of(after);
+        let (p, lp) = self.tables.pr_c(after);
         self.cells[ci].pr_c[action.index()] = p;
         self.cells[ci].log_pr_c[action.index()] = lp;
         if let Some(sets) = self
             .delta_positive
-            .get_mut(self.features.cell_code[ci] as usize)
+            .get_mut(self.tables.index.cell_code[ci] as usize)
         {
             let set = &mut sets[action.index()];
             match (before > 0, after > 0) {
@@ -281,16 +348,6 @@ impl FeedbackMemory {
                 }
                 _ => {}
             }
-        }
-    }
-
-    fn pr_c_of(&mut self, delta: i64) -> (f64, f64) {
-        let c = self.c;
-        match usize::try_from(delta + PR_C_TABLE) {
-            Ok(k) if k < self.pr_c_by_delta.len() => {
-                *self.pr_c_by_delta[k].get_or_insert_with(|| pr_c(delta, c))
-            }
-            _ => pr_c(delta, c),
         }
     }
 
@@ -345,14 +402,14 @@ impl FeedbackMemory {
         available: ActionSet,
     ) -> Option<Evidence> {
         let ci = self.grid.index(cell);
-        let code = self.features.cell_code[ci] as usize;
+        let code = self.tables.index.cell_code[ci] as usize;
         let mut sums = [0u64; 4];
-        for &g in &self.features.similar[code] {
+        for &g in &self.tables.index.similar[code] {
             for (s, v) in sums.iter_mut().zip(self.positive_by_code[g as usize]) {
                 *s += v;
             }
         }
-        if self.features.includes_own {
+        if self.tables.index.includes_own {
             for (k, s) in sums.iter_mut().enumerate() {
                 *s -= u64::from(self.positive[ci * 4 + k]);
             }
@@ -371,9 +428,9 @@ impl FeedbackMemory {
         cell: Cell,
         available: ActionSet,
     ) -> Option<Evidence> {
-        let code = self.features.cell_code[self.grid.index(cell)] as usize;
+        let code = self.tables.index.cell_code[self.grid.index(cell)] as usize;
         self.first_positive_in(
-            self.features.similar[code].iter().map(|&g| g as usize),
+            self.tables.index.similar[code].iter().map(|&g| g as usize),
             available,
         )
     }

@@ -6,7 +6,7 @@
 //! inputs in place (the hot loop copies nothing), so `Decision`, its recorded form and the
 //! step live in one module rather than exposing those fields to a second one.
 
-use crate::feedback::FeedbackMemory;
+use crate::feedback::{FeedbackMemory, FeedbackTables};
 use crate::policy::{Probs, Weights, boltzmann, max_over, reweight, uniform};
 use crate::profile::{
     BestActionRule, BoostApply, Exploration, ExtensionUnattended, Profile, QTarget, Selection,
@@ -17,6 +17,7 @@ use crate::task::{Action, ActionSet, Cell, Grid};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
+use std::sync::Arc;
 
 /// The algorithms that can be run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -452,16 +453,30 @@ pub struct Learner {
 
 impl Learner {
     pub fn new(grid: Grid, profile: Profile, algorithm: Algorithm) -> Self {
+        Self::sharing(grid, profile, algorithm, None)
+    }
+
+    /// [`Learner::new`] reading `tables` (those of another run) when they are the tables of
+    /// this grid and profile; otherwise it builds its own.
+    pub fn sharing(
+        grid: Grid,
+        profile: Profile,
+        algorithm: Algorithm,
+        tables: Option<&Arc<FeedbackTables>>,
+    ) -> Self {
         let scans = profile.best_action == BestActionRule::FirstPositiveCell
             || profile.similarity == SimilarityRule::SeedCodeWalls;
-        let memory = FeedbackMemory::new(
-            grid,
+        let (c, features, rule, radius) = (
             profile.c,
             profile.features,
             profile.similarity,
             profile.radius,
-            scans,
         );
+        let tables = match tables {
+            Some(t) if t.fit(grid, c, features, rule, radius) => Arc::clone(t),
+            _ => FeedbackTables::new(grid, c, features, rule, radius),
+        };
+        let memory = FeedbackMemory::sharing(tables, scans);
         Learner {
             grid,
             algorithm,

@@ -500,3 +500,39 @@ fn an_edited_profile_is_never_reported_under_a_built_in_name() {
         "seed-code+alpha=0.3"
     );
 }
+
+/// A disk that fills while curves.csv is being written (a 1 MiB tmpfs; mounting one needs
+/// root, so elsewhere the test says so and passes): the error names the file, and the folder
+/// is left as it was, with no partial file in it.
+#[test]
+fn a_disk_that_fills_during_the_runs_leaves_the_folder_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=1m", "tmpfs"])
+        .arg(dir.path())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here (needs root)");
+        return;
+    }
+    std::fs::write(dir.path().join("summary.json"), "old").unwrap();
+    // About 6 MB of curves.csv.
+    let out = amps()
+        .args(["experiment", "--runs", "300", "--threads", "1", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let names_after = names(dir.path());
+    let _ = std::process::Command::new("umount")
+        .arg(dir.path())
+        .status();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("curves.csv") && err.contains("No space left"),
+        "{err}"
+    );
+    assert_eq!(names_after, ["summary.json"]);
+}

@@ -2,11 +2,9 @@
 
 use crate::cmd::args::{RunArgs, ThreadArgs};
 use crate::cmd::{Interrupted, UsageError};
-use crate::experiment::output::{
-    Statistics, Summary, render_table, statistics, table, write_curves,
-};
+use crate::experiment::output::{CurveRows, Statistics, Summary, render_table, statistics, table};
 use crate::experiment::plot::{Figure, learning_curves};
-use crate::experiment::{ExperimentSpec, parse_algorithms, run_until, summarise};
+use crate::experiment::{Ended, ExperimentSpec, Summariser, parse_algorithms, run_in_order};
 use anyhow::Context as _;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -94,20 +92,44 @@ impl Staged {
         name: &str,
         write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
     ) -> anyhow::Result<()> {
+        let mut file = self.create(name)?;
+        let written = write(file.writer());
+        file.check(written)?;
+        self.finish(file)
+    }
+
+    /// Start writing `name`: a file written piece by piece (rows as runs finish), staged like
+    /// the others once [`Staged::finish`] has it on the disk. Dropped before that, it is removed.
+    pub fn create(&self, name: &str) -> anyhow::Result<StagedFile> {
         let path = self.dir.join(name);
         // Beside its name, also when `name` is in a subfolder, so the rename stays in one folder.
         let file_name = path.file_name().unwrap_or_default().to_string_lossy();
         let temp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
-        let result = (|| {
-            let mut w = std::io::BufWriter::new(std::fs::File::create(&temp)?);
-            write(&mut w)?;
-            w.into_inner().map_err(|e| e.into_error())?.sync_all()
-        })();
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&temp);
-            return Err(e).with_context(|| format!("cannot write {}", path.display()));
+        let file = std::fs::File::create(&temp)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        Ok(StagedFile {
+            writer: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
+            temp,
+            path,
+        })
+    }
+
+    /// Flush `file` and sync it to the disk: from then on it is written, and
+    /// [`Staged::commit`] puts it in its place.
+    pub fn finish(&mut self, mut file: StagedFile) -> anyhow::Result<()> {
+        let writer = file.writer.take().expect("a file is finished once");
+        let synced = writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all());
+        if let Err(e) = synced {
+            let _ = std::fs::remove_file(&file.temp);
+            return Err(e).with_context(|| format!("cannot write {}", file.path.display()));
         }
-        self.files.push((temp, path));
+        self.files.push((
+            std::mem::take(&mut file.temp),
+            std::mem::take(&mut file.path),
+        ));
         Ok(())
     }
 
@@ -138,6 +160,40 @@ impl Staged {
     }
 }
 
+/// A file being written for a [`Staged`] set; removed if dropped before it is finished.
+#[derive(Debug)]
+pub struct StagedFile {
+    /// `None` once finished.
+    writer: Option<std::io::BufWriter<std::fs::File>>,
+    temp: PathBuf,
+    path: PathBuf,
+}
+
+impl StagedFile {
+    pub fn writer(&mut self) -> &mut std::io::BufWriter<std::fs::File> {
+        self.writer.as_mut().expect("a file being written")
+    }
+
+    /// Append `bytes`; a failure (a full disk) names the file.
+    pub fn write_all(&mut self, bytes: &[u8]) -> anyhow::Result<()> {
+        let written = self.writer().write_all(bytes);
+        self.check(written)
+    }
+
+    /// `result` of writing this file, with its name on failure.
+    fn check(&self, result: std::io::Result<()>) -> anyhow::Result<()> {
+        result.with_context(|| format!("cannot write {}", self.path.display()))
+    }
+}
+
+impl Drop for StagedFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.temp);
+        }
+    }
+}
+
 impl Drop for Staged {
     fn drop(&mut self) {
         for (temp, _) in &self.files {
@@ -164,18 +220,39 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
             .context("cannot install signal handlers")?;
     }
     let bar = progress_bar(u64::from(spec.runs) * spec.algorithms.len() as u64, "runs");
-    let results = args
-        .threads
-        .pool()?
-        .install(|| run_until(&spec, &|| bar.inc(1), &stop))
-        .map_err(|e| UsageError::new(e.to_string()))?;
+    // curves.csv is written as the runs finish, in order; the summary keeps only their scores.
+    let mut staged = Staged::new(&args.out);
+    let mut curves = staged.create("curves.csv")?;
+    let mut header = Vec::new();
+    CurveRows::header(&mut header);
+    curves.write_all(&header)?;
+    let rows = CurveRows::new(spec.variant(), &spec.algorithms)?;
+    let mut summariser = Summariser::new(&spec.algorithms);
+    let ended = args.threads.pool()?.install(|| {
+        run_in_order(
+            &spec,
+            &|| bar.inc(1),
+            &stop,
+            |r| {
+                let mut bytes = Vec::with_capacity(r.episodes.len() * 72);
+                rows.append(&mut bytes, &r);
+                (r, bytes)
+            },
+            |(r, bytes)| {
+                summariser.add(&r);
+                curves.write_all(&bytes)
+            },
+        )
+    });
     bar.finish_and_clear();
+    let ended = ended?;
     // From here the files are written whatever signal comes: they are whole or not at all.
-    let Some(results) = results.filter(|_| !stop.load(Ordering::Relaxed)) else {
+    if ended == Ended::Stopped || stop.load(Ordering::Relaxed) {
         return Err(Interrupted("no files written".into()).into());
-    };
+    }
+    staged.finish(curves)?;
 
-    let summaries = summarise(&spec.algorithms, &results);
+    let summaries = summariser.finish();
     let stats = if args.no_stats {
         Statistics {
             per_run: None,
@@ -186,8 +263,6 @@ pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
         statistics(&summaries)
     };
 
-    let mut staged = Staged::new(&args.out);
-    staged.write("curves.csv", |w| write_curves(w, spec.variant(), &results))?;
     let summary = Summary {
         program: "amps-lab",
         version: env!("CARGO_PKG_VERSION"),

@@ -6,6 +6,7 @@ pub mod output;
 pub mod plot;
 pub mod sweep;
 
+use crate::feedback::FeedbackTables;
 use crate::learner::Algorithm;
 use crate::profile::{Profile, SetError, toml_value};
 use crate::session::{
@@ -15,6 +16,7 @@ use crate::task::auto_max_steps;
 use crate::teacher::Teacher;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What to run: one base session configuration, run under each algorithm `runs` times (run
@@ -107,6 +109,25 @@ impl ExperimentSpec {
             attention_control: AttentionControl::Schedule,
             run: u64::from(run),
             ..self.base.clone()
+        }
+    }
+
+    /// Run `run` of `algorithm` to its end, reading `tables` where they fit.
+    pub fn run_one(
+        &self,
+        algorithm: Algorithm,
+        run: u32,
+        tables: Option<&Arc<FeedbackTables>>,
+    ) -> RunResult {
+        let mut s =
+            Session::sharing(self.session(algorithm, run), tables).expect("validated specs run");
+        s.run_to_end();
+        let (episodes, diagnostics) = s.into_records();
+        RunResult {
+            algorithm,
+            run,
+            episodes,
+            diagnostics,
         }
     }
 
@@ -214,30 +235,73 @@ pub fn run_until(
     progress: &(dyn Fn() + Sync),
     stop: &AtomicBool,
 ) -> Result<Option<Vec<RunResult>>, ConfigError> {
+    let mut results = Vec::with_capacity(spec.algorithms.len() * spec.runs as usize);
+    let ended = run_in_order(
+        spec,
+        progress,
+        stop,
+        |r| r,
+        |r| {
+            results.push(r);
+            Ok::<_, ConfigError>(())
+        },
+    )?;
+    Ok((ended == Ended::Finished).then_some(results))
+}
+
+/// How [`run_in_order`] ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ended {
+    Finished,
+    /// `stop` was set: the runs after the last one handed over were not run or were dropped.
+    Stopped,
+}
+
+/// Every (algorithm, run) pair, run in parallel on the current rayon pool and handed to `each`
+/// in (algorithm, run) order, whatever the thread count. `map` turns a run into what the caller
+/// keeps, on the worker that ran it (so work such as formatting its rows is parallel too);
+/// `each` then takes it on the calling thread. Runs go in blocks of a few per worker, so at
+/// most a block of them is held at once: memory does not grow with the number of runs.
+///
+/// Stops between runs once `stop` is set, and when `each` fails (its error is returned).
+pub fn run_in_order<T: Send, E: From<ConfigError>>(
+    spec: &ExperimentSpec,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+    map: impl Fn(RunResult) -> T + Sync,
+    mut each: impl FnMut(T) -> Result<(), E>,
+) -> Result<Ended, E> {
     spec.validate()?;
     let jobs: Vec<(Algorithm, u32)> = spec
         .algorithms
         .iter()
         .flat_map(|&a| (0..spec.runs).map(move |r| (a, r)))
         .collect();
-    Ok(jobs
-        .into_par_iter()
-        .map(|(algorithm, run)| {
-            if stop.load(Ordering::Relaxed) {
-                return None;
-            }
-            let mut s = Session::new(spec.session(algorithm, run)).expect("validated above");
-            s.run_to_end();
-            progress();
-            let (episodes, diagnostics) = s.into_records();
-            Some(RunResult {
-                algorithm,
-                run,
-                episodes,
-                diagnostics,
+    // Every run has the grid and profile of the first: they share its tables.
+    let first = Session::new(spec.session(spec.algorithms[0], 0))?;
+    let tables = Some(first.tables());
+    // Enough runs per block that a worker seldom waits for the block's last one.
+    let block = 64 * rayon::current_num_threads();
+    for jobs in jobs.chunks(block) {
+        let done: Option<Vec<T>> = jobs
+            .par_iter()
+            .map(|&(algorithm, run)| {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let result = spec.run_one(algorithm, run, tables);
+                progress();
+                Some(map(result))
             })
-        })
-        .collect())
+            .collect();
+        match done {
+            Some(done) if !stop.load(Ordering::Relaxed) => {
+                done.into_iter().try_for_each(&mut each)?
+            }
+            _ => return Ok(Ended::Stopped),
+        }
+    }
+    Ok(Ended::Finished)
 }
 
 /// Mean and SD (n − 1) of a sample; SD is 0 for fewer than two values.
@@ -279,54 +343,93 @@ pub struct AlgorithmSummary {
 
 /// Aggregate the runs of each algorithm, in the order of `algorithms`.
 pub fn summarise(algorithms: &[Algorithm], results: &[RunResult]) -> Vec<AlgorithmSummary> {
-    algorithms
-        .iter()
-        .map(|&algorithm| {
-            let runs: Vec<&RunResult> = results
-                .iter()
-                .filter(|r| r.algorithm == algorithm)
-                .collect();
-            let episodes = runs.first().map_or(0, |r| r.episodes.len());
-            let per_run_scores: Vec<f64> = runs
-                .iter()
-                .map(|r| {
-                    r.episodes.iter().map(|e| f64::from(e.score)).sum::<f64>()
-                        / r.episodes.len() as f64
-                })
-                .collect();
-            let (score_mean, score_sd) = mean_sd(&per_run_scores);
-            // Scores episode-major, each episode's runs one slice: read run by run, in memory
-            // order, rather than gathered from every run once per episode.
-            let n = runs.len().max(1);
-            let mut by_episode = vec![0.0; episodes * n];
-            for (i, r) in runs.iter().enumerate() {
-                for (e, ep) in r.episodes[..episodes].iter().enumerate() {
-                    by_episode[e * n + i] = f64::from(ep.score);
+    let mut summariser = Summariser::new(algorithms);
+    for r in results {
+        summariser.add(r);
+    }
+    summariser.finish()
+}
+
+/// [`summarise`] as the runs arrive, keeping only what the summary needs of each (its scores),
+/// so an experiment need not hold its runs. Runs of one algorithm must arrive in run order,
+/// as [`run_in_order`] hands them over; runs of algorithms not listed are ignored.
+#[derive(Debug, Clone)]
+pub struct Summariser {
+    tallies: Vec<(Algorithm, Tally)>,
+}
+
+/// One algorithm's runs so far.
+#[derive(Debug, Clone, Default)]
+struct Tally {
+    /// Episodes per run: those of the first run.
+    episodes: Option<usize>,
+    per_run_scores: Vec<f64>,
+    /// The scores of each run's first `episodes` episodes, run after run.
+    scores: Vec<u32>,
+    /// Returns summed in the order the episodes came, and episodes that reached the goal.
+    ret: f64,
+    reached: usize,
+}
+
+impl Summariser {
+    pub fn new(algorithms: &[Algorithm]) -> Self {
+        Summariser {
+            tallies: algorithms.iter().map(|&a| (a, Tally::default())).collect(),
+        }
+    }
+
+    pub fn add(&mut self, r: &RunResult) {
+        let Some((_, t)) = self.tallies.iter_mut().find(|(a, _)| *a == r.algorithm) else {
+            return;
+        };
+        let episodes = *t.episodes.get_or_insert(r.episodes.len());
+        t.per_run_scores.push(
+            r.episodes.iter().map(|e| f64::from(e.score)).sum::<f64>() / r.episodes.len() as f64,
+        );
+        t.scores
+            .extend(r.episodes[..episodes].iter().map(|e| e.score));
+        for e in &r.episodes {
+            t.ret += e.ret;
+            t.reached += usize::from(e.reached);
+        }
+    }
+
+    pub fn finish(self) -> Vec<AlgorithmSummary> {
+        self.tallies
+            .into_iter()
+            .map(|(algorithm, t)| {
+                let runs = t.per_run_scores.len();
+                let episodes = t.episodes.unwrap_or(0);
+                let (score_mean, score_sd) = mean_sd(&t.per_run_scores);
+                // Scores episode-major, each episode's runs one slice: read run by run, in
+                // memory order, rather than gathered from every run once per episode.
+                let n = runs.max(1);
+                let mut by_episode = vec![0.0; episodes * n];
+                for (i, run) in t.scores.chunks_exact(episodes.max(1)).enumerate() {
+                    for (e, &score) in run.iter().enumerate() {
+                        by_episode[e * n + i] = f64::from(score);
+                    }
                 }
-            }
-            let (curve, curve_sd): (Vec<f64>, Vec<f64>) =
-                by_episode.chunks_exact(n).map(mean_sd).unzip();
-            let (auc_mean, auc_sd) = mean_sd(&curve);
-            let all = runs.iter().flat_map(|r| r.episodes.iter());
-            let total = (runs.len() * episodes).max(1) as f64;
-            let (ret, reached) = all.fold((0.0, 0usize), |(s, n), e| {
-                (s + e.ret, n + usize::from(e.reached))
-            });
-            AlgorithmSummary {
-                algorithm,
-                runs: runs.len(),
-                per_run_scores,
-                score_mean,
-                score_sd,
-                curve,
-                curve_sd,
-                auc_mean,
-                auc_sd,
-                return_mean: ret / total,
-                reached_share: reached as f64 / total,
-            }
-        })
-        .collect()
+                let (curve, curve_sd): (Vec<f64>, Vec<f64>) =
+                    by_episode.chunks_exact(n).map(mean_sd).unzip();
+                let (auc_mean, auc_sd) = mean_sd(&curve);
+                let total = (runs * episodes).max(1) as f64;
+                AlgorithmSummary {
+                    algorithm,
+                    runs,
+                    per_run_scores: t.per_run_scores,
+                    score_mean,
+                    score_sd,
+                    curve,
+                    curve_sd,
+                    auc_mean,
+                    auc_sd,
+                    return_mean: t.ret / total,
+                    reached_share: t.reached as f64 / total,
+                }
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -354,6 +457,67 @@ mod tests {
             (one[0].algorithm, one[0].run, one[17].algorithm),
             (Algorithm::Amps, 0, Algorithm::Similarity)
         );
+    }
+
+    #[test]
+    fn runs_arrive_in_order_across_blocks_and_a_failure_stops_them() {
+        let mut spec = ExperimentSpec {
+            runs: 50,
+            ..ExperimentSpec::paper(Profile::paper())
+        };
+        spec.base.episodes = 3;
+        let never = AtomicBool::new(false);
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        // One thread takes blocks of 64 runs, so 150 runs come in three blocks.
+        let order = |threads| {
+            let mut seen = Vec::new();
+            let ended = pool(threads).install(|| {
+                run_in_order(
+                    &spec,
+                    &|| {},
+                    &never,
+                    |r| r,
+                    |r| {
+                        seen.push(r);
+                        Ok::<_, ConfigError>(())
+                    },
+                )
+            });
+            (ended, seen)
+        };
+        let (ended, one) = order(1);
+        assert_eq!(ended, Ok(Ended::Finished));
+        let expected: Vec<(Algorithm, u32)> = spec
+            .algorithms
+            .iter()
+            .flat_map(|&a| (0..50).map(move |r| (a, r)))
+            .collect();
+        let got: Vec<(Algorithm, u32)> = one.iter().map(|r| (r.algorithm, r.run)).collect();
+        assert_eq!(got, expected);
+        assert_eq!(order(3).1, one);
+
+        let mut taken = 0;
+        let failed = run_in_order(
+            &spec,
+            &|| {},
+            &never,
+            |r| r.run,
+            |_| {
+                taken += 1;
+                if taken == 70 {
+                    Err(ConfigError::Invalid("the disk is full".into()))
+                } else {
+                    Ok(())
+                }
+            },
+        );
+        assert_eq!(failed, Err(ConfigError::Invalid("the disk is full".into())));
+        assert_eq!(taken, 70);
     }
 
     #[test]

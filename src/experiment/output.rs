@@ -31,29 +31,63 @@ const CURVE_COLUMNS: [&str; 19] = [
     "labels_key",
 ];
 
-/// Write `curves.csv`: one row per (algorithm, run, episode), runs and episodes 0-based,
+/// Write `curves.csv` of `results` whole: the header, then [`CurveRows::append`] of each run.
+pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
+    // Flushed whenever it passes this size: few write calls, a bounded buffer.
+    const FLUSH_AT: usize = 1 << 16;
+    let mut algorithms: Vec<Algorithm> = results.iter().map(|r| r.algorithm).collect();
+    algorithms.dedup();
+    let rows = CurveRows::new(variant, &algorithms)?;
+    let mut buf = Vec::with_capacity(FLUSH_AT + 4096);
+    CurveRows::header(&mut buf);
+    for r in results {
+        rows.append(&mut buf, r);
+        if buf.len() >= FLUSH_AT {
+            out.write_all(&buf)?;
+            buf.clear();
+        }
+    }
+    out.write_all(&buf)?;
+    out.flush()
+}
+
+/// The rows of `curves.csv`: one per (algorithm, run, episode), runs and episodes 0-based,
 /// `variant` the profile's name; the per-episode diagnostics after the paper's columns.
 ///
 /// Rows are formatted by hand: at thousands of runs, the csv crate's serde calls and quoting
 /// scans per field cost more than the rest of the output. Only the text fields can need
-/// quoting, and they change only with the algorithm, so the csv crate quotes those once; the
-/// numbers are formatted as it formats them (`itoa`, `ryu`), so the bytes are its bytes.
-pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
-    // Flushed whenever it passes this size: few write calls, a bounded buffer.
-    const FLUSH_AT: usize = 1 << 16;
-    let mut buf = Vec::with_capacity(FLUSH_AT + 4096);
-    buf.extend_from_slice(CURVE_COLUMNS.join(",").as_bytes());
-    buf.push(b'\n');
-    // The quoted `variant,algorithm` of the algorithm whose runs are being written.
-    let mut text: (Option<Algorithm>, Vec<u8>) = (None, Vec::new());
-    let mut row = Row::default();
-    for r in results {
-        if text.0 != Some(r.algorithm) {
-            text = (
-                Some(r.algorithm),
-                csv_fields(&[variant, r.algorithm.as_str()])?,
-            );
-        }
+/// quoting, and they change only with the algorithm, so the csv crate quotes those once, here;
+/// the numbers are formatted as it formats them (`itoa`, `ryu`), so the bytes are its bytes.
+#[derive(Debug, Clone)]
+pub struct CurveRows {
+    /// The quoted `variant,algorithm` of each algorithm.
+    text: Vec<(Algorithm, Vec<u8>)>,
+}
+
+impl CurveRows {
+    pub fn new(variant: &str, algorithms: &[Algorithm]) -> io::Result<Self> {
+        let text = algorithms
+            .iter()
+            .map(|&a| Ok((a, csv_fields(&[variant, a.as_str()])?)))
+            .collect::<io::Result<_>>()?;
+        Ok(CurveRows { text })
+    }
+
+    /// The header line.
+    pub fn header(buf: &mut Vec<u8>) {
+        buf.extend_from_slice(CURVE_COLUMNS.join(",").as_bytes());
+        buf.push(b'\n');
+    }
+
+    /// The rows of run `r` at the end of `buf`. Its algorithm must be one of those given to
+    /// [`CurveRows::new`].
+    pub fn append(&self, buf: &mut Vec<u8>, r: &RunResult) {
+        let (_, text) = self
+            .text
+            .iter()
+            .find(|(a, _)| *a == r.algorithm)
+            .expect("rows for the algorithms given");
+        let mut row = Row::default();
         for (e, d) in r.episodes.iter().zip(&r.diagnostics) {
             row.clear();
             row.uint(u64::from(r.run));
@@ -78,16 +112,10 @@ pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -
                 row.uint(u64::from(n));
             }
             row.end();
-            buf.extend_from_slice(&text.1);
+            buf.extend_from_slice(text);
             buf.extend_from_slice(row.bytes());
-            if buf.len() >= FLUSH_AT {
-                out.write_all(&buf)?;
-                buf.clear();
-            }
         }
     }
-    out.write_all(&buf)?;
-    out.flush()
 }
 
 /// The numeric part of one `curves.csv` row (every field after `variant,algorithm`), built in

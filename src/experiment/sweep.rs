@@ -8,13 +8,15 @@
 //! bytes for any `--threads`, whether a cell was run now or read from the cache.
 
 use super::{ExperimentSpec, RunResult};
+use crate::feedback::FeedbackTables;
 use crate::learner::Algorithm;
 use crate::profile::{Profile, ProfileLoadError, SetError, value_text};
-use crate::session::ConfigError;
+use crate::session::{ConfigError, Session};
 use crate::stats::{self, StatsError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::Arc;
 
 mod figures;
 pub use figures::figures;
@@ -432,25 +434,19 @@ pub fn run_cells(cells: &[Cell], todo: &[usize], progress: &(dyn Fn() + Sync)) -
                 .flat_map(move |&a| (0..s.runs).map(move |r| (c, a, r)))
         })
         .collect();
+    // The runs of a cell share the tables of its grid and profile.
+    let mut tables: Vec<Option<Arc<FeedbackTables>>> = vec![None; cells.len()];
+    for &c in todo {
+        let spec = &cells[c].spec;
+        let first = Session::new(spec.session(spec.algorithms[0], 0))
+            .expect("cells are validated when expanded");
+        tables[c] = Some(Arc::clone(first.tables()));
+    }
     let rows: Vec<(usize, RunRow)> = jobs
         .into_par_iter()
         .map(|(c, algorithm, run)| {
-            let spec = ExperimentSpec {
-                algorithms: vec![algorithm],
-                runs: 1,
-                ..cells[c].spec.clone()
-            };
-            let mut s = crate::session::Session::new(spec.session(algorithm, run))
-                .expect("cells are validated when expanded");
-            s.run_to_end();
+            let result = cells[c].spec.run_one(algorithm, run, tables[c].as_ref());
             progress();
-            let (episodes, diagnostics) = s.into_records();
-            let result = RunResult {
-                algorithm,
-                run,
-                episodes,
-                diagnostics,
-            };
             (c, RunRow::of(&result))
         })
         .collect();

@@ -13,10 +13,12 @@ pub use input::{Applied, Input, InputError, KeyLabel, LabelSourceName, StepRef};
 pub use records::{EpisodeDiagnostics, EpisodeSummary, StepOutcome};
 pub use trail::Trail;
 
+use crate::feedback::FeedbackTables;
 use crate::learner::{Decision, Learner};
 use crate::rng::RunStreams;
 use crate::task::{Action, Cell, Grid};
 use crate::teacher::{LabelSource, Labels, StepView, Teacher};
+use std::sync::Arc;
 
 /// One learning run and its step loop.
 #[derive(Debug, Clone)]
@@ -64,9 +66,18 @@ pub struct Session {
 
 impl Session {
     pub fn new(config: SessionConfig) -> Result<Session, ConfigError> {
+        Self::sharing(config, None)
+    }
+
+    /// [`Session::new`] reading `tables` where they fit (the runs of an experiment share the
+    /// first run's: [`Session::tables`]).
+    pub fn sharing(
+        config: SessionConfig,
+        tables: Option<&Arc<FeedbackTables>>,
+    ) -> Result<Session, ConfigError> {
         config.validate()?;
         let grid = Grid::new(config.grid)?.with_wall_bumps(config.profile.wall_bumps);
-        let learner = Learner::new(grid, config.profile.clone(), config.algorithm);
+        let learner = Learner::sharing(grid, config.profile.clone(), config.algorithm, tables);
         let teacher = if config.algorithm.uses_labels() {
             config.teacher
         } else {
@@ -117,6 +128,10 @@ impl Session {
     }
     pub fn learner(&self) -> &Learner {
         &self.learner
+    }
+    /// The tables of this session's grid and profile, for other runs of them to share.
+    pub fn tables(&self) -> &Arc<FeedbackTables> {
+        self.learner.memory().tables()
     }
     pub fn teacher(&self) -> Teacher {
         self.teacher
@@ -453,6 +468,47 @@ mod tests {
         let mut c = SessionConfig::new(profile.profile(), algorithm);
         c.seed = seed;
         Session::new(c).unwrap()
+    }
+
+    #[test]
+    fn a_run_sharing_another_runs_tables_is_the_run_on_its_own() {
+        for profile in ProfileName::ALL {
+            let mut other = SessionConfig::new(profile.profile(), Algorithm::Amps);
+            let donor = Session::new(other.clone()).unwrap();
+            other.grid = 9;
+            let misfit = Session::new(other).unwrap();
+            for algorithm in Algorithm::ALL {
+                let mut c = SessionConfig::new(profile.profile(), algorithm);
+                c.run = 5;
+                let mut alone = Session::new(c.clone()).unwrap();
+                alone.run_to_end();
+                for tables in [donor.tables(), misfit.tables()] {
+                    let mut shared = Session::sharing(c.clone(), Some(tables)).unwrap();
+                    shared.run_to_end();
+                    assert_eq!(
+                        shared.summaries(),
+                        alone.summaries(),
+                        "{profile} {algorithm}"
+                    );
+                    assert_eq!(
+                        shared.learner().q_row(Cell::new(3, 3)),
+                        alone.learner().q_row(Cell::new(3, 3))
+                    );
+                }
+                // Tables of another grid are not taken.
+                let shared = Session::sharing(c, Some(misfit.tables())).unwrap();
+                assert!(!Arc::ptr_eq(shared.tables(), misfit.tables()));
+                assert!(Arc::ptr_eq(
+                    Session::sharing(
+                        SessionConfig::new(profile.profile(), algorithm),
+                        Some(donor.tables())
+                    )
+                    .unwrap()
+                    .tables(),
+                    donor.tables()
+                ));
+            }
+        }
     }
 
     #[test]
