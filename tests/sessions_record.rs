@@ -163,6 +163,49 @@ fn a_corrupt_line_in_the_middle_names_the_line_and_the_field() {
     assert!(err.contains("line 11") && err.contains("reward"), "{err}");
 }
 
+/// Late in a file, where every float of a step line has been written before (the encoder's
+/// cache holds it), a one-byte change in one is still a difference, named by line and field.
+#[test]
+fn a_one_byte_change_in_a_repeated_float_is_a_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = record(
+        dir.path(),
+        config(ProfileName::Paper, Algorithm::Similarity, 4),
+        true,
+    );
+    verify(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // The last step that is not its episode's first (τ is the episode's) and was a move
+    // (-1.0, as most rewards are).
+    let index = lines
+        .iter()
+        .rposition(|l| {
+            l.starts_with("{\"event\":\"step\"")
+                && l.contains("\"reward\":-1.0,")
+                && !l.contains("\"step\":0,")
+        })
+        .unwrap();
+    assert!(index > lines.len() / 2, "{index} of {}", lines.len());
+    // The first digit after the key's `-1.` or `0.`, its low bit flipped (still a digit).
+    for (field, key) in [("reward", "\"reward\":-1."), ("decision.tau", "\"tau\":0.")] {
+        let mut line = lines[index].as_bytes().to_vec();
+        let at = lines[index].find(key).unwrap() + key.len();
+        line[at] ^= 1;
+        let mut tampered = lines.clone();
+        let line = String::from_utf8(line).unwrap();
+        tampered[index] = &line;
+        std::fs::write(&path, tampered.join("\n") + "\n").unwrap();
+        match verify(&path) {
+            Err(VerifyError::Mismatch { line, what, .. }) => {
+                assert_eq!(line, index as u64 + 1);
+                assert!(what.starts_with(&format!("{field}: recorded")), "{what}");
+            }
+            other => panic!("{field}: expected a mismatch, got {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn unknown_fields_and_events_from_newer_minor_versions_are_ignored() {
     let dir = tempfile::tempdir().unwrap();

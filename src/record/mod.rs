@@ -5,6 +5,7 @@
 //! Versioning: `version` is `MAJOR.MINOR`, parsed strictly. A reader accepts any minor version
 //! of its major (unknown fields and unknown event kinds are ignored) and refuses another major.
 
+pub mod encoding;
 pub mod index;
 pub mod lines;
 pub mod listing;
@@ -161,63 +162,6 @@ pub fn encode(event: &Event, buf: &mut Vec<u8>) {
     buf.push(b'\n');
 }
 
-/// A step event by reference: the same bytes as `encode(&Event::Step(*out))`, no copy.
-#[derive(Serialize)]
-#[serde(tag = "event", rename_all = "kebab-case")]
-enum StepRef<'a> {
-    Step(&'a StepOutcome),
-}
-
-/// Append a step event as one line to `buf` (the hot path of recording).
-pub fn encode_step(out: &StepOutcome, buf: &mut Vec<u8>) {
-    serde_json::to_writer(&mut *buf, &StepRef::Step(out)).expect("steps serialize to JSON");
-    buf.push(b'\n');
-}
-
-/// Whether `line` (without its newline) is the bytes [`encode_step`] writes for `out`: the hot
-/// path of verification. The encoding is compared as it is produced, never stored, and stops
-/// at the first byte that differs.
-pub fn is_encoding_of(out: &StepOutcome, line: &[u8]) -> bool {
-    let mut rest = SameAs { rest: line };
-    serde_json::to_writer(&mut rest, &StepRef::Step(out)).is_ok() && rest.rest.is_empty()
-}
-
-/// A writer that accepts only the bytes it expects next, in order.
-struct SameAs<'a> {
-    rest: &'a [u8],
-}
-
-impl std::io::Write for SameAs<'_> {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.write_all(buf)?;
-        Ok(buf.len())
-    }
-    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
-        let Some((expected, rest)) = self.rest.split_at_checked(buf.len()) else {
-            return Err(std::io::ErrorKind::InvalidData.into());
-        };
-        // Most pieces are a few bytes (a quote, a colon, a key): compared in place, as a call
-        // to `memcmp` for each would cost more than the comparison.
-        let same = if buf.len() <= 16 {
-            expected
-                .iter()
-                .zip(buf)
-                .fold(0, |diff, (a, b)| diff | (a ^ b))
-                == 0
-        } else {
-            expected == buf
-        };
-        if !same {
-            return Err(std::io::ErrorKind::InvalidData.into());
-        }
-        self.rest = rest;
-        Ok(())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 /// `text` with its control characters (C0, DEL, C1: what a terminal acts on) written as
 /// escapes, for anything that prints what a file holds.
 pub fn escape_controls(text: &str) -> std::borrow::Cow<'_, str> {
@@ -275,30 +219,6 @@ fn civil_from_days(z: i64) -> (i64, u32, u32) {
 mod tests {
     use super::*;
     use std::time::{Duration, UNIX_EPOCH};
-
-    #[test]
-    fn a_step_encodes_the_same_by_reference() {
-        let mut s = crate::session::Session::new(crate::session::SessionConfig::new(
-            crate::profile::Profile::paper(),
-            crate::learner::Algorithm::BestAction,
-        ))
-        .unwrap();
-        for _ in 0..60 {
-            let out = *s.step().unwrap();
-            let (mut a, mut b) = (Vec::new(), Vec::new());
-            encode(&Event::Step(out), &mut a);
-            encode_step(&out, &mut b);
-            assert_eq!(a, b);
-            let line = &a[..a.len() - 1];
-            assert!(is_encoding_of(&out, line));
-            // One byte off, one byte short, one byte more: not the encoding.
-            let mut changed = line.to_vec();
-            changed[line.len() / 2] ^= 1;
-            assert!(!is_encoding_of(&out, &changed));
-            assert!(!is_encoding_of(&out, &line[..line.len() - 1]));
-            assert!(!is_encoding_of(&out, &a));
-        }
-    }
 
     #[test]
     fn control_characters_are_escaped_and_other_text_kept() {

@@ -5,8 +5,9 @@
 //! is compared byte for byte with the recorded line as it is produced, and only a line that differs
 //! (or was written by another version) is parsed and compared field by field.
 
+use super::encoding::StepEncoder;
 use super::reader::{Content, ReadError, SessionReader, parse_event};
-use super::{EndRecord, Event, Header, StepFailed, escape_controls, is_encoding_of, shown};
+use super::{EndRecord, Event, Header, StepFailed, escape_controls, shown};
 use crate::session::Session;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -96,6 +97,7 @@ fn replay(
             path: path.into(),
             message: escape_controls(&e.to_string()).into_owned(),
         })?;
+    let mut encoder = StepEncoder::default();
     let mut report = VerifyReport {
         steps: 0,
         inputs: 0,
@@ -126,7 +128,7 @@ fn replay(
                 };
                 let recorded = match &raw.content {
                     Content::Event(Event::Step(recorded)) => Some(*recorded),
-                    _ if is_encoding_of(out, raw.bytes) => None,
+                    _ if encoder.is_encoding_of(out, raw.bytes) => None,
                     _ => match parse_event(path, line, raw.bytes)? {
                         Event::Step(recorded) => Some(recorded),
                         _ => unreachable!("the reader took it for a step"),

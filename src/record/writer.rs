@@ -2,7 +2,8 @@
 //! survives a kill at any moment. A write error (a full disk, a vanished directory) stops the
 //! recording, is kept for the screen to show, and never stops the session.
 
-use super::{Event, Header, encode, encode_step, shown};
+use super::encoding::StepEncoder;
+use super::{Event, Header, encode, shown};
 use crate::session::StepOutcome;
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -81,6 +82,8 @@ pub struct Recorder {
     /// An unbuffered file in practice; any writer in tests of the failure paths.
     file: Option<Box<dyn Write + Send>>,
     buf: Vec<u8>,
+    /// Its float cache lives as long as the recording.
+    encoder: StepEncoder,
     events: u64,
     steps: u64,
     error: Option<String>,
@@ -146,6 +149,7 @@ impl Recorder {
             path: path.into(),
             file: Some(out),
             buf: Vec::with_capacity(1024),
+            encoder: StepEncoder::default(),
             events: 0,
             steps: 0,
             error: None,
@@ -177,7 +181,7 @@ impl Recorder {
     /// Append a step event without copying the step (the hot path).
     pub fn write_step(&mut self, out: &StepOutcome) {
         self.buf.clear();
-        encode_step(out, &mut self.buf);
+        self.encoder.encode(out, &mut self.buf);
         if self.write_line() {
             self.steps += 1;
         }
