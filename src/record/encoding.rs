@@ -1,7 +1,7 @@
-//! The bytes of a step line: the recorder writes them, `--verify` compares them as they are
-//! produced. Both go through a [`StepEncoder`], which remembers how recent floats were written:
-//! a run repeats few of them (τ, rewards, Pr_c ½, probabilities 0, ½, 1, learnt Q values), and
-//! formatting them is most of an encoding's cost.
+//! The bytes of a step line: the recorder writes them, `--verify` compares them with the
+//! recorded line. Both go through a [`StepEncoder`], which remembers how recent floats were
+//! written: a run repeats few of them (τ, rewards, Pr_c ½, probabilities 0, ½, 1, learnt Q
+//! values), and formatting them was most of an encoding's cost.
 
 use crate::session::StepOutcome;
 use serde::Serialize;
@@ -19,6 +19,8 @@ enum StepRef<'a> {
 /// byte; each recorder and each verification holds its own.
 pub struct StepEncoder {
     floats: Box<[Float; SLOTS]>,
+    /// The encoding [`StepEncoder::is_encoding_of`] compares, kept for its allocation.
+    encoded: Vec<u8>,
 }
 
 impl std::fmt::Debug for StepEncoder {
@@ -31,6 +33,7 @@ impl Default for StepEncoder {
     fn default() -> Self {
         StepEncoder {
             floats: Box::new([Float::EMPTY; SLOTS]),
+            encoded: Vec::new(),
         }
     }
 }
@@ -38,26 +41,29 @@ impl Default for StepEncoder {
 impl StepEncoder {
     /// Append a step event as one line to `buf` (the hot path of recording).
     pub fn encode(&mut self, out: &StepOutcome, buf: &mut Vec<u8>) {
-        self.write(&mut *buf, out).expect("steps serialize to JSON");
+        write(&mut self.floats, &mut *buf, out).expect("steps serialize to JSON");
         buf.push(b'\n');
     }
 
     /// Whether `line` (without its newline) is the bytes [`StepEncoder::encode`] writes for
-    /// `out`: the hot path of verification. The encoding is compared as it is produced, never
-    /// stored, and stops at the first byte that differs.
+    /// `out`: the hot path of verification. The encoding is written whole, then compared: a
+    /// comparison of each of its hundred pieces as it is produced costs more.
     pub fn is_encoding_of(&mut self, out: &StepOutcome, line: &[u8]) -> bool {
-        let mut rest = SameAs { rest: line };
-        self.write(&mut rest, out).is_ok() && rest.rest.is_empty()
+        self.encoded.clear();
+        write(&mut self.floats, &mut self.encoded, out).is_ok() && self.encoded == line
     }
+}
 
-    fn write(&mut self, writer: impl io::Write, out: &StepOutcome) -> serde_json::Result<()> {
-        let formatter = CachedFloats {
-            floats: &mut self.floats,
-        };
-        StepRef::Step(out).serialize(&mut serde_json::Serializer::with_formatter(
-            writer, formatter,
-        ))
-    }
+/// serde_json's compact encoding of a step event, its floats through the cache.
+fn write(
+    floats: &mut [Float; SLOTS],
+    writer: &mut Vec<u8>,
+    out: &StepOutcome,
+) -> serde_json::Result<()> {
+    StepRef::Step(out).serialize(&mut serde_json::Serializer::with_formatter(
+        writer,
+        CachedFloats { floats },
+    ))
 }
 
 /// Slots in the float cache: a power of two. A run's distinct floats at a time are a few dozen.
@@ -108,42 +114,6 @@ impl Formatter for CachedFloats<'_> {
             f.len = len as u8;
         }
         writer.write_all(&f.text[..usize::from(f.len)])
-    }
-}
-
-/// A writer that accepts only the bytes it expects next, in order.
-struct SameAs<'a> {
-    rest: &'a [u8],
-}
-
-impl io::Write for SameAs<'_> {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.write_all(buf)?;
-        Ok(buf.len())
-    }
-    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
-        let Some((expected, rest)) = self.rest.split_at_checked(buf.len()) else {
-            return Err(io::ErrorKind::InvalidData.into());
-        };
-        // Most pieces are a few bytes (a quote, a colon, a key): compared in place, as a call
-        // to `memcmp` for each would cost more than the comparison.
-        let same = if buf.len() <= 16 {
-            expected
-                .iter()
-                .zip(buf)
-                .fold(0, |diff, (a, b)| diff | (a ^ b))
-                == 0
-        } else {
-            expected == buf
-        };
-        if !same {
-            return Err(io::ErrorKind::InvalidData.into());
-        }
-        self.rest = rest;
-        Ok(())
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
     }
 }
 

@@ -2,8 +2,8 @@
 //! recorded inputs and arm outcomes at the recorded points, and compare every decision.
 //!
 //! The reader checks that every line is an event in order; here each recomputed step's encoding
-//! is compared byte for byte with the recorded line as it is produced, and only a line that differs
-//! (or was written by another version) is parsed and compared field by field.
+//! is compared byte for byte with the recorded line, and only a line that differs (or was
+//! written by another version) is parsed and compared field by field.
 
 use super::encoding::StepEncoder;
 use super::reader::{Content, ReadError, SessionReader, parse_event};
