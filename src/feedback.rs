@@ -142,11 +142,7 @@ pub struct FeedbackMemory {
 /// no run computes a `Pr_c` another has computed.
 #[derive(Debug)]
 pub struct FeedbackTables {
-    grid: Grid,
-    c: f64,
-    features: Features,
-    rule: SimilarityRule,
-    radius: u32,
+    parameters: FeedbackParameters,
     index: FeatureIndex,
     /// `pr_c(δ, C)` for small |δ|, where labels land almost always: a lookup instead of an
     /// `exp` and a `log1p` per label (the same bits either way). Filled as δs occur, each
@@ -154,47 +150,38 @@ pub struct FeedbackTables {
     pr_c_by_delta: Box<[OnceLock<(f64, f64)>]>,
 }
 
+/// What the feedback memory's tables depend on: the grid and the profile's `C`, feature
+/// kind, similarity rule and radius.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeedbackParameters {
+    pub grid: Grid,
+    pub c: f64,
+    pub features: Features,
+    pub rule: SimilarityRule,
+    pub radius: u32,
+}
+
 impl FeedbackTables {
-    pub fn new(
-        grid: Grid,
-        c: f64,
-        features: Features,
-        rule: SimilarityRule,
-        radius: u32,
-    ) -> Arc<Self> {
+    pub fn new(parameters: FeedbackParameters) -> Arc<Self> {
+        let p = parameters;
         Arc::new(FeedbackTables {
-            grid,
-            c,
-            features,
-            rule,
-            radius,
-            index: FeatureIndex::new(grid, features, rule, radius),
+            index: FeatureIndex::new(p.grid, p.features, p.rule, p.radius),
             pr_c_by_delta: (0..=2 * PR_C_TABLE).map(|_| OnceLock::new()).collect(),
+            parameters,
         })
     }
 
-    /// Whether these are the tables of `grid` with these parameters.
-    pub fn fit(
-        &self,
-        grid: Grid,
-        c: f64,
-        features: Features,
-        rule: SimilarityRule,
-        radius: u32,
-    ) -> bool {
-        self.grid.size == grid.size
-            && self.c.to_bits() == c.to_bits()
-            && self.features == features
-            && self.rule == rule
-            && self.radius == radius
+    /// Whether these are the tables of `parameters`.
+    pub fn fit(&self, parameters: &FeedbackParameters) -> bool {
+        self.parameters == *parameters
     }
 
     fn pr_c(&self, delta: i64) -> (f64, f64) {
         match usize::try_from(delta + PR_C_TABLE) {
             Ok(k) if k < self.pr_c_by_delta.len() => {
-                *self.pr_c_by_delta[k].get_or_init(|| pr_c(delta, self.c))
+                *self.pr_c_by_delta[k].get_or_init(|| pr_c(delta, self.parameters.c))
             }
-            _ => pr_c(delta, self.c),
+            _ => pr_c(delta, self.parameters.c),
         }
     }
 }
@@ -225,20 +212,13 @@ pub struct Evidence {
 impl FeedbackMemory {
     /// `scans`: keep the ordered sets the `seed-code` scans ([`Self::first_positive_cell`],
     /// [`Self::first_positive_similar_cell`]) read; without it those scans find nothing.
-    pub fn new(
-        grid: Grid,
-        c: f64,
-        features: Features,
-        rule: SimilarityRule,
-        radius: u32,
-        scans: bool,
-    ) -> Self {
-        Self::sharing(FeedbackTables::new(grid, c, features, rule, radius), scans)
+    pub fn new(parameters: FeedbackParameters, scans: bool) -> Self {
+        Self::sharing(FeedbackTables::new(parameters), scans)
     }
 
     /// A memory on the grid of `tables`, with their parameters.
     pub fn sharing(tables: Arc<FeedbackTables>, scans: bool) -> Self {
-        let grid = tables.grid;
+        let grid = tables.parameters.grid;
         let n = grid.cells();
         let codes = tables.index.similar.len();
         let (p, lp) = tables.pr_c(0);
@@ -482,7 +462,14 @@ mod tests {
     use super::*;
 
     fn memory(rule: SimilarityRule) -> FeedbackMemory {
-        FeedbackMemory::new(Grid::new(7).unwrap(), 0.9, Features::Walls, rule, 1, true)
+        let parameters = FeedbackParameters {
+            grid: Grid::new(7).unwrap(),
+            c: 0.9,
+            features: Features::Walls,
+            rule,
+            radius: 1,
+        };
+        FeedbackMemory::new(parameters, true)
     }
 
     #[test]
@@ -648,14 +635,14 @@ mod tests {
     #[test]
     fn coordinate_features_find_neighbours_in_code_space() {
         let grid = Grid::new(8).unwrap();
-        let mut m = FeedbackMemory::new(
+        let parameters = FeedbackParameters {
             grid,
-            0.9,
-            Features::Coordinates,
-            SimilarityRule::Hamming,
-            1,
-            false,
-        );
+            c: 0.9,
+            features: Features::Coordinates,
+            rule: SimilarityRule::Hamming,
+            radius: 1,
+        };
+        let mut m = FeedbackMemory::new(parameters, false);
         // (2,3) → row bits 010; (3,3) differs by one bit.
         m.record(Cell::new(3, 3), Action::Up, LabelValue::Good);
         assert_eq!(

@@ -6,7 +6,7 @@
 //! inputs in place (the hot loop copies nothing), so `Decision`, its recorded form and the
 //! step live in one module rather than exposing those fields to a second one.
 
-use crate::feedback::{FeedbackMemory, FeedbackTables};
+use crate::feedback::{FeedbackMemory, FeedbackParameters, FeedbackTables};
 use crate::policy::{Probs, Weights, boltzmann, max_over, reweight, uniform};
 use crate::profile::{
     BestActionRule, BoostApply, Exploration, ExtensionUnattended, Profile, QTarget, Selection,
@@ -466,15 +466,16 @@ impl Learner {
     ) -> Self {
         let scans = profile.best_action == BestActionRule::FirstPositiveCell
             || profile.similarity == SimilarityRule::SeedCodeWalls;
-        let (c, features, rule, radius) = (
-            profile.c,
-            profile.features,
-            profile.similarity,
-            profile.radius,
-        );
+        let parameters = FeedbackParameters {
+            grid,
+            c: profile.c,
+            features: profile.features,
+            rule: profile.similarity,
+            radius: profile.radius,
+        };
         let tables = match tables {
-            Some(t) if t.fit(grid, c, features, rule, radius) => Arc::clone(t),
-            _ => FeedbackTables::new(grid, c, features, rule, radius),
+            Some(t) if t.fit(&parameters) => Arc::clone(t),
+            _ => FeedbackTables::new(parameters),
         };
         let memory = FeedbackMemory::sharing(tables, scans);
         Learner {
