@@ -3,7 +3,7 @@
 //! start to exit, and each phase after the runs on its own (the table of runs, the summary,
 //! the statistics, `curves.csv`, the figure). The learner's own step rate is in `core`.
 
-use amps_lab::experiment::output::{statistics, write_curves};
+use amps_lab::experiment::output::{CurveRows, statistics};
 use amps_lab::experiment::plot::learning_curves;
 use amps_lab::experiment::{ExperimentSpec, run_all, summarise};
 use amps_lab::profile::ProfileName;
@@ -69,7 +69,11 @@ fn phases(c: &mut Criterion) {
     group.bench_function("curves.csv, 450,000 rows", |b| {
         b.iter(|| {
             buf.clear();
-            write_curves(&mut buf, spec.variant(), &results).expect("in memory");
+            let rows = CurveRows::new(spec.variant(), &spec.algorithms).expect("in memory");
+            CurveRows::header(&mut buf);
+            for r in &results {
+                rows.append(&mut buf, r);
+            }
             buf.len()
         })
     });

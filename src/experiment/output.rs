@@ -6,7 +6,7 @@ use crate::learner::Algorithm;
 use crate::stats::{Analysis, Group, analyze};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::{self, Write};
+use std::io;
 
 /// The columns of `curves.csv`, in order.
 const CURVE_COLUMNS: [&str; 19] = [
@@ -30,26 +30,6 @@ const CURVE_COLUMNS: [&str; 19] = [
     "labels_seed_rule",
     "labels_key",
 ];
-
-/// Write `curves.csv` of `results` whole: the header, then [`CurveRows::append`] of each run.
-pub fn write_curves(mut out: impl Write, variant: &str, results: &[RunResult]) -> io::Result<()> {
-    // Flushed whenever it passes this size: few write calls, a bounded buffer.
-    const FLUSH_AT: usize = 1 << 16;
-    let mut algorithms: Vec<Algorithm> = results.iter().map(|r| r.algorithm).collect();
-    algorithms.dedup();
-    let rows = CurveRows::new(variant, &algorithms)?;
-    let mut buf = Vec::with_capacity(FLUSH_AT + 4096);
-    CurveRows::header(&mut buf);
-    for r in results {
-        rows.append(&mut buf, r);
-        if buf.len() >= FLUSH_AT {
-            out.write_all(&buf)?;
-            buf.clear();
-        }
-    }
-    out.write_all(&buf)?;
-    out.flush()
-}
 
 /// The rows of `curves.csv`: one per (algorithm, run, episode), runs and episodes 0-based,
 /// `variant` the profile's name; the per-episode diagnostics after the paper's columns.
@@ -353,6 +333,19 @@ mod tests {
     use crate::session::{EpisodeDiagnostics, EpisodeSummary};
     use proptest::prelude::*;
 
+    /// `curves.csv` of `results`, by the calls `experiment` makes: the header, then each run.
+    fn curves(variant: &str, results: &[RunResult]) -> Vec<u8> {
+        let mut algorithms: Vec<Algorithm> = results.iter().map(|r| r.algorithm).collect();
+        algorithms.dedup();
+        let rows = CurveRows::new(variant, &algorithms).unwrap();
+        let mut buf = Vec::new();
+        CurveRows::header(&mut buf);
+        for r in results {
+            rows.append(&mut buf, r);
+        }
+        buf
+    }
+
     #[test]
     fn floats_are_written_as_ryu_writes_them() {
         let mut row = Row::default();
@@ -395,8 +388,7 @@ mod tests {
             episodes: vec![e],
             diagnostics: vec![d],
         }];
-        let mut buf = Vec::new();
-        write_curves(&mut buf, "lab, \"v2\"", &results).unwrap();
+        let buf = curves("lab, \"v2\"", &results);
         assert_eq!(
             String::from_utf8(buf).unwrap(),
             "variant,algorithm,run,episode,attended,attended_steps,steps,reached,return,score,labels,\
@@ -478,8 +470,7 @@ mod tests {
                     diagnostics: episodes.iter().map(|e| diagnostics_of(e.3)).collect(),
                 })
                 .collect();
-            let mut ours = Vec::new();
-            write_curves(&mut ours, &variant, &results).unwrap();
+            let ours = curves(&variant, &results);
 
             let mut reference = csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
             reference.write_record(CURVE_COLUMNS).unwrap();
