@@ -6,9 +6,11 @@ use amps_lab::arm::{Arm, ArmFault, ArmStatus, Progress, RoutineStep};
 use amps_lab::kortex::address::KortexAddress;
 use amps_lab::kortex::arm::{KortexArm, KortexOptions};
 use amps_lab::kortex::client::{Credentials, KortexClient, KortexError};
+use amps_lab::kortex::enums::JointTrajectoryConstraintType;
 use amps_lab::kortex::frame::{FrameDecoder, FrameType, HeaderFields, Packet};
 use amps_lab::kortex::messages::{
     Action, ActionParameters, ConstrainedJointAngles, CreateSessionInfo, JointAngle, JointAngles,
+    JointTrajectoryConstraint,
 };
 use amps_lab::kortex::server::{Gen3Server, ServerConfig};
 use amps_lab::kortex::uid;
@@ -223,9 +225,19 @@ fn retract_action() -> Action {
     }
 }
 
+/// The same move, constrained to last 60 s: what stops it sooner is not its end.
+fn minute_long(mut action: Action) -> Action {
+    if let Some(ActionParameters::ReachJointAngles(angles)) = &mut action.action_parameters {
+        angles.constraint = Some(JointTrajectoryConstraint {
+            r#type: JointTrajectoryConstraintType::JointConstraintDuration as i32,
+            value: 60.0,
+        });
+    }
+    action
+}
+
 #[test]
 fn keep_alive_holds_an_idle_session_past_the_connection_timeout() {
-    // Real time, so the retract move lasts a few seconds.
     let server = serve(ServerConfig::default());
     let client = KortexClient::connect(server.local_addr(), Duration::from_secs(2)).unwrap();
     client
@@ -236,7 +248,10 @@ fn keep_alive_holds_an_idle_session_past_the_connection_timeout() {
         )
         .unwrap();
     let session = client.session_id();
-    client.execute_action(&retract_action()).unwrap();
+    client
+        .execute_action(&minute_long(retract_action()))
+        .unwrap();
+    // Four connection timeouts of silence from the client's side but for its keep-alives.
     thread::sleep(Duration::from_millis(1200));
     assert!(server.is_moving(), "the motion was stopped while idle");
     assert_eq!(client.session_id(), session);
@@ -298,7 +313,7 @@ fn a_silent_client_has_its_motion_stopped() {
         session,
         3,
         uid::EXECUTE_ACTION,
-        retract_action().encode_to_vec(),
+        minute_long(retract_action()).encode_to_vec(),
     );
     let r = raw_response(&mut s, &mut d);
     assert_eq!(
@@ -311,11 +326,15 @@ fn a_silent_client_has_its_motion_stopped() {
     );
     assert!(r.payload.is_empty());
     assert!(server.is_moving());
-    thread::sleep(Duration::from_millis(800));
-    assert!(
-        !server.is_moving(),
-        "the motion outlived the connection timeout"
-    );
+    // The move lasts a minute; the silence ends it after the 300 ms connection timeout.
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while server.is_moving() {
+        assert!(
+            Instant::now() < deadline,
+            "the motion outlived the connection timeout"
+        );
+        thread::sleep(Duration::from_millis(10));
+    }
     server.shutdown();
 }
 

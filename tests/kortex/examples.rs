@@ -7,7 +7,7 @@ use amps_lab::arm::calibration::Calibration;
 use amps_lab::arm::sim::SimConfig;
 use amps_lab::kortex::client::{Credentials, KortexClient, KortexError, Subscription};
 use amps_lab::kortex::messages::*;
-use amps_lab::kortex::server::{Gen3Server, ServerConfig};
+use amps_lab::kortex::server::{Gen3Server, PlantClock, ServerConfig};
 use amps_lab::kortex::uid;
 use std::time::{Duration, Instant};
 
@@ -19,16 +19,54 @@ const EXAMPLE_TIMEOUT_S: f64 = 20.0;
 const PLANNING_ALLOWANCE: Duration = Duration::from_secs(20);
 
 pub(super) fn serve() -> Gen3Server {
+    serve_on(PlantClock::Wall)
+}
+
+/// A server whose arm moves only when the test says (`run_for`, `run_until_end`): for the
+/// examples whose checks are about how far a velocity command moves the arm in a given time,
+/// which on the wall clock would depend on how late a loaded machine runs each call.
+pub(super) fn serve_stepped() -> Gen3Server {
+    serve_on(PlantClock::Stepped)
+}
+
+fn serve_on(clock: PlantClock) -> Gen3Server {
     let mut sim = SimConfig::new(Calibration::centred(7).unwrap());
     sim.speed = SPEED;
     Gen3Server::bind(
         "127.0.0.1:0",
         ServerConfig {
             sim: Some(sim),
+            clock,
             ..ServerConfig::default()
         },
     )
     .unwrap()
+}
+
+/// A stepped server's arm moves on by `seconds` of simulated time.
+pub(super) fn run_for(server: &Gen3Server, seconds: f64) {
+    server.advance(simulated(seconds)).unwrap();
+}
+
+/// The examples' `check_for_end_or_abort` on a stepped server: the arm runs in steps of
+/// 50 simulated ms until its move is over, which must be within `within_s`; then the END
+/// (already sent) is awaited as the client receives it.
+pub(super) fn run_until_end(
+    server: &Gen3Server,
+    actions: &Subscription<ActionNotification>,
+    within_s: f64,
+) -> ActionNotification {
+    const STEP_S: f64 = 0.05;
+    let mut ran_s = 0.0;
+    while server.is_moving() {
+        assert!(
+            ran_s < within_s,
+            "still moving after {within_s} simulated seconds"
+        );
+        run_for(server, STEP_S);
+        ran_s += STEP_S;
+    }
+    wait_for_end(actions, 0.0)
 }
 
 /// `utilities.DeviceConnection.createTcpConnection`: admin/admin, 10000 / 2000 ms.
@@ -77,6 +115,20 @@ fn set_single_level_servoing(base: &KortexClient) {
 
 /// `example_move_to_home_position`: the stored Home action, executed by reference.
 pub(super) fn move_to_home(base: &KortexClient) {
+    home_then(base, |actions| wait_for_end(actions, EXAMPLE_TIMEOUT_S));
+}
+
+/// `move_to_home` on a stepped server.
+pub(super) fn move_to_home_stepped(server: &Gen3Server, base: &KortexClient) {
+    home_then(base, |actions| {
+        run_until_end(server, actions, EXAMPLE_TIMEOUT_S)
+    });
+}
+
+fn home_then(
+    base: &KortexClient,
+    wait: impl FnOnce(&Subscription<ActionNotification>) -> ActionNotification,
+) {
     set_single_level_servoing(base);
     let list = base.read_all_actions(ActionType::ReachJointAngles).unwrap();
     let home = list
@@ -87,7 +139,7 @@ pub(super) fn move_to_home(base: &KortexClient) {
         .expect("a stored Home action");
     let actions = base.subscribe_actions().unwrap();
     base.execute_action_from_reference(&home).unwrap();
-    let end = wait_for_end(&actions, EXAMPLE_TIMEOUT_S);
+    let end = wait(&actions);
     assert_eq!(end.handle.unwrap().identifier, home.identifier);
     base.unsubscribe(actions).unwrap();
 }
@@ -458,9 +510,9 @@ fn tool(base: &KortexClient) -> nalgebra::Isometry3<f64> {
 
 #[test]
 fn movement_03_twist_moves_along_the_tool_frame_until_stop() {
-    let server = serve();
+    let server = serve_stepped();
     let base = connect(&server);
-    move_to_home(&base);
+    move_to_home_stepped(&server, &base);
     let before = tool(&base);
     base.call::<_, Empty>(
         uid::SEND_TWIST_COMMAND,
@@ -475,51 +527,43 @@ fn movement_03_twist_moves_along_the_tool_frame_until_stop() {
         },
     )
     .unwrap();
-    // The example lets it run 2 s: poll until it has turned the 10° of 2 s at 5°/s (a busy
-    // machine may be late, never fast), then stop.
-    let started = Instant::now();
-    let deadline = started + simulated(EXAMPLE_TIMEOUT_S);
-    while before.rotation.angle_to(&tool(&base).rotation).to_degrees() < 10.0 {
-        assert!(Instant::now() < deadline, "the twist did not turn 10°");
-    }
+    // The example lets it run 2 s, then stops.
+    run_for(&server, 2.0);
     base.stop().unwrap();
-    let elapsed_s = started.elapsed().as_secs_f64() * SPEED;
     let after = tool(&base);
     let moved = after.translation.vector - before.translation.vector;
-    // 5°/s about the tool's z axis.
+    // 5°/s about the tool's z axis: 10° in the 2 s.
     let turn = before.rotation.rotation_to(&after.rotation);
     let turned = turn.angle().to_degrees();
-    assert!(
-        turned >= 10.0 && turned < 5.0 * elapsed_s * 1.05,
-        "{turned}° in {elapsed_s} s"
-    );
+    assert!((turned - 10.0).abs() < 0.01, "{turned}° in 2 s");
     let axis = turn.axis().unwrap().into_inner();
     assert!(
         (axis - before.rotation * nalgebra::Vector3::z()).norm() < 1e-3,
         "about the tool's z"
     );
-    // 3 cm/s along the tool's y axis, which turns with the tool: the chord runs along the
-    // y axis turned half way.
-    let arc = 0.03 * turned.to_radians() / 5.0_f64.to_radians();
+    // 3 cm/s along the tool's y axis, which turns with the tool: an arc of radius v/ω, whose
+    // chord runs along the y axis turned half way.
+    let omega = 5.0_f64.to_radians();
+    let chord = 2.0 * (0.03 / omega) * (turned.to_radians() / 2.0).sin();
     let half = nalgebra::UnitQuaternion::from_axis_angle(&turn.axis().unwrap(), turn.angle() / 2.0);
     let chord_dir = half * (before.rotation * nalgebra::Vector3::y());
     assert!(
-        moved.angle(&chord_dir).to_degrees() < 1.0,
+        moved.angle(&chord_dir).to_degrees() < 0.5,
         "{moved:?} vs {chord_dir:?}"
     );
     assert!(
-        (moved.norm() - arc).abs() < 0.02 * arc,
-        "{} m vs {arc} m",
+        (moved.norm() - chord).abs() < 0.005 * chord,
+        "{} m vs {chord} m",
         moved.norm()
     );
     // Stopped: it stays.
-    std::thread::sleep(simulated(1.0));
+    run_for(&server, 1.0);
     assert!((tool(&base).translation.vector - after.translation.vector).norm() < 1e-5);
 }
 
 #[test]
 fn movement_04_joint_trajectory_then_joint_speeds() {
-    let server = serve();
+    let server = serve_stepped();
     let base = connect(&server);
     set_single_level_servoing(&base);
     let count = actuator_count(&base);
@@ -539,7 +583,7 @@ fn movement_04_joint_trajectory_then_joint_speeds() {
         },
     )
     .unwrap();
-    wait_for_end(&actions, EXAMPLE_TIMEOUT_S);
+    run_until_end(&server, &actions, EXAMPLE_TIMEOUT_S);
     base.unsubscribe(actions).unwrap();
     // The 6-DoF branch: joint 1 at +20°/s and joint 4 at −20°/s, then reversed.
     let speeds = |sign: f32| JointSpeeds {
@@ -557,23 +601,16 @@ fn movement_04_joint_trajectory_then_joint_speeds() {
     let start = joints(&base);
     base.call::<_, Empty>(uid::SEND_JOINT_SPEEDS_COMMAND, &speeds(1.0))
         .unwrap();
-    let t0 = Instant::now();
-    std::thread::sleep(simulated(2.5));
+    run_for(&server, 2.5);
     base.call::<_, Empty>(uid::SEND_JOINT_SPEEDS_COMMAND, &speeds(0.0))
         .unwrap();
-    let elapsed_s = t0.elapsed().as_secs_f64() as f32 * SPEED as f32;
     let mid = joints(&base);
+    // 20°/s for 2.5 s.
     let turned = (mid[0] - start[0]).rem_euclid(360.0);
-    // At the commanded speed, give or take the server's scheduling on a loaded machine (a
-    // run beside a full build turned 44.9° where 45° was the old bound); a wrong unit or a
-    // joint left still is far outside.
-    assert!(
-        turned > 20.0 * 2.5 * 0.8 && turned < 20.0 * elapsed_s * 1.1,
-        "{turned}° in {elapsed_s} s"
-    );
+    assert!((turned - 50.0).abs() < 0.01, "{turned}° in 2.5 s");
     let back = (start[3] - mid[3]).rem_euclid(360.0);
     assert!(
-        (back - turned).abs() < 1.0,
+        (back - turned).abs() < 0.01,
         "joint 4 turned the other way as much: {back}"
     );
     assert!(
@@ -583,28 +620,30 @@ fn movement_04_joint_trajectory_then_joint_speeds() {
             .all(|v| angle_gap(*v, 0.0) < 0.01)
     );
     // The zero command stopped it.
-    std::thread::sleep(simulated(1.0));
+    run_for(&server, 1.0);
     assert!(
         joints(&base)
             .iter()
             .zip(&mid)
             .all(|(a, b)| angle_gap(*a, *b) < 1e-3)
     );
+    // Reversed for 1 s, then Stop: 20° back, and it stays.
     base.call::<_, Empty>(uid::SEND_JOINT_SPEEDS_COMMAND, &speeds(-1.0))
         .unwrap();
-    std::thread::sleep(simulated(1.0));
+    run_for(&server, 1.0);
     base.stop().unwrap();
     let stopped = joints(&base);
-    std::thread::sleep(simulated(1.0));
+    run_for(&server, 1.0);
     assert!(
         joints(&base)
             .iter()
             .zip(&stopped)
             .all(|(a, b)| angle_gap(*a, *b) < 1e-3)
     );
+    let reversed = angle_gap(stopped[0], mid[0]);
     assert!(
-        angle_gap(stopped[0], mid[0]) > 10.0,
-        "the reversed command moved joint 1 back"
+        (reversed - 20.0).abs() < 0.01,
+        "the reversed command moved joint 1 back {reversed}°"
     );
 }
 
@@ -627,32 +666,34 @@ fn gripper_command(mode: GripperMode, value: f32) -> GripperCommand {
 
 #[test]
 fn gripper_01_position_steps_then_speed_open_and_close() {
-    let server = serve();
+    let server = serve_stepped();
     let base = connect(&server);
     for step in 0..=10 {
         let position = step as f32 / 10.0;
         base.send_gripper_command(&gripper_command(GripperMode::GripperPosition, position))
             .unwrap();
-        std::thread::sleep(simulated(1.0));
+        run_for(&server, 1.0);
         assert!((gripper_reading(&base, GripperMode::GripperPosition) - position).abs() < 1e-3);
     }
     // Speed 0.1 opens (as the example reads it) until the reported position is below 0.01.
     base.send_gripper_command(&gripper_command(GripperMode::GripperSpeed, 0.1))
         .unwrap();
-    std::thread::sleep(simulated(0.5));
+    run_for(&server, 0.5);
     assert_eq!(gripper_reading(&base, GripperMode::GripperSpeed), 0.1);
-    let deadline = Instant::now() + simulated(EXAMPLE_TIMEOUT_S);
+    let mut ran_s = 0.0;
     while gripper_reading(&base, GripperMode::GripperPosition) >= 0.01 {
-        assert!(Instant::now() < deadline, "the gripper never opened");
-        std::thread::sleep(Duration::from_millis(5));
+        assert!(ran_s < EXAMPLE_TIMEOUT_S, "the gripper never opened");
+        run_for(&server, 0.01);
+        ran_s += 0.01;
     }
     // Speed −0.1 closes until the reported speed is 0.
     base.send_gripper_command(&gripper_command(GripperMode::GripperSpeed, -0.1))
         .unwrap();
-    let deadline = Instant::now() + simulated(EXAMPLE_TIMEOUT_S);
+    let mut ran_s = 0.0;
     while gripper_reading(&base, GripperMode::GripperSpeed) != 0.0 {
-        assert!(Instant::now() < deadline, "the gripper never stopped");
-        std::thread::sleep(Duration::from_millis(5));
+        assert!(ran_s < EXAMPLE_TIMEOUT_S, "the gripper never stopped");
+        run_for(&server, 0.01);
+        ran_s += 0.01;
     }
     assert!((gripper_reading(&base, GripperMode::GripperPosition) - 1.0).abs() < 1e-6);
     let bad = base

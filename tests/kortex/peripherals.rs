@@ -2,7 +2,9 @@
 //! (100/02), the interconnect's configuration (103–105, 109: accepted and read back; what
 //! needs a peripheral fails as with none attached) and the gripper's low-level loop (107).
 
-use super::examples::{connect, error_of, move_to_home, serve, wait_for_end};
+use super::examples::{
+    connect, error_of, move_to_home_stepped, run_for, run_until_end, serve, serve_stepped,
+};
 use amps_lab::kortex::client::KortexClient;
 use amps_lab::kortex::messages::*;
 use amps_lab::kortex::realtime::RealTimeClient;
@@ -65,7 +67,7 @@ fn approach(server: &Gen3Server, base: &KortexClient, stop_beyond: f32) -> f32 {
         },
     );
     base.execute_action(&front).unwrap();
-    wait_for_end(&actions, 20.0);
+    run_until_end(server, &actions, 20.0);
     base.unsubscribe(actions).unwrap();
     let twist = TwistCommand {
         reference_frame: CartesianReferenceFrame::Base as i32,
@@ -77,29 +79,27 @@ fn approach(server: &Gen3Server, base: &KortexClient, stop_beyond: f32) -> f32 {
     };
     base.call::<_, Empty>(uid::SEND_TWIST_COMMAND, &twist)
         .unwrap();
-    let deadline = Instant::now() + DEADLINE;
-    loop {
+    // In steps of 10 simulated ms, for at most the example's 4 s.
+    for _ in 0..400 {
+        run_for(server, 0.01);
         let x = base.get_measured_cartesian_pose().unwrap().x;
         if x > stop_beyond || !server.is_moving() {
             base.stop().unwrap();
             return x;
         }
-        assert!(
-            Instant::now() < deadline,
-            "the twist neither ended nor passed {stop_beyond}"
-        );
     }
+    panic!("the twist neither ended nor passed {stop_beyond} in 4 s");
 }
 
 #[test]
 fn overview_02_a_protection_zone_stops_the_twist_at_its_face() {
-    let server = serve();
+    let server = serve_stepped();
     let base = connect(&server);
-    move_to_home(&base);
+    move_to_home_stepped(&server, &base);
     assert!(zones(&base).is_empty());
     // Without the zone the tool passes x = 0.80 (the example's 4 s take it to 0.85).
     assert!(approach(&server, &base, 0.80) > 0.80);
-    move_to_home(&base);
+    move_to_home_stepped(&server, &base);
     let handle: ProtectionZoneHandle = base
         .call(uid::CREATE_PROTECTION_ZONE, &example_zone())
         .unwrap();
@@ -117,7 +117,7 @@ fn overview_02_a_protection_zone_stops_the_twist_at_its_face() {
         (0.70..=0.725).contains(&stopped),
         "stopped at x = {stopped}"
     );
-    move_to_home(&base);
+    move_to_home_stepped(&server, &base);
     base.call::<_, Empty>(uid::DELETE_PROTECTION_ZONE, &handle)
         .unwrap();
     assert!(zones(&base).is_empty());

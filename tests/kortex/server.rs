@@ -6,7 +6,7 @@
 use amps_lab::kortex::client::{Credentials, KortexClient, KortexError};
 use amps_lab::kortex::frame::{FrameType, HeaderFields, Packet};
 use amps_lab::kortex::messages::*;
-use amps_lab::kortex::server::{Gen3Server, ServerConfig};
+use amps_lab::kortex::server::{Gen3Server, PlantClock, ServerConfig};
 use amps_lab::kortex::uid;
 use prost::Message;
 use std::io::{Read, Write};
@@ -406,4 +406,48 @@ fn the_real_time_port_serves_base_cyclic_over_udp_after_a_session() {
     let refresh = udp_call(&socket, uid::REFRESH, session, 4, Vec::new(), short)
         .expect("Refresh is answered");
     assert_eq!(refresh.header.message_id, 4);
+}
+
+#[test]
+fn a_stepped_server_moves_its_arm_only_by_the_time_it_is_given() {
+    let server = serve(ServerConfig {
+        clock: PlantClock::Stepped,
+        ..ServerConfig::default()
+    });
+    let base = logged_in(&server);
+    base.set_servoing_mode(ServoingMode::SingleLevelServoing)
+        .unwrap();
+    let start = base.get_measured_joint_angles().unwrap().joint_angles[0].value;
+    // Joint 1 at `value` °/s, the other five held.
+    let speeds = |value: f32| JointSpeeds {
+        joint_speeds: (0..6u32)
+            .map(|joint_identifier| JointSpeed {
+                joint_identifier,
+                value: if joint_identifier == 0 { value } else { 0.0 },
+                duration: 0,
+            })
+            .collect(),
+        duration: 0,
+    };
+    base.call::<_, Empty>(uid::SEND_JOINT_SPEEDS_COMMAND, &speeds(10.0))
+        .unwrap();
+    // However long the client takes, nothing moves until the owner advances the clock.
+    let still = base.get_measured_joint_angles().unwrap().joint_angles[0].value;
+    assert_eq!(still, start);
+    server.advance(Duration::from_millis(1500)).unwrap();
+    let moved = base.get_measured_joint_angles().unwrap().joint_angles[0].value;
+    let turned = (moved - start).rem_euclid(360.0);
+    assert!(
+        (turned - 15.0).abs() < 1e-3,
+        "10°/s for 1.5 s turned {turned}°"
+    );
+    base.call::<_, Empty>(uid::SEND_JOINT_SPEEDS_COMMAND, &speeds(0.0))
+        .unwrap();
+}
+
+#[test]
+fn a_wall_clock_server_refuses_to_be_stepped() {
+    let server = serve(ServerConfig::default());
+    let e = server.advance(Duration::from_millis(10)).unwrap_err();
+    assert!(e.to_string().contains("wall clock"), "{e}");
 }

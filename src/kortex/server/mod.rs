@@ -5,7 +5,10 @@
 //! One thread accepts connections, one thread per connection reads requests and answers them
 //! (`protocol`), one thread answers UDP peers (when [`ServerConfig::udp`] is set, as Kinova's
 //! real-time port 10001 is), and one ticker thread advances the simulated arm (`plant`) and the job
-//! it executes (`robot`) in real time, sending the notifications.
+//! it executes (`robot`) in real time, sending the notifications. With
+//! [`PlantClock::Stepped`] there is no ticker: the arm moves only when its owner calls
+//! [`Gen3Server::advance`], so a test (or another simulator's clock) decides how much time
+//! passes, exactly, whatever the machine's load.
 //!
 //! No silence where a real robot answers, and no slot held for nothing: a connection beyond
 //! [`ServerConfig::max_connections`] is reset at once (the client's first call fails instead
@@ -70,6 +73,21 @@ pub struct ServerConfig {
     pub sim: Option<SimConfig>,
     /// Also serve over UDP here (Kinova's real-time port is 10001); `None`: TCP only.
     pub udp: Option<SocketAddr>,
+    /// What moves the simulated arm on: the wall clock, or the owner's calls.
+    pub clock: PlantClock,
+}
+
+/// The time the simulated arm moves in. Logins, keep-alives and timeouts always run on the
+/// wall clock: only the arm's motion (and the notifications it causes) follows this.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum PlantClock {
+    /// A ticker thread advances the arm by the real time elapsed (a real robot's behaviour).
+    #[default]
+    Wall,
+    /// The arm stands still between calls of [`Gen3Server::advance`], which move it by exactly
+    /// the time given: lockstep simulation, for tests whose answer must not depend on how
+    /// promptly a busy machine schedules the ticker.
+    Stepped,
 }
 
 impl Default for ServerConfig {
@@ -83,6 +101,7 @@ impl Default for ServerConfig {
             swallow_notifications: false,
             sim: None,
             udp: None,
+            clock: PlantClock::Wall,
         }
     }
 }
@@ -192,13 +211,15 @@ impl Gen3Server {
                 .name("gen3-accept".into())
                 .spawn(move || accept_loop(&shared, &listener))?
         };
-        let ticker = {
+        let mut threads = vec![accept];
+        if shared.config.clock == PlantClock::Wall {
             let shared = Arc::clone(&shared);
-            thread::Builder::new()
-                .name("gen3-ticker".into())
-                .spawn(move || tick_loop(&shared))?
-        };
-        let mut threads = vec![accept, ticker];
+            threads.push(
+                thread::Builder::new()
+                    .name("gen3-ticker".into())
+                    .spawn(move || tick_loop(&shared))?,
+            );
+        }
         if let Some(socket) = udp {
             socket.set_read_timeout(Some(READ_POLL))?;
             let shared = Arc::clone(&shared);
@@ -240,6 +261,25 @@ impl Gen3Server {
     /// one here).
     pub fn connections(&self) -> usize {
         self.shared.connections.load(Ordering::Relaxed)
+    }
+
+    /// Moves the simulated arm on by `dt` of the server's time (as if that much wall time had
+    /// passed: the arm's `speed` still scales it), in the ticker's steps, sending the
+    /// notifications each step causes before returning. Only with [`PlantClock::Stepped`]:
+    /// on the wall clock the ticker owns time, and this is an error.
+    pub fn advance(&self, dt: Duration) -> io::Result<()> {
+        if self.shared.config.clock != PlantClock::Stepped {
+            return Err(io::Error::other(
+                "the server's arm runs on the wall clock (ServerConfig::clock is Wall)",
+            ));
+        }
+        let mut left = dt;
+        while !left.is_zero() {
+            let step = left.min(TICK);
+            tick(&self.shared, step);
+            left -= step;
+        }
+        Ok(())
     }
 
     /// Whether the simulated arm is executing a motion.
@@ -307,17 +347,21 @@ fn tick_loop(shared: &Shared) {
     while !shared.shutdown.load(Ordering::Relaxed) {
         thread::sleep(TICK);
         let now = Instant::now();
-        let dt = now - last;
+        tick(shared, now - last);
         last = now;
-        // Delivered under the lock, so that no request's notifications overtake these.
-        let mut robot = lock(&shared.robot);
-        let mut notes = match robot.plant.advance(dt) {
-            Some(ended) => robot.step_ended(ended),
-            None => Vec::new(),
-        };
-        notes.extend(robot.notify_state());
-        shared.deliver(notes);
     }
+}
+
+/// One step of the arm's time: its motion, the job's progress, and their notifications,
+/// delivered under the lock, so that no request's notifications overtake these.
+fn tick(shared: &Shared, dt: Duration) {
+    let mut robot = lock(&shared.robot);
+    let mut notes = match robot.plant.advance(dt) {
+        Some(ended) => robot.step_ended(ended),
+        None => Vec::new(),
+    };
+    notes.extend(robot.notify_state());
+    shared.deliver(notes);
 }
 
 fn serve_connection(shared: &Shared, stream: TcpStream, peer: &str) -> io::Result<()> {
