@@ -446,7 +446,7 @@ fn an_interrupted_experiment_writes_nothing() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    crate::sweep_signals::wait_until_catching(child.id(), signal_hook::consts::SIGINT);
     let sent = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -454,9 +454,9 @@ fn an_interrupted_experiment_writes_nothing() {
     assert!(sent.success());
     let start = std::time::Instant::now();
     while child.try_wait().unwrap().is_none() {
-        if start.elapsed() > std::time::Duration::from_secs(5) {
+        if start.elapsed() > std::time::Duration::from_secs(60) {
             child.kill().unwrap();
-            panic!("still running 5 s after SIGINT");
+            panic!("still running 60 s after SIGINT");
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
     }

@@ -39,6 +39,29 @@ pub fn stop_signals_at_default_in_children() {
     });
 }
 
+/// Waits (polling, with a generous deadline) until process `pid` catches `signal`: its handler
+/// is in place, so a signal sent now is the program's to answer, however slowly a loaded
+/// machine started it. Linux's `/proc/PID/status` lists the caught signals as `SigCgt`.
+pub fn wait_until_catching(pid: u32, signal: i32) {
+    let start = Instant::now();
+    loop {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+        let caught = status
+            .lines()
+            .find_map(|l| l.strip_prefix("SigCgt:"))
+            .and_then(|mask| u64::from_str_radix(mask.trim(), 16).ok())
+            .unwrap_or(0);
+        if caught & (1 << (signal - 1)) != 0 {
+            return;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "process {pid} never caught signal {signal}"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 fn binary() -> PathBuf {
     assert_cmd::cargo::cargo_bin("amps-lab")
 }
