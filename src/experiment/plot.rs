@@ -12,7 +12,7 @@ mod interaction;
 mod style;
 
 pub use curves::{CurveSeries, LearningCurves, t_half_width};
-pub use forest::{Difference, ForestPlot};
+pub use forest::{Difference, ForestPlot, Scores};
 pub use interaction::{Cell, Interaction, Trace};
 pub use style::{Figure, FigureError, PNG_SCALE};
 

@@ -136,6 +136,8 @@ impl Reproduction {
                       paper's data, paired t on the simulations)"
                 .into(),
             rows,
+            // The absolute scores are `per-run-means`, beside it.
+            scores: None,
         };
         (learning, interaction, forest)
     }

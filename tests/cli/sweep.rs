@@ -272,6 +272,13 @@ fn every_part_has_a_forest_plot_and_the_factorial_an_interaction_plot() {
         !forest.contains("oat: "),
         "the part's prefix is in the labels"
     );
+    // Beside the differences, the scores they are taken between.
+    for label in [
+        "Mean score per run (95% t CI of each)",
+        "AMPS; filled: the compared algorithm",
+    ] {
+        assert!(forest.contains(label), "{label:?} not in oat-forest.svg");
+    }
     let fact = svg("figures/fact-forest.svg");
     assert!(fact.contains("extension-unattended=boost-only, selection=sample · Best Action"));
     let interaction = svg("figures/fact-interaction-best-action.svg");
@@ -289,6 +296,41 @@ fn every_part_has_a_forest_plot_and_the_factorial_an_interaction_plot() {
             "{label:?} not in the interaction plot"
         );
     }
+    // Named readings are categories: no line joins a trace's points (width 2 in its colour).
+    assert!(!interaction.contains(r##"stroke="#0072B2" stroke-width="2""##));
+}
+
+/// A factor of numbers (a boost) is ordered: its interaction traces are lines.
+#[test]
+fn an_ordered_first_factor_joins_the_interaction_traces() {
+    let dir = tempfile::tempdir().unwrap();
+    let design = dir.path().join("boost.toml");
+    std::fs::write(
+        &design,
+        r#"
+algorithms = ["amps", "best-action"]
+runs = 2
+[[part]]
+name = "boost"
+mode = "factorial"
+profile = "paper"
+set = { episodes = 3 }
+factor = [
+    { field = "boost", levels = [1.5, 2.0] },
+    { field = "selection", levels = ["argmax", "sample"] },
+]
+"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    sweep(&design, &out, "1");
+    let svg = String::from_utf8(read(&out, "figures/boost-interaction-best-action.svg")).unwrap();
+    // The trace and its legend swatch.
+    assert_eq!(
+        svg.matches(r##"stroke="#0072B2" stroke-width="2""##)
+            .count(),
+        2
+    );
 }
 
 /// A factorial of three factors draws one interaction plot per level of the third, each

@@ -4,7 +4,7 @@
 
 use amps_lab::experiment::plot::{
     Cell, CurveSeries, Difference, FigureError, ForestPlot, Interaction, LearningCurves, PNG_SCALE,
-    Trace, learning_curves,
+    Scores, Trace, learning_curves,
 };
 use amps_lab::experiment::{ExperimentSpec, run_all, summarise};
 use amps_lab::profile::Profile;
@@ -168,6 +168,7 @@ fn forest() -> ForestPlot {
             row("Similarity − AMPS", 6.456, 3.228761, 9.683238),
             row("Similarity − Best Action", -2.581333, -5.808572, 0.6459055),
         ],
+        scores: None,
     }
 }
 
@@ -210,6 +211,101 @@ fn a_paired_difference_has_the_t_interval_of_its_differences() {
     assert!(Difference::paired("x", &[1.0], &[1.0]).is_none());
 }
 
+/// A sweep's rows: two algorithms, differences of +0.14 and −17, with their scores.
+fn sweep_forest() -> ForestPlot {
+    let row = |name: &str, series, diff: f64, hw: f64| Difference {
+        name: name.into(),
+        diff,
+        lower: diff - hw,
+        upper: diff + hw,
+        series,
+    };
+    let cell = |mean: f64| Cell {
+        mean,
+        lower: mean - 0.8,
+        upper: mean + 0.8,
+    };
+    ForestPlot {
+        x_label: "Mean score per run, algorithm − AMPS (paired, 95% t CI)".into(),
+        rows: vec![
+            row("good-only · Best Action", 0, 0.14, 0.17),
+            row("good-only · Similarity", 1, 0.15, 0.14),
+            row("boost-only · Best Action", 0, -17.02, 1.16),
+            row("boost-only · Similarity", 1, -16.93, 1.76),
+        ],
+        scores: Some(Scores {
+            x_label: "Mean score per run (95% t CI of each)".into(),
+            reference: "AMPS".into(),
+            rows: vec![
+                [cell(25.4), cell(25.3)],
+                [cell(25.4), cell(25.3)],
+                [cell(6.6), cell(23.6)],
+                [cell(6.7), cell(23.6)],
+            ],
+        }),
+    }
+}
+
+/// A difference of 0.14 beside one of −17 can be told from 0: the axis is symmetric-log (its
+/// title says so) with ticks below 1 and at 10, where a linear axis would tick every 5.
+#[test]
+fn a_forest_of_small_and_large_differences_shows_both() {
+    let figure = sweep_forest().render().unwrap();
+    let t = texts(&figure.svg);
+    assert_eq!(
+        count(
+            &t,
+            "Mean score per run, algorithm − AMPS (paired, 95% t CI); symmetric log axis, \
+             linear within ±0.1"
+        ),
+        1,
+        "{t:?}"
+    );
+    // (The scores' panel has its own 0, 5, 10, …)
+    for tick in ["−10", "−1"] {
+        assert_eq!(count(&t, tick), 1, "tick {tick:?} in {t:?}");
+    }
+    assert!(t.iter().any(|s| s == "0.2" || s == "0.1"), "{t:?}");
+    // The printed numbers keep the small difference's sign readable.
+    assert_eq!(count(&t, "0.14 [−0.03, 0.31]"), 1, "{t:?}");
+    // The Tukey forest of differences alike stays linear.
+    let tukey = texts(&forest().render().unwrap().svg);
+    assert!(!tukey.iter().any(|s| s.contains("symmetric")), "{tukey:?}");
+}
+
+/// Rows of different algorithms differ in colour and marker, in both panels; the reference's
+/// scores are rings, named in the panel's key.
+#[test]
+fn a_forest_tells_algorithms_apart_and_shows_their_scores_beside() {
+    let svg = sweep_forest().render().unwrap().svg;
+    let t = texts(&svg);
+    for label in [
+        "Mean score per run (95% t CI of each)",
+        "AMPS; filled: the compared algorithm",
+        "good-only · Best Action",
+        "boost-only · Similarity",
+    ] {
+        assert_eq!(count(&t, label), 1, "{label:?} once in {t:?}");
+    }
+    // Scores' ticks, linear from 0.
+    for tick in ["0", "5", "10", "15", "20", "25"] {
+        assert!(count(&t, tick) >= 1, "score tick {tick:?} in {t:?}");
+    }
+    // Best Action: blue circles (two rows, two panels); Similarity: orange triangles.
+    assert_eq!(svg.matches("<circle").count(), 4 + 5);
+    assert_eq!(svg.matches(r##"fill="#0072B2""##).count(), 4);
+    assert_eq!(
+        svg.matches(r##"<polygon opacity="1" fill="#D55E00""##)
+            .count(),
+        4
+    );
+    // The reference: a ring per row and one in the key.
+    assert_eq!(svg.matches(r##"fill="none" stroke="#282828""##).count(), 5);
+    let mut ragged = sweep_forest();
+    ragged.scores.as_mut().unwrap().rows.pop();
+    assert!(matches!(ragged.render(), Err(FigureError::Invalid(_))));
+}
+
 fn interaction() -> Interaction {
     let cell = |mean: f64| Cell {
         mean,
@@ -237,8 +333,15 @@ fn interaction() -> Interaction {
     }
 }
 
-/// Categories (algorithms) are not joined: the same plot unjoined draws one line fewer per
-/// trace and keeps every marker and interval.
+/// `stroke="COLOUR" stroke-width="2"`: a trace line (or its legend swatch) of series colour
+/// `COLOUR`; interval bars are 1 wide.
+fn trace_lines(svg: &str, colour: &str) -> usize {
+    svg.matches(&format!(r#"stroke="{colour}" stroke-width="2""#))
+        .count()
+}
+
+/// Categories (algorithms) are not joined: the same plot unjoined draws no trace line and no
+/// line in the legend's swatches (the marker alone), and keeps every marker and interval.
 #[test]
 fn unjoined_interaction_points_draw_no_trace_lines() {
     let joined = interaction().render().unwrap().svg;
@@ -249,12 +352,64 @@ fn unjoined_interaction_points_draw_no_trace_lines() {
     .render()
     .unwrap()
     .svg;
-    let lines = |svg: &str| svg.matches("<polyline").count();
-    assert_eq!(lines(&joined) - lines(&unjoined), 2, "one line per trace");
-    assert_eq!(
-        joined.matches("<circle").count(),
-        unjoined.matches("<circle").count()
+    for colour in ["#0072B2", "#D55E00"] {
+        // The trace and its legend swatch.
+        assert_eq!(trace_lines(&joined, colour), 2, "{colour}");
+        assert_eq!(trace_lines(&unjoined, colour), 0, "{colour}");
+        // Three cells' interval bars (a bar and two caps each) either way.
+        let bars = |svg: &str| {
+            svg.matches(&format!(r#"stroke="{colour}" stroke-width="1""#))
+                .count()
+        };
+        assert_eq!(bars(&joined), 9, "{colour}");
+        assert_eq!(bars(&unjoined), 9, "{colour}");
+    }
+    // Three markers and the legend's for each trace: circles for the first, triangles next.
+    for svg in [&joined, &unjoined] {
+        assert_eq!(svg.matches("<circle").count(), 4);
+        assert_eq!(svg.matches("<polygon").count(), 4);
+    }
+}
+
+/// Differences of 0.1 beside differences of −15: the y-axis turns symmetric-log, says so in
+/// the legend, and ticks both a small and a large value; differences alike stay linear.
+#[test]
+fn small_differences_beside_large_ones_get_a_symmetric_log_axis() {
+    let cell = |mean: f64, hw: f64| Cell {
+        mean,
+        lower: mean - hw,
+        upper: mean + hw,
+    };
+    let mixed = Interaction {
+        zero_line: true,
+        traces: vec![
+            Trace {
+                level: "AMPS".into(),
+                cells: vec![cell(0.1, 0.15), cell(-15.0, 1.0), cell(-7.0, 0.6)],
+            },
+            Trace {
+                level: "Best Action".into(),
+                cells: vec![cell(0.05, 0.2), cell(-16.0, 1.2), cell(-6.0, 0.8)],
+            },
+        ],
+        ..interaction()
+    };
+    let t = texts(&mixed.render().unwrap().svg);
+    for label in [
+        "y: symmetric log axis,",
+        "linear within ±0.1",
+        "0",
+        "−10",
+        "−1",
+    ] {
+        assert_eq!(count(&t, label), 1, "{label:?} once in {t:?}");
+    }
+    assert!(
+        t.iter().any(|s| s == "0.2" || s == "0.1"),
+        "a tick below 1: {t:?}"
     );
+    let alike = texts(&interaction().render().unwrap().svg);
+    assert!(!alike.iter().any(|s| s.contains("symmetric")), "{alike:?}");
 }
 
 #[test]

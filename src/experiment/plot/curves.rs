@@ -190,14 +190,8 @@ impl Plot for LearningCurves {
             .x_label_area_size(s.px(52))
             .y_label_area_size(s.px(64))
             .build_cartesian_2d(
-                Axis {
-                    range: 0.5..episodes + 0.5,
-                    ticks: x_ticks,
-                },
-                Axis {
-                    range: bottom..top,
-                    ticks: y_ticks,
-                },
+                Axis::linear(0.5..episodes + 0.5, x_ticks),
+                Axis::linear(bottom..top, y_ticks),
             )
             .map_err(draw_err)?;
 

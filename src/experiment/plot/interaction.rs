@@ -4,8 +4,8 @@
 
 use super::curves::t_half_width;
 use super::style::{
-    Axis, FigureError, GRID, INK, LegendEntry, MARKERS, Plot, Scale, Swatch, draw_err, draw_legend,
-    draw_marker, finite, minus, nice_ticks, series_colour, tick,
+    Axis, FigureError, GRID, INK, LegendEntry, MARKERS, Plot, Scale, Scaling, Swatch, draw_err,
+    draw_legend, draw_marker, finite, nice_ticks, series_colour,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -61,21 +61,34 @@ impl Cell {
 const LEGEND_WIDTH: u32 = 230;
 
 impl Interaction {
-    fn y_range(&self) -> (f64, f64) {
-        let cells = self.traces.iter().flat_map(|t| &t.cells);
-        let (lo, hi) = cells.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
-            (lo.min(c.lower), hi.max(c.upper))
-        });
+    /// The y-axis: for a plot of differences symmetric-log where a linear axis would hide a
+    /// small difference's interval beside large ones ([`Scaling::for_intervals`]), 0 always in
+    /// range; for scores linear, from 0 unless the data are far from it, with headroom on top.
+    fn y_axis(&self) -> Axis {
         if self.zero_line {
-            // Room on both sides of 0, so the line stands apart from the axis and the data.
-            let (lo, hi) = (lo.min(0.0), hi.max(0.0));
-            let pad = 0.06 * (hi - lo).max(1e-9);
-            return (lo - pad, hi + pad);
+            let cells = self.traces.iter().flat_map(|t| &t.cells);
+            let scaling = Scaling::for_intervals(cells.map(|c| (c.lower, c.upper)));
+            let (lo, hi) = self.bounds();
+            let range = scaling.padded(lo, hi);
+            return Axis {
+                ticks: scaling.ticks(&range, 8),
+                range,
+                scaling,
+            };
         }
-        // Start at zero unless the data are far from it, and leave headroom at the top.
+        let (lo, hi) = self.bounds();
         let lo = if lo >= 0.0 && lo < 0.5 * hi { 0.0 } else { lo };
         let pad = 0.06 * (hi - lo).max(1e-9);
-        (if lo == 0.0 { 0.0 } else { lo - pad }, hi + pad)
+        let (lo, hi) = (if lo == 0.0 { 0.0 } else { lo - pad }, hi + pad);
+        Axis::linear(lo..hi, nice_ticks(lo, hi, 8))
+    }
+
+    /// The lowest lower and highest upper bound of the cells.
+    fn bounds(&self) -> (f64, f64) {
+        let cells = self.traces.iter().flat_map(|t| &t.cells);
+        cells.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+            (lo.min(c.lower), hi.max(c.upper))
+        })
     }
 
     /// Horizontal offset of trace `t`, so that traces' intervals stand apart.
@@ -124,7 +137,8 @@ impl Plot for Interaction {
         let (w, _) = root.dim_in_pixel();
         let (plot_area, legend_area) = root.split_horizontally(w - s.px(LEGEND_WIDTH));
         let k = self.x_levels.len();
-        let (lo, hi) = self.y_range();
+        let y_axis = self.y_axis();
+        let scaling = y_axis.scaling;
         let mut chart = ChartBuilder::on(&plot_area)
             .margin_top(s.px(16))
             .margin_left(s.px(8))
@@ -133,14 +147,8 @@ impl Plot for Interaction {
             .x_label_area_size(s.px(52))
             .y_label_area_size(s.px(64))
             .build_cartesian_2d(
-                Axis {
-                    range: -0.5..k as f64 - 0.5,
-                    ticks: (0..k).map(|i| i as f64).collect(),
-                },
-                Axis {
-                    range: lo..hi,
-                    ticks: nice_ticks(lo, hi, 8),
-                },
+                Axis::linear(-0.5..k as f64 - 0.5, (0..k).map(|i| i as f64).collect()),
+                y_axis,
             )
             .map_err(draw_err)?;
         let level = |x: &f64| {
@@ -154,7 +162,7 @@ impl Plot for Interaction {
             .x_desc(self.x_factor.as_str())
             .y_desc(self.y_label.as_str())
             .x_label_formatter(&level)
-            .y_label_formatter(&|v| minus(&tick(*v)))
+            .y_label_formatter(&|v| scaling.label(*v))
             .label_style(s.text(14))
             .axis_desc_style(s.text(15))
             .bold_line_style(GRID.stroke_width(s.px(1)))
@@ -220,6 +228,7 @@ impl Plot for Interaction {
                 swatch: Swatch::Marked {
                     colour: series_colour(t),
                     marker: MARKERS[t % MARKERS.len()],
+                    line: self.joined,
                 },
             })
             .collect();
@@ -230,6 +239,15 @@ impl Plot for Interaction {
                 width: 1,
             },
         });
+        // The scale, below the key, as the y-axis title has no room for it.
+        if let Some([scale, linear]) = scaling.note() {
+            for label in [format!("y: {scale}"), linear] {
+                entries.push(LegendEntry {
+                    label,
+                    swatch: Swatch::Text,
+                });
+            }
+        }
         draw_legend(&legend_area, s, Some(&self.trace_factor), &entries, s.i(24))
     }
 }

@@ -203,12 +203,23 @@ impl Figure {
     }
 }
 
-/// A linear axis whose ticks are chosen here, not by plotters (whose choice prints `5.0` and
-/// can put a tick between two episodes).
+/// An axis whose ticks are chosen here, not by plotters (whose choice prints `5.0` and can put
+/// a tick between two episodes), linear or symmetric-log.
 #[derive(Debug, Clone)]
 pub(crate) struct Axis {
     pub range: Range<f64>,
     pub ticks: Vec<f64>,
+    pub scaling: Scaling,
+}
+
+impl Axis {
+    pub(crate) fn linear(range: Range<f64>, ticks: Vec<f64>) -> Self {
+        Axis {
+            range,
+            ticks,
+            scaling: Scaling::Linear,
+        }
+    }
 }
 
 impl Ranged for Axis {
@@ -216,7 +227,9 @@ impl Ranged for Axis {
     type FormatOption = DefaultFormatting;
 
     fn map(&self, v: &f64, (from, to): (i32, i32)) -> i32 {
-        let share = (v - self.range.start) / (self.range.end - self.range.start);
+        let f = |v: f64| self.scaling.forward(v);
+        let (start, end) = (f(self.range.start), f(self.range.end));
+        let share = (f(*v) - start) / (end - start);
         (f64::from(from) + share * f64::from(to - from)).round() as i32
     }
 
@@ -231,6 +244,128 @@ impl Ranged for Axis {
 
     fn range(&self) -> Range<f64> {
         self.range.clone()
+    }
+}
+
+/// How values are placed along an axis of differences.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Scaling {
+    Linear,
+    /// Symmetric log: `sign(v) · ln(1 + |v| / linear)`, nearly linear within ±`linear` and
+    /// logarithmic beyond, so that a difference of 0.2 beside one of −17 is still seen to
+    /// differ from 0.
+    SymLog {
+        linear: f64,
+    },
+}
+
+/// The share of the axis below which an interval cannot be told apart from a point (or its
+/// side of 0 be read) on a linear axis: about 10 pixels of a 420-unit plot, twice drawn.
+const VISIBLE_SHARE: f64 = 0.03;
+
+impl Scaling {
+    /// The scaling for intervals `(lower, upper)` on an axis that shows 0: linear when the
+    /// narrowest interval of nonzero width takes at least [`VISIBLE_SHARE`] of the span, else
+    /// symmetric log, linear within the largest 1, 2 or 5 × 10^k at most half that interval.
+    pub(crate) fn for_intervals(intervals: impl IntoIterator<Item = (f64, f64)>) -> Self {
+        let (mut lo, mut hi, mut narrowest) = (0.0f64, 0.0f64, f64::INFINITY);
+        for (a, b) in intervals {
+            lo = lo.min(a);
+            hi = hi.max(b);
+            if b > a {
+                narrowest = narrowest.min(b - a);
+            }
+        }
+        if !narrowest.is_finite() || narrowest >= VISIBLE_SHARE * (hi - lo) {
+            return Scaling::Linear;
+        }
+        let half = narrowest / 2.0;
+        let power = 10f64.powi(half.log10().floor() as i32);
+        let multiple = [5.0, 2.0, 1.0]
+            .into_iter()
+            .find(|m| m * power <= half)
+            .unwrap_or(1.0);
+        Scaling::SymLog {
+            linear: multiple * power,
+        }
+    }
+
+    pub(crate) fn forward(self, v: f64) -> f64 {
+        match self {
+            Scaling::Linear => v,
+            Scaling::SymLog { linear } => v.signum() * (v.abs() / linear).ln_1p(),
+        }
+    }
+
+    fn inverse(self, t: f64) -> f64 {
+        match self {
+            Scaling::Linear => t,
+            Scaling::SymLog { linear } => t.signum() * linear * t.abs().exp_m1(),
+        }
+    }
+
+    /// The axis range for data in `lo..hi`: 0 within it, 6% of the span (as drawn) added at
+    /// both ends, so that 0 and the outermost caps stand apart from the frame.
+    pub(crate) fn padded(self, lo: f64, hi: f64) -> Range<f64> {
+        let (a, b) = (self.forward(lo.min(0.0)), self.forward(hi.max(0.0)));
+        let pad = 0.06 * (b - a).max(1e-9);
+        self.inverse(a - pad)..self.inverse(b + pad)
+    }
+
+    /// Round ticks in `range`: for a linear axis [`nice_ticks`]; for a symmetric-log one 0 and
+    /// ±1, 2, 5 × 10^k from the linear width up, taken 0 first, then powers of ten from the
+    /// largest, then fives, then twos, each kept only if it is at least a twelfth of the axis
+    /// (as drawn) from every tick kept, so that labels never crowd.
+    pub(crate) fn ticks(self, range: &Range<f64>, max: usize) -> Vec<f64> {
+        let Scaling::SymLog { linear } = self else {
+            return nice_ticks(range.start, range.end, max);
+        };
+        let first = linear.log10().round() as i32;
+        let last = range.start.abs().max(range.end.abs()).log10().ceil() as i32;
+        let gap = (self.forward(range.end) - self.forward(range.start)) / 12.0;
+        let mut kept = vec![0.0];
+        for m in [1.0, 5.0, 2.0] {
+            for e in (first..=last).rev() {
+                // m / 10^−e is the double nearest the decimal, so it prints as written.
+                let v = if e < 0 {
+                    m / 10f64.powi(-e)
+                } else {
+                    m * 10f64.powi(e)
+                };
+                for v in [v, -v] {
+                    let inside = v >= range.start && v <= range.end && v.abs() >= linear;
+                    let apart = kept
+                        .iter()
+                        .all(|&k| (self.forward(k) - self.forward(v)).abs() >= gap);
+                    if inside && apart {
+                        kept.push(v);
+                    }
+                }
+            }
+        }
+        kept.sort_by(f64::total_cmp);
+        kept
+    }
+
+    /// A tick's label: as [`tick`] on a linear axis, every digit of the round value on a
+    /// symmetric-log one (0.05, not 0.05 rounded to 0.1).
+    pub(crate) fn label(self, v: f64) -> String {
+        minus(&match self {
+            Scaling::Linear => tick(v),
+            Scaling::SymLog { .. } => format!("{v}"),
+        })
+    }
+
+    /// What a reader must be told of the scale: nothing for a linear axis, for a
+    /// symmetric-log one that it is and where it is linear (two lines).
+    pub(crate) fn note(self) -> Option<[String; 2]> {
+        match self {
+            Scaling::Linear => None,
+            Scaling::SymLog { linear } => Some([
+                "symmetric log axis,".into(),
+                format!("linear within ±{linear}"),
+            ]),
+        }
     }
 }
 
@@ -291,10 +426,17 @@ pub(crate) fn minus(s: &str) -> String {
 pub(crate) enum Swatch {
     /// A line of the colour and width (SVG units).
     Line { colour: RGBColor, width: u32 },
-    /// A line with a marker on it, as an interaction plot draws its traces.
-    Marked { colour: RGBColor, marker: Marker },
+    /// A marker, on a line if the traces it stands for are drawn as lines, alone if the
+    /// points are categories drawn unjoined (a line there would show what the plot lacks).
+    Marked {
+        colour: RGBColor,
+        marker: Marker,
+        line: bool,
+    },
     /// A filled block, for a shaded region.
     Fill(RGBColor),
+    /// Nothing: a line of text, such as what the axis's scale is.
+    Text,
 }
 
 #[derive(Debug, Clone)]
@@ -310,6 +452,8 @@ pub(crate) enum Marker {
     Triangle,
     Square,
     Diamond,
+    /// A hollow circle, for the reference beside the series' filled markers.
+    Ring,
 }
 
 pub(crate) const MARKERS: [Marker; 4] = [
@@ -338,6 +482,8 @@ pub(crate) fn draw_marker<DB: DrawingBackend, CT: CoordTranslate>(
         Marker::Diamond => area.draw(
             &(centre + Polygon::new(vec![(0, -r - 1), (r + 1, 0), (0, r + 1), (-r - 1, 0)], fill)),
         ),
+        Marker::Ring => area
+            .draw(&(centre + Circle::new((0, 0), r, colour.stroke_width((r / 3).max(1) as u32)))),
     }
     .map_err(draw_err)
 }
@@ -366,12 +512,18 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
                 vec![(x0, mid), (x1, mid)],
                 colour.stroke_width(s.px(width)),
             )),
-            Swatch::Marked { colour, marker } => {
-                area.draw(&PathElement::new(
-                    vec![(x0, mid), (x1, mid)],
-                    colour.stroke_width(s.px(2)),
-                ))
-                .map_err(draw_err)?;
+            Swatch::Marked {
+                colour,
+                marker,
+                line,
+            } => {
+                if line {
+                    area.draw(&PathElement::new(
+                        vec![(x0, mid), (x1, mid)],
+                        colour.stroke_width(s.px(2)),
+                    ))
+                    .map_err(draw_err)?;
+                }
                 draw_marker(area, marker, ((x0 + x1) / 2, mid), s.i(4), colour)?;
                 Ok(())
             }
@@ -379,6 +531,7 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
                 [(x0, mid - s.i(7)), (x1, mid + s.i(7))],
                 colour.filled(),
             )),
+            Swatch::Text => Ok(()),
         }
         .map_err(draw_err)?;
         area.draw(&Text::new(entry.label.clone(), (text_x, y), s.text(14)))
@@ -410,5 +563,46 @@ mod tests {
             [-5.0, -2.5, 0.0, 2.5, 5.0, 7.5, 10.0, 12.5]
         );
         assert_eq!(nice_ticks(0.0, 1.0, 5), [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+    }
+
+    #[test]
+    fn a_small_interval_beside_large_ones_gets_a_symmetric_log_axis() {
+        // 0.14 [−0.03, 0.31] beside −17 [−18.2, −15.9]: 1.7% of the span, so log beyond ±0.1.
+        let mixed = [(-0.03, 0.31), (-18.18, -15.86)];
+        let scaling = Scaling::for_intervals(mixed);
+        assert_eq!(scaling, Scaling::SymLog { linear: 0.1 });
+        // Comparable intervals stay linear, as do intervals of no width (nothing to see).
+        assert_eq!(
+            Scaling::for_intervals([(5.8, 12.3), (-5.8, 0.6)]),
+            Scaling::Linear
+        );
+        assert_eq!(
+            Scaling::for_intervals([(0.0, 0.0), (-9.0, -9.0)]),
+            Scaling::Linear
+        );
+        // The small interval takes a visible share of the axis as drawn.
+        let range = scaling.padded(-18.18, 0.31);
+        let f = |v: f64| scaling.forward(v);
+        let share = (f(0.31) - f(-0.03)) / (f(range.end) - f(range.start));
+        assert!(share > 0.05, "{share}");
+        assert!(range.start < -18.18 && range.end > 0.31, "{range:?}");
+    }
+
+    #[test]
+    fn symmetric_log_ticks_are_round_apart_and_include_zero() {
+        let scaling = Scaling::SymLog { linear: 0.1 };
+        let range = scaling.padded(-18.18, 3.26);
+        let ticks = scaling.ticks(&range, 8);
+        assert_eq!(ticks, [-10.0, -1.0, -0.2, 0.0, 0.2, 1.0, 5.0]);
+        let labels: Vec<String> = ticks.iter().map(|&v| scaling.label(v)).collect();
+        assert_eq!(labels, ["−10", "−1", "−0.2", "0", "0.2", "1", "5"]);
+        let fine = Scaling::SymLog { linear: 0.005 };
+        let labels: Vec<String> = fine
+            .ticks(&fine.padded(-0.04, 0.18), 8)
+            .iter()
+            .map(|&v| fine.label(v))
+            .collect();
+        assert!(labels.contains(&"0.01".to_string()), "{labels:?}");
+        assert!(labels.contains(&"0.1".to_string()), "{labels:?}");
     }
 }

@@ -10,7 +10,7 @@ use crate::experiment::plot::{
 use crate::learner::Algorithm;
 use crate::profile::value_text;
 use rayon::prelude::*;
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 
 /// Every figure with its file stem, part by part: `PART-forest`, then
 /// `PART-interaction-ALGORITHM` for each algorithm compared with the reference. The parts
@@ -30,7 +30,7 @@ pub fn figures(
                 .filter(|&i| cells[i].part == part.name)
                 .collect();
             let mut out = Vec::new();
-            if let Some(f) = forest(part, design.reference, cells, &in_part, comparisons) {
+            if let Some(f) = forest(part, design.reference, cells, rows, &in_part, comparisons) {
                 out.push((format!("{}-forest", part.stem()), f.render()?));
             }
             for &a in design.algorithms.iter().filter(|&&a| a != design.reference) {
@@ -77,11 +77,13 @@ pub(super) fn longest_stem(part: &Part) -> usize {
 }
 
 /// One row per comparison of the part, in the table's order, named without the part's
-/// prefix (the file names the part); `None` if no comparison has an interval (one run).
+/// prefix (the file names the part), beside the two mean scores it is taken between, each with
+/// its own t interval; `None` if no comparison has an interval (one run).
 fn forest(
     part: &Part,
     reference: Algorithm,
     cells: &[Cell],
+    rows: &[&[RunRow]],
     in_part: &[usize],
     comparisons: &[Comparison],
 ) -> Option<ForestPlot> {
@@ -90,12 +92,27 @@ fn forest(
         .into_iter()
         .filter(|&a| a != reference)
         .collect();
-    let variants: BTreeSet<&str> = in_part.iter().map(|&i| cells[i].variant.as_str()).collect();
-    let rows: Vec<Difference> = comparisons
+    let variants: BTreeMap<&str, usize> = in_part
         .iter()
-        .filter(|c| variants.contains(c.variant.as_str()))
+        .map(|&i| (cells[i].variant.as_str(), i))
+        .collect();
+    let shown: Vec<(&Comparison, usize)> = comparisons
+        .iter()
         .filter(|c| c.lower.is_finite() && c.upper.is_finite())
-        .map(|c| Difference {
+        .filter_map(|c| Some((c, *variants.get(c.variant.as_str())?)))
+        .collect();
+    let score = |cell: usize, a: Algorithm| plot::Cell::from_values(&scores(rows[cell], a));
+    let scores = plot::Scores {
+        x_label: "Mean score per run (95% t CI of each)".into(),
+        reference: reference.title().into(),
+        rows: shown
+            .iter()
+            .map(|&(c, cell)| [score(cell, c.algorithm), score(cell, reference)])
+            .collect(),
+    };
+    let rows: Vec<Difference> = shown
+        .iter()
+        .map(|&(c, _)| Difference {
             name: format!(
                 "{} · {}",
                 c.variant.strip_prefix(&prefix).unwrap_or(&c.variant),
@@ -114,6 +131,7 @@ fn forest(
             reference.title()
         ),
         rows,
+        scores: Some(scores),
     })
 }
 
@@ -195,7 +213,9 @@ fn interactions(
                 y_label: format!("{} − {}, mean score per run", a.title(), reference.title()),
                 interval_label: "95% t CI (paired runs)".into(),
                 zero_line: true,
-                joined: true,
+                // Numbers (a boost, a decay) are ordered, and a line shows the trend between
+                // them; named readings are categories, drawn side by side, not as a path.
+                joined: first.levels.iter().all(|l| l.is_integer() || l.is_float()),
                 traces: second
                     .levels
                     .iter()
