@@ -5,6 +5,7 @@
 //! Versioning: `version` is `MAJOR.MINOR`, parsed strictly. A reader accepts any minor version
 //! of its major (unknown fields and unknown event kinds are ignored) and refuses another major.
 
+mod arm_shadow;
 pub mod content;
 pub mod encoding;
 pub mod index;

@@ -20,6 +20,14 @@ const JOINT_SLACK_DEG: f64 = 0.5;
 /// The header's fields, beyond the run's parameters (which `Session::new` checks): the mode,
 /// the creation time, the program, and the arm's kind, address and calibration.
 pub fn check_header(header: &Header) -> Result<Option<Calibration>, String> {
+    if let Ok(value) = serde_json::to_value(header)
+        && let Some((field, text)) = control_string(&value, String::new())
+    {
+        return Err(format!(
+            "header field '{field}' is {text:?}, which holds control characters (a terminal \
+             would act on them)"
+        ));
+    }
     if !MODES.contains(&header.mode.as_str()) {
         return Err(format!(
             "header field 'mode' is {:?}: a session is recorded by {}",
@@ -125,6 +133,28 @@ pub fn check_arm_state(
         }
     }
     Ok(())
+}
+
+/// The first string in `value` (a header as JSON) with a control character (C0, DEL, C1), and
+/// its field's path (`config.profile.name`).
+fn control_string(value: &serde_json::Value, path: String) -> Option<(String, String)> {
+    use serde_json::Value;
+    let field = |k: &str| {
+        if path.is_empty() {
+            k.to_owned()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match value {
+        Value::String(s) if s.chars().any(char::is_control) => Some((path, s.clone())),
+        Value::Object(map) => map.iter().find_map(|(k, v)| control_string(v, field(k))),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| control_string(v, format!("{path}[{i}]"))),
+        _ => None,
+    }
 }
 
 /// `YYYY-MM-DDTHH:MM:SSZ` with a real month, day, hour, minute and second.

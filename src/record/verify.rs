@@ -5,10 +5,12 @@
 //! is compared byte for byte with the recorded line, and only a line that differs (or was
 //! written by another version) is parsed and compared field by field.
 
+use super::arm_shadow::ArmShadow;
 use super::encoding::StepEncoder;
 use super::reader::{Content, ReadError, SessionReader, parse_event};
 use super::sanity::{check_arm_state, check_header};
-use super::{EndRecord, Event, Header, StepFailed, escape_controls, shown};
+use super::{EndReason, EndRecord, Event, Header, StepFailed, escape_controls, shown};
+use crate::arm::ArmKind;
 use crate::session::{HumanPresses, Input, Session, StepOutcome, StepRef};
 use crate::timing::{CreditRule, TimedStep, Timeline};
 use serde::Serialize;
@@ -144,12 +146,20 @@ fn replay(
         })
     };
     let calibration = check_header(reader.header()).map_err(|what| damaged(1, what))?;
+    // A simulated arm is moved again as the driver moved it, and its states compared; a
+    // real arm's are checked for sanity only.
+    let mut shadow = match (reader.header().arm.kind, &calibration) {
+        (ArmKind::Sim, Some(cal)) => ArmShadow::new(cal.clone(), session.cell()),
+        _ => None,
+    };
     // Where the last step left the cup: an `arm` event's tool must be over it.
     let mut cup = session.cell();
     let mut encoder = StepEncoder::default();
     let credit = reader.header().config.profile.credit;
     let mut timeline = Timeline::new(credit);
     let mut last = None;
+    // The step whose arm event is still to come, and after it the cup routine.
+    let mut pending_routine: Option<StepOutcome> = None;
     // A step without its time (an older file) is placed at the latest time known.
     let mut clock = 0;
     // The latest step's end: a failed decision was made then (a virtual pace stands still
@@ -225,6 +235,12 @@ fn replay(
                         what: escape_controls(&first_difference(&recorded, out)).into_owned(),
                     });
                 }
+                if let Some(arm) = shadow.as_mut()
+                    && arm.step(session.grid(), out).is_none()
+                {
+                    shadow = None;
+                }
+                pending_routine = Some(*out);
                 cup = out.next;
                 last = Some(*out);
                 report.steps += 1;
@@ -288,18 +304,34 @@ fn replay(
                 }
                 session.abandon_pending();
                 report.failed_moves += 1;
+                // The driver's recovery depends on where the move stopped.
+                shadow = None;
             }
             Content::Event(Event::End(end)) => {
                 check_end(&session, end).map_err(|what| mismatch(&session, line, what))?;
                 report.incomplete = false;
                 continue;
             }
-            Content::Event(Event::ArmFault(_)) => report.failed_moves += 1,
-            // Arm states are checked for sanity, not recomputed (the reader checked their
-            // place).
+            Content::Event(Event::ArmFault(_)) => {
+                report.failed_moves += 1;
+                shadow = None;
+            }
+            // Arm states are checked for sanity and, for a simulated arm, against its
+            // re-simulation (the reader checked their place).
             Content::Event(Event::Arm(record)) => {
                 check_arm_state(record, calibration.as_ref(), cup)
                     .map_err(|what| damaged(line, what))?;
+                if let Some(arm) = shadow.as_mut() {
+                    arm.compare(record).map_err(|what| damaged(line, what))?;
+                    // The cup routine after an episode's last step follows its arm event.
+                    if let Some(out) = pending_routine.take()
+                        && arm
+                            .episode_end(&out, session.is_finished(), session.grid().start())
+                            .is_none()
+                    {
+                        shadow = None;
+                    }
+                }
             }
             // Speed changes are given; unknown kinds come from newer minor versions.
             Content::Event(Event::Speed(_)) | Content::Unknown => {}
@@ -336,6 +368,13 @@ pub fn timed_step(out: &StepOutcome, start: u64) -> TimedStep {
 /// The end event's totals against the run's (the reader checked its step count).
 fn check_end(session: &Session, end: &EndRecord) -> Result<(), String> {
     let episodes = session.summaries().len() as u32;
+    if end.reason == EndReason::Finished && !session.is_finished() {
+        return Err(format!(
+            "the end event says every episode ran, but the run has {episodes} of the header's \
+             {} episodes (config.episodes)",
+            session.config().episodes
+        ));
+    }
     if end.episodes != episodes {
         return Err(format!(
             "the end event counts {} episodes, the run finished {episodes}",

@@ -525,3 +525,80 @@ fn impossible_arm_states_and_header_fields_are_damage() {
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("episodes must be 1 to 1000000"), "{stderr}");
 }
+
+/// A simulated arm is deterministic: `--verify` moves it again and compares every recorded
+/// state, so a state an arm could be in (a gripper half open, the tool turned, a status
+/// that says moving) but not the one this arm was in is damage, named by line and field —
+/// in the middle of an episode and at the file's last step, after the cup routines.
+#[test]
+fn a_simulated_arm_state_that_differs_from_its_resimulation_is_damage() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = shipped(dir.path(), "autoplay-paper-best-action");
+    let original = lines(&file);
+    let edit_arm = |k: usize, edit: &dyn Fn(&mut serde_json::Value)| {
+        let arm = nth_of(&original, "arm", k);
+        let mut l = original.clone();
+        let mut v: serde_json::Value = serde_json::from_str(&l[arm]).unwrap();
+        edit(&mut v["state"]);
+        l[arm] = v.to_string();
+        write_lines(&file, &l);
+        arm as u64 + 1
+    };
+    let at = edit_arm(3, &|s| s["gripper"] = 0.3.into());
+    let said = assert_verify_damaged_at(&file, at, "gripper: recorded 0.3, re-simulated 0.6");
+    assert!(said.contains("arm state"), "{said}");
+    let at = edit_arm(3, &|s| {
+        let z = s["tool"]["theta_z"].as_f64().unwrap();
+        s["tool"]["theta_z"] = (z + 40.0).into();
+    });
+    assert_verify_damaged_at(&file, at, "tool.theta_z: recorded 130");
+    let at = edit_arm(3, &|s| {
+        s["status"] = serde_json::json!({"status": "moving"})
+    });
+    assert_verify_damaged_at(&file, at, "status: recorded");
+    // The last step's state: the cup routines of three episode ends were re-simulated.
+    let last = original
+        .iter()
+        .filter(|l| l.contains(r#""event":"arm""#))
+        .count()
+        - 1;
+    let at = edit_arm(last, &|s| s["gripper"] = 0.59.into());
+    assert_verify_damaged_at(&file, at, "gripper: recorded 0.59");
+    // Rounding-sized differences (the simulator's path dependence) are not damage.
+    edit_arm(3, &|s| {
+        let j = s["joints_deg"][0].as_f64().unwrap();
+        s["joints_deg"][0] = (j + 1e-7).into();
+    });
+    assert!(verify(&file).is_ok());
+}
+
+/// Every string of the header is one a terminal can print as it is, and an `end` event that
+/// says the run finished must agree with the header's episode count.
+#[test]
+fn header_strings_with_escapes_and_a_finished_end_short_of_the_episodes_are_caught() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = shipped(dir.path(), "autoplay-paper-best-action");
+    let original = lines(&file);
+    let edit_header = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut l = original.clone();
+        let mut v: serde_json::Value = serde_json::from_str(&l[0]).unwrap();
+        edit(&mut v);
+        l[0] = v.to_string();
+        write_lines(&file, &l);
+    };
+    edit_header(&|h| h["config"]["profile"]["name"] = "paper\u{1b}[2J".into());
+    let said = assert_verify_damaged_at(&file, 1, "'config.profile.name'");
+    assert!(
+        !said.contains('\u{1b}'),
+        "the escape is printed escaped: {said:?}"
+    );
+    // 100 episodes in the header, 4 run, and an end that says "finished".
+    edit_header(&|h| h["config"]["episodes"] = 100.into());
+    let (code, stdout, stderr) = verify_cli(&file);
+    // Exit 4: "different", as an end event whose counts the run does not reach.
+    assert_eq!(code, Some(4), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("has 4 of the header's 100 episodes (config.episodes)"),
+        "{stdout}{stderr}"
+    );
+}
