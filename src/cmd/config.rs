@@ -74,11 +74,12 @@ impl UserConfig {
             message,
         };
         let raw: ConfigFile = toml::from_str(text).map_err(|e| {
-            let at = e.span().map_or(0, |s| s.start);
-            let key = text.get(e.span().unwrap_or(0..0)).filter(|k| {
-                !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
-            });
-            error(at, key, e.message().trim().to_string())
+            let span = e.span().unwrap_or(0..0);
+            error(
+                span.start,
+                key_at(text, span),
+                e.message().trim().to_string(),
+            )
         })?;
         let speed = match raw.speed {
             None => None,
@@ -100,6 +101,19 @@ impl UserConfig {
             sessions_dir: raw.sessions_dir.map(|d| expand_home(&d)),
             arm: raw.arm,
         })
+    }
+}
+
+/// The key an error at `span` is about: the span itself when it is a key (an unknown key),
+/// else the key before the `=` on its line (a value of the wrong type, `theme = 3`).
+fn key_at(text: &str, span: std::ops::Range<usize>) -> Option<&str> {
+    let is_key =
+        |k: &&str| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '-');
+    let line_start = text.get(..span.start)?.rfind('\n').map_or(0, |i| i + 1);
+    let before = text.get(line_start..span.start)?;
+    match before.find('=') {
+        Some(eq) => Some(before[..eq].trim()).filter(is_key),
+        None => text.get(span).filter(is_key),
     }
 }
 
@@ -143,5 +157,15 @@ mod tests {
         assert_eq!((e.line, e.key.as_deref()), (2, Some("speed")), "{e}");
         let e = parse("theme = light\n").unwrap_err();
         assert_eq!(e.line, 1, "{e}");
+        // A value of the wrong type names its key, not itself as a key.
+        let e = parse("speed = 2\ntheme = 3\n").unwrap_err();
+        assert_eq!((e.line, e.key.as_deref()), (2, Some("theme")), "{e}");
+        assert!(
+            e.to_string()
+                .contains("key 'theme': invalid type: integer `3`"),
+            "{e}"
+        );
+        let e = parse("arm = [1]\n").unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("arm"), "{e}");
     }
 }
