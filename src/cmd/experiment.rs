@@ -46,6 +46,7 @@ impl ExperimentArgs {
 pub fn run(args: ExperimentArgs) -> anyhow::Result<()> {
     let spec = args.spec()?;
     writable_dir(&args.out)?;
+    crate::experiment::staged::note_leftovers(&[&args.out]);
     let signals =
         crate::signals::StopSignal::install().context("cannot install signal handlers")?;
     let stop = Arc::clone(signals.flag());

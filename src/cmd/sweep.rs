@@ -51,6 +51,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let cells = design.cells(dir).map_err(|e| usage(e.to_string()))?;
 
     let mut sweep = Sweep::new(design, cells, &args.out.join("cells"), args.shard)?;
+    let figures = args.out.join("figures");
+    crate::experiment::staged::note_leftovers(&[&args.out, sweep.cache_dir(), &figures]);
     let (share, to_run) = (sweep.share(), sweep.to_run());
     let signals = StopSignal::install().context("cannot install signal handlers")?;
     let bar = progress_bar(sweep.runs_to_do(), "runs");

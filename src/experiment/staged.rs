@@ -42,6 +42,53 @@ fn temporary_name(file_name: &str) -> String {
     format!(".{file_name}.{}-{nonce:016x}.partial", std::process::id())
 }
 
+/// The temporary files in `dir` that a writer killed before it could remove them (`kill -9`,
+/// a power cut) left behind: staged names (`.NAME.PID-NONCE.partial`) whose process is not
+/// running on this machine, each with that process id. Nothing reads them; the commands that
+/// write into `dir` name them so that a user can remove them, and never remove them
+/// themselves, since a folder shared by several machines (a sweep's cell cache) holds the
+/// live files of processes this machine cannot see. Empty where running processes cannot be
+/// told (no `/proc`).
+pub fn leftovers(dir: &Path) -> Vec<(PathBuf, u32)> {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return Vec::new();
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(PathBuf, u32)> = entries
+        .filter_map(|entry| {
+            let path = entry.ok()?.path();
+            let name = path.file_name()?.to_str()?;
+            let (_, tag) = name
+                .strip_prefix('.')?
+                .strip_suffix(".partial")?
+                .rsplit_once('.')?;
+            let (pid, nonce) = tag.split_once('-')?;
+            let is_hex = nonce.len() == 16 && nonce.bytes().all(|b| b.is_ascii_hexdigit());
+            let pid: u32 = pid.parse().ok().filter(|_| is_hex)?;
+            (!proc.join(pid.to_string()).exists()).then_some((path, pid))
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// Say on stderr which [`leftovers`] each of `dirs` holds (a note: the run goes on).
+pub fn note_leftovers(dirs: &[&Path]) {
+    let mut err = std::io::stderr().lock();
+    for (path, pid) in dirs.iter().flat_map(|d| leftovers(d)) {
+        // A closed stderr loses a note, not the run.
+        let _ = writeln!(
+            err,
+            "note: {} was left by process {pid}, which is not running on this machine (a run \
+             killed while writing); nothing reads it, and it can be removed",
+            path.display()
+        );
+    }
+}
+
 /// Files written into one folder as a whole or not at all: each to a temporary file beside
 /// its name, then all renamed over their names at [`Staged::commit`]. Until then the old
 /// files are untouched; a failure (a full disk) names the file, and the temporary files are

@@ -392,3 +392,57 @@ fn help_into_a_full_stdout_fails_and_set_takes_every_seed() {
         .assert()
         .success();
 }
+
+/// A run killed with SIGKILL cannot remove its temporary `curves.csv`: the next run into the
+/// folder names it, with the dead process, and leaves it (another machine's live files may
+/// share a folder); a temporary file of a running process is not named.
+#[test]
+fn a_partial_file_left_by_a_killed_run_is_named_by_the_next_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut killed = std::process::Command::new(BIN)
+        .args(["experiment", "--runs", "100000", "--threads", "1", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial = || {
+        std::fs::read_dir(&out).ok().and_then(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .find(|n| n.starts_with(".curves.csv.") && n.ends_with(".partial"))
+        })
+    };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let left = loop {
+        if let Some(name) = partial() {
+            break name;
+        }
+        assert!(std::time::Instant::now() < deadline, "no partial file");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    killed.kill().unwrap();
+    killed.wait().unwrap();
+    // A live process's temporary file (this test's own id) is not named.
+    let live = format!(".runs.csv.{}-0123456789abcdef.partial", std::process::id());
+    std::fs::write(out.join(&live), "").unwrap();
+
+    let o = amps()
+        .args(["experiment", "--runs", "2", "--set", "episodes=3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    let pid = killed.id();
+    assert!(
+        err.contains(&format!(
+            "{left} was left by process {pid}, which is not running"
+        )),
+        "{err}"
+    );
+    assert!(!err.contains(&live), "{err}");
+    assert!(out.join(&left).exists(), "named, not removed");
+}
