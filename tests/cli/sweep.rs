@@ -64,6 +64,16 @@ fn sweep_with(design: &Path, out: &Path, flags: &[&str]) -> String {
     String::from_utf8(o.stdout).unwrap()
 }
 
+/// [`sweep`] on one thread of the design `toml`, written into `dir`: the output folder and
+/// what it printed.
+fn sweep_design(dir: &Path, toml: &str) -> (std::path::PathBuf, String) {
+    let design = dir.join("design.toml");
+    std::fs::write(&design, toml).unwrap();
+    let out = dir.join("out");
+    let said = sweep(&design, &out, "1");
+    (out, said)
+}
+
 fn read(dir: &Path, f: &str) -> Vec<u8> {
     std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"))
 }
@@ -304,9 +314,8 @@ fn every_part_has_a_forest_plot_and_the_factorial_an_interaction_plot() {
 #[test]
 fn an_ordered_first_factor_joins_the_interaction_traces() {
     let dir = tempfile::tempdir().unwrap();
-    let design = dir.path().join("boost.toml");
-    std::fs::write(
-        &design,
+    let (out, _) = sweep_design(
+        dir.path(),
         r#"
 algorithms = ["amps", "best-action"]
 runs = 2
@@ -320,10 +329,7 @@ factor = [
     { field = "selection", levels = ["argmax", "sample"] },
 ]
 "#,
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    sweep(&design, &out, "1");
+    );
     let svg = String::from_utf8(read(&out, "figures/boost-interaction-best-action.svg")).unwrap();
     // The trace and its legend swatch.
     assert_eq!(
@@ -338,9 +344,8 @@ factor = [
 #[test]
 fn a_third_factor_splits_the_interaction_plots_instead_of_pooling() {
     let dir = tempfile::tempdir().unwrap();
-    let design = dir.path().join("three.toml");
-    std::fs::write(
-        &design,
+    let (out, said) = sweep_design(
+        dir.path(),
         r#"
 algorithms = ["amps", "best-action"]
 runs = 3
@@ -355,10 +360,7 @@ factor = [
     { field = "selection", levels = ["argmax", "sample"] },
 ]
 "#,
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let said = sweep(&design, &out, "1");
+    );
     assert!(said.contains("and 3 figures"), "{said}");
     for level in ["argmax", "sample"] {
         let svg = String::from_utf8(read(

@@ -466,6 +466,21 @@ fn assert_verify_damaged_at(path: &Path, line: u64, why: &str) -> String {
     stderr
 }
 
+/// `original` with line `index` (0-based) parsed, changed by `edit` and written back, into
+/// `file`.
+fn write_edited(
+    file: &Path,
+    original: &[String],
+    index: usize,
+    edit: &dyn Fn(&mut serde_json::Value),
+) {
+    let mut l = original.to_vec();
+    let mut v: serde_json::Value = serde_json::from_str(&l[index]).unwrap();
+    edit(&mut v);
+    l[index] = v.to_string();
+    write_lines(file, &l);
+}
+
 /// `--verify` checks what replay shows: an arm state no arm could be in (a gripper past
 /// closed, a tool where its joints do not put it, a joint moved, a tool away from the cup's
 /// cell) and header fields this build could not have written are damage, not `identical`.
@@ -476,11 +491,7 @@ fn impossible_arm_states_and_header_fields_are_damage() {
     let original = lines(&file);
     let arm = nth_of(&original, "arm", 3);
     let edit_arm = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut l = original.clone();
-        let mut v: serde_json::Value = serde_json::from_str(&l[arm]).unwrap();
-        edit(&mut v["state"]);
-        l[arm] = v.to_string();
-        write_lines(&file, &l);
+        write_edited(&file, &original, arm, &|v| edit(&mut v["state"]));
     };
     let at = arm as u64 + 1;
     edit_arm(&|s| s["gripper"] = 1e308.into());
@@ -503,13 +514,8 @@ fn impossible_arm_states_and_header_fields_are_damage() {
         assert_verify_damaged_at(&file, at, "where the step left the cup");
     }
 
-    let edit_header = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut l = original.clone();
-        let mut v: serde_json::Value = serde_json::from_str(&l[0]).unwrap();
-        edit(&mut v);
-        l[0] = v.to_string();
-        write_lines(&file, &l);
-    };
+    let edit_header =
+        |edit: &dyn Fn(&mut serde_json::Value)| write_edited(&file, &original, 0, edit);
     edit_header(&|h| h["mode"] = "bogus".into());
     assert_verify_damaged_at(&file, 1, "'mode'");
     edit_header(&|h| h["mode"] = "\u{1b}[2J".into());
@@ -537,11 +543,7 @@ fn a_simulated_arm_state_that_differs_from_its_resimulation_is_damage() {
     let original = lines(&file);
     let edit_arm = |k: usize, edit: &dyn Fn(&mut serde_json::Value)| {
         let arm = nth_of(&original, "arm", k);
-        let mut l = original.clone();
-        let mut v: serde_json::Value = serde_json::from_str(&l[arm]).unwrap();
-        edit(&mut v["state"]);
-        l[arm] = v.to_string();
-        write_lines(&file, &l);
+        write_edited(&file, &original, arm, &|v| edit(&mut v["state"]));
         arm as u64 + 1
     };
     let at = edit_arm(3, &|s| s["gripper"] = 0.3.into());
@@ -579,13 +581,8 @@ fn header_strings_with_escapes_and_a_finished_end_short_of_the_episodes_are_caug
     let dir = tempfile::tempdir().unwrap();
     let file = shipped(dir.path(), "autoplay-paper-best-action");
     let original = lines(&file);
-    let edit_header = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut l = original.clone();
-        let mut v: serde_json::Value = serde_json::from_str(&l[0]).unwrap();
-        edit(&mut v);
-        l[0] = v.to_string();
-        write_lines(&file, &l);
-    };
+    let edit_header =
+        |edit: &dyn Fn(&mut serde_json::Value)| write_edited(&file, &original, 0, edit);
     edit_header(&|h| h["config"]["profile"]["name"] = "paper\u{1b}[2J".into());
     let said = assert_verify_damaged_at(&file, 1, "'config.profile.name'");
     assert!(

@@ -3,8 +3,8 @@
 //! attention episodes shaded, the legend beside the plot, episodes numbered from 1.
 
 use super::style::{
-    ATTENTION, Axis, FigureError, GRID, INK, LegendEntry, Plot, Scale, Swatch, draw_err,
-    draw_legend, finite, nice_ticks, series_colour, tick,
+    ATTENTION, Axis, FigureError, INK, LegendEntry, Plot, Scale, Swatch, draw_err, draw_legend,
+    finite, house_style, nice_ticks, series_colour, tick,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -205,18 +205,11 @@ impl Plot for LearningCurves {
                 .map_err(draw_err)?;
         }
 
-        chart
-            .configure_mesh()
+        house_style(&mut chart.configure_mesh(), s)
             .x_desc("Episode")
             .y_desc(self.y_label.as_str())
             .x_label_formatter(&|v| tick(*v))
             .y_label_formatter(&|v| tick(*v))
-            .label_style(s.text(14))
-            .axis_desc_style(s.text(15))
-            .bold_line_style(GRID.stroke_width(s.px(1)))
-            .light_line_style(TRANSPARENT)
-            .axis_style(INK.stroke_width(s.px(1)))
-            .set_all_tick_mark_size(s.px(5))
             .disable_x_mesh()
             .draw()
             .map_err(draw_err)?;

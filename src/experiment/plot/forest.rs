@@ -8,8 +8,8 @@
 use super::curves::t_half_width;
 use super::interaction::Cell;
 use super::style::{
-    Axis, FigureError, GRID, INK, MARKERS, Marker, Plot, Scale, Scaling, draw_err, draw_marker,
-    finite, nice_ticks, number, series_colour, text_width,
+    Axis, FigureError, INK, MARKERS, Marker, Plot, Scale, Scaling, draw_err, draw_marker, finite,
+    house_style, nice_ticks, number, series_colour, text_width,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -192,17 +192,10 @@ impl ForestPlot {
                 _ => String::new(),
             }
         };
-        chart
-            .configure_mesh()
+        house_style(&mut chart.configure_mesh(), s)
             .x_desc(x_desc)
             .x_label_formatter(&|v| scaling.label(*v))
             .y_label_formatter(&name_of)
-            .label_style(s.text(14))
-            .axis_desc_style(s.text(15))
-            .bold_line_style(GRID.stroke_width(s.px(1)))
-            .light_line_style(TRANSPARENT)
-            .axis_style(INK.stroke_width(s.px(1)))
-            .set_all_tick_mark_size(s.px(5))
             .disable_y_mesh()
             .draw()
             .map_err(draw_err)?;

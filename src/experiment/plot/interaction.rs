@@ -4,8 +4,8 @@
 
 use super::curves::t_half_width;
 use super::style::{
-    Axis, FigureError, GRID, INK, LegendEntry, MARKERS, Plot, Scale, Scaling, Swatch, draw_err,
-    draw_legend, draw_marker, finite, nice_ticks, series_colour,
+    Axis, FigureError, INK, LegendEntry, MARKERS, Plot, Scale, Scaling, Swatch, draw_err,
+    draw_legend, draw_marker, finite, house_style, nice_ticks, series_colour,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -157,18 +157,11 @@ impl Plot for Interaction {
                 .cloned()
                 .unwrap_or_default()
         };
-        chart
-            .configure_mesh()
+        house_style(&mut chart.configure_mesh(), s)
             .x_desc(self.x_factor.as_str())
             .y_desc(self.y_label.as_str())
             .x_label_formatter(&level)
             .y_label_formatter(&|v| scaling.label(*v))
-            .label_style(s.text(14))
-            .axis_desc_style(s.text(15))
-            .bold_line_style(GRID.stroke_width(s.px(1)))
-            .light_line_style(TRANSPARENT)
-            .axis_style(INK.stroke_width(s.px(1)))
-            .set_all_tick_mark_size(s.px(5))
             .disable_x_mesh()
             .draw()
             .map_err(draw_err)?;

@@ -1,6 +1,7 @@
 //! What every figure shares: the bundled font, the colours, the canvas and its scale, integer
 //! ticks, a legend drawn beside the data (never on it), and the SVG and PNG outputs.
 
+use plotters::chart::MeshStyle;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, Ranged};
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
@@ -367,6 +368,25 @@ impl Scaling {
             ]),
         }
     }
+}
+
+/// The mesh every figure shares: its text sizes, faint grid lines at the ticks only, a thin
+/// dark axis and short tick marks.
+pub(crate) fn house_style<'m, 'a, 'b, X, Y, DB>(
+    mesh: &'m mut MeshStyle<'a, 'b, X, Y, DB>,
+    s: Scale,
+) -> &'m mut MeshStyle<'a, 'b, X, Y, DB>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+    DB: DrawingBackend,
+{
+    mesh.label_style(s.text(14))
+        .axis_desc_style(s.text(15))
+        .bold_line_style(GRID.stroke_width(s.px(1)))
+        .light_line_style(TRANSPARENT)
+        .axis_style(INK.stroke_width(s.px(1)))
+        .set_all_tick_mark_size(s.px(5))
 }
 
 /// A tick label: integers without a decimal point, other values with as few digits as show them.
