@@ -20,6 +20,11 @@ pub struct StudyArgs {
 
 #[derive(Debug, clap::Subcommand)]
 pub enum StudyCommand {
+    /// Take one participant through the protocol in the participant view: instructions,
+    /// practice, each condition under its neutral name with the distractor, the
+    /// questionnaires, a ranking; their folder is what `study analyze` reads.
+    #[cfg(feature = "tui")]
+    Run(RunArgs),
     /// The counterbalanced order of conditions for each participant, for the experimenter's
     /// sheet (participants see only the neutral names).
     Plan(PlanArgs),
@@ -30,6 +35,38 @@ pub enum StudyCommand {
     /// subjects (RM-ANOVA with Greenhouse–Geisser, Friedman, pairwise t and Wilcoxon with
     /// Holm), with the order effect beside them; CSV and JSON into DIR/analysis.
     Analyze(AnalyzeArgs),
+}
+
+#[cfg(feature = "tui")]
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The protocol file (TOML).
+    pub protocol: PathBuf,
+    /// The participant's pseudonym, P01, P02, … (its number picks their order of
+    /// conditions). Never a name.
+    #[arg(long, value_name = "ID")]
+    pub participant: String,
+    /// Go on with a participant whose folder is not complete, at the first condition not
+    /// finished (one interrupted mid-way starts again).
+    #[arg(long)]
+    pub resume: bool,
+    /// The study's folder, one subfolder per participant [default: study-NAME].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The study's seed: participant p's conditions draw from it and p (as in `simulate`).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// `sim` (the simulated Gen3), `none`, or `kortex://[USER@]HOST[:PORT]` for a real Gen3
+    /// (its password from KORTEX_PASSWORD: the participant's screen asks for none)
+    /// [default: sim].
+    #[arg(long, value_name = "A", default_value = "sim")]
+    pub arm: String,
+    /// A shipped theme's name or a theme file [default: the config file's, or the default].
+    #[arg(long, value_name = "NAME|PATH")]
+    pub theme: Option<String>,
+    /// The log file [default: $XDG_STATE_HOME/amps-lab/amps-lab.log].
+    #[arg(long, value_name = "PATH")]
+    pub log: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -79,9 +116,137 @@ const MAX_PARTICIPANTS: i64 = 10_000;
 
 pub fn run(args: StudyArgs) -> anyhow::Result<()> {
     match args.command {
+        #[cfg(feature = "tui")]
+        StudyCommand::Run(a) => RunConsole::new(&a, || {
+            super::require_terminal(
+                "study run",
+                "a participant needs the console; `study simulate` runs a study headless",
+            )
+        })?
+        .run(),
         StudyCommand::Plan(a) => plan(&a),
         StudyCommand::Simulate(a) => simulate(&a),
         StudyCommand::Analyze(a) => analyze(&a.dir, a.out.as_deref()),
+    }
+}
+
+/// `study run`, resolved before the terminal is taken: the protocol checked, the folder
+/// opened (or refused), the arm named.
+#[cfg(feature = "tui")]
+#[derive(Debug)]
+pub struct RunConsole {
+    pub study: crate::tui::study::StudyConsole,
+    pub options: crate::tui::ConsoleOptions,
+}
+
+#[cfg(feature = "tui")]
+impl RunConsole {
+    /// Everything checked, then `ready` (whether there is a terminal), then the folder made.
+    pub fn new(
+        args: &RunArgs,
+        ready: impl FnOnce() -> anyhow::Result<()>,
+    ) -> anyhow::Result<RunConsole> {
+        use crate::live::{ArmSpec, LiveOptions, Recording};
+        use crate::study::participant::ParticipantFolder;
+        let usage = |e: &dyn std::fmt::Display| UsageError::new(e.to_string());
+        let protocol = Protocol::read(&args.protocol).map_err(|e| usage(&e))?;
+        for c in protocol
+            .conditions
+            .iter()
+            .chain(protocol.practice().as_ref())
+        {
+            crate::study::simulate::condition_config(c, 0, 0).map_err(|e| usage(&e))?;
+        }
+        let arm: ArmSpec = args.arm.parse().map_err(|e| {
+            UsageError::new(format!(
+                "--arm {}: {e} (expected sim, none, or kortex://[USER@]HOST[:PORT])",
+                args.arm
+            ))
+        })?;
+        if matches!(arm, ArmSpec::Kortex(_))
+            && crate::kortex::address::password_from_env().is_none()
+        {
+            return Err(UsageError::new(
+                "a study on a real Gen3 takes its password from KORTEX_PASSWORD: the participant's screen asks for none",
+            )
+            .into());
+        }
+        let config = super::config::UserConfig::load()?;
+        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+        let theme = crate::tui::theme::Theme::select(
+            args.theme.as_deref().or(config.theme.as_deref()),
+            no_color,
+        )
+        .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
+        let text = std::fs::read(&args.protocol)?;
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("study-{}", protocol.name)));
+        ParticipantFolder::check(&text, &out, &args.participant, args.resume)
+            .map_err(|e| usage(&e))?;
+        ready()?;
+        let folder =
+            ParticipantFolder::open(&protocol, &text, &out, &args.participant, args.resume)?;
+        let make_driver = Box::new(
+            move |config: crate::session::SessionConfig, file: Option<&std::path::Path>| {
+                let live = LiveOptions {
+                    arm: arm.clone(),
+                    cell_length: crate::arm::calibration::DEFAULT_CELL_LENGTH,
+                    calibrate_here: false,
+                    sim_faults: crate::arm::sim::FaultRates::default(),
+                    recording: file.map_or(Recording::Off, |f| Recording::File(f.to_owned())),
+                };
+                crate::live::build_driver(crate::live::Mode::Teach, config, &live, |_| {
+                    Err(std::io::Error::other("KORTEX_PASSWORD is not set"))
+                })
+                .map_err(|e| e.to_string())
+            },
+        );
+        let options = crate::tui::ConsoleOptions {
+            log: args.log.clone(),
+            participant: true,
+            ..crate::tui::ConsoleOptions::new(1.0, theme.clone())
+        };
+        Ok(RunConsole {
+            study: crate::tui::study::StudyConsole::new(
+                protocol,
+                folder,
+                args.seed,
+                theme,
+                make_driver,
+            ),
+            options,
+        })
+    }
+
+    /// Run the participant's study on the terminal, then say how it ended.
+    pub fn run(self) -> anyhow::Result<()> {
+        use crate::tui::study::Ended;
+        let dir = self.study.folder().dir().to_owned();
+        let (ended, result) = crate::tui::run_study(self.study, &self.options);
+        let mut err = std::io::stderr();
+        match ended {
+            Ended::Complete(dir) => {
+                let _ = writeln!(
+                    err,
+                    "{} is complete; `amps-lab study analyze {}` reads the study",
+                    dir.display(),
+                    dir.parent()
+                        .map_or_else(String::new, |p| p.display().to_string())
+                );
+                result?;
+                Ok(())
+            }
+            Ended::Stopped(at) => {
+                result?;
+                anyhow::bail!(
+                    "the study of {} stopped at {at}; run the same command with --resume to go on",
+                    dir.display()
+                )
+            }
+            Ended::Failed(why) => anyhow::bail!("the study of {} failed: {why}", dir.display()),
+        }
     }
 }
 

@@ -203,8 +203,15 @@ fn read_participant(
             ));
         }
         positions[i] = c.position;
-        sessions[i] = Some(read_session(&dir.join(&c.session))?);
+        let path = dir.join(&c.session);
+        if c.skipped {
+            // Checked, but what it measures is the part of a condition, not the condition.
+            crate::record::verify::verify(&path).map_err(|e| invalid(&path, e.to_string()))?;
+        } else {
+            sessions[i] = Some(read_session(&path)?);
+        }
     }
+    let skipped: Vec<bool> = (0..k).map(|i| sessions[i].is_none()).collect();
     if let Some(i) = positions.iter().position(|&p| p == 0) {
         return Err(invalid(
             &manifest_path,
@@ -214,7 +221,7 @@ fn read_participant(
     let names = measure_names(protocol);
     let mut values = vec![vec![None; k]; names.len()];
     for (i, s) in sessions.iter().enumerate() {
-        let s = s.as_ref().expect("every condition was run");
+        let Some(s) = s else { continue };
         values[0][i] = Some(s.score);
         values[1][i] = Some(s.goal_rate);
         values[2][i] = Some(s.labels);
@@ -233,7 +240,7 @@ fn read_participant(
         lapses[i].push(answered - shown);
         right[i].push(f64::from(u8::from(row[3].trim() == row[4].trim())));
     }
-    for i in 0..k {
+    for i in (0..k).filter(|&i| !skipped[i]) {
         values[4][i] = mean(&lapses[i]);
         values[5][i] = mean(&right[i]);
     }

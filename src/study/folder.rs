@@ -13,6 +13,7 @@
 //! P01/preference.csv      the final ranking, 1 = liked best (absent if not asked)
 //! ```
 
+use super::distractor::Task;
 use crate::teacher::Teacher;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -24,10 +25,13 @@ pub const ORDER: &str = "order.csv";
 pub const DISTRACTOR: &str = "distractor.csv";
 pub const QUESTIONNAIRE: &str = "questionnaire.csv";
 pub const PREFERENCE: &str = "preference.csv";
+/// A run's journal while the participant's part is under way (`study run`): what is done, so
+/// `--resume` goes on from there. Removed once the manifest is written; never listed.
+pub const JOURNAL: &str = "progress.jsonl";
 
 /// The manifest's `format` and the version this build writes and reads.
 pub const FORMAT: &str = "amps-lab-study-participant";
-pub const VERSION: &str = "1.0";
+pub const VERSION: &str = "1.1";
 
 /// The largest file a participant's folder holds that analysis reads whole: a session of the
 /// longest run is far smaller.
@@ -75,6 +79,10 @@ pub struct RunCondition {
     pub condition: String,
     /// Its session file.
     pub session: String,
+    /// The experimenter ended it before its last episode (1.1): its session is kept and
+    /// checked, and analysis leaves its learning and distractor measures out.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub skipped: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -180,6 +188,162 @@ pub fn write_new(dir: &Path, name: &str, bytes: &[u8]) -> Result<FileEntry, Fold
         bytes: bytes.len() as u64,
         sha256: sha256_hex(bytes),
     })
+}
+
+/// One questionnaire answer (a row of `questionnaire.csv`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Answer {
+    pub condition: String,
+    pub question: String,
+    /// 1 to the item's `points`.
+    pub answer: u8,
+}
+
+/// What a participant's folder holds beside its sessions, written once their part is over.
+#[derive(Debug, Clone, Copy)]
+pub struct Tables<'a> {
+    /// The conditions in the order run.
+    pub conditions: &'a [RunCondition],
+    /// Every distractor task with the position and condition id it was shown in.
+    pub tasks: &'a [(usize, &'a str, &'a Task)],
+    /// The questionnaire's answers; none: no `questionnaire.csv`.
+    pub answers: &'a [Answer],
+    /// The condition ids, liked best first; none: no `preference.csv`.
+    pub ranking: &'a [String],
+}
+
+fn csv_bytes<R: AsRef<[u8]>>(header: &[&str], rows: impl IntoIterator<Item = Vec<R>>) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header).expect("writes to memory");
+    for row in rows {
+        w.write_record(row).expect("writes to memory");
+    }
+    w.into_inner().expect("writes to memory")
+}
+
+impl Tables<'_> {
+    fn distractor_csv(&self) -> Vec<u8> {
+        csv_bytes(
+            &[
+                "position",
+                "condition",
+                "shown_ms",
+                "answered_ms",
+                "number",
+                "expected",
+                "answer",
+            ],
+            self.tasks.iter().map(|(position, condition, t)| {
+                vec![
+                    position.to_string(),
+                    (*condition).to_owned(),
+                    t.shown_ms.to_string(),
+                    t.answered_ms.to_string(),
+                    t.number.to_string(),
+                    t.expected.to_string(),
+                    t.answer.map(|a| a.to_string()).unwrap_or_default(),
+                ]
+            }),
+        )
+    }
+
+    fn order_csv(&self) -> Vec<u8> {
+        csv_bytes(
+            &["position", "name", "condition", "session"],
+            self.conditions.iter().map(|c| {
+                vec![
+                    c.position.to_string(),
+                    c.name.clone(),
+                    c.condition.clone(),
+                    c.session.clone(),
+                ]
+            }),
+        )
+    }
+
+    fn questionnaire_csv(&self) -> Vec<u8> {
+        csv_bytes(
+            &["condition", "question", "answer"],
+            self.answers.iter().map(|a| {
+                vec![
+                    a.condition.clone(),
+                    a.question.clone(),
+                    a.answer.to_string(),
+                ]
+            }),
+        )
+    }
+
+    fn preference_csv(&self) -> Vec<u8> {
+        csv_bytes(
+            &["rank", "condition"],
+            self.ranking
+                .iter()
+                .enumerate()
+                .map(|(i, c)| vec![(i + 1).to_string(), c.clone()]),
+        )
+    }
+}
+
+/// Close participant `number`'s folder: write its tables, then the manifest listing every
+/// file of the folder (sessions, the protocol's copy, a condition's interrupted attempts) with
+/// its hash, then remove the journal. `simulated` says who taught if no person did.
+pub fn complete(
+    folder: &Path,
+    study: &str,
+    number: u32,
+    simulated: Option<Simulated>,
+    tables: Tables<'_>,
+) -> Result<Manifest, FolderError> {
+    write_new(folder, DISTRACTOR, &tables.distractor_csv())?;
+    write_new(folder, ORDER, &tables.order_csv())?;
+    if !tables.answers.is_empty() {
+        write_new(folder, QUESTIONNAIRE, &tables.questionnaire_csv())?;
+    }
+    if !tables.ranking.is_empty() {
+        write_new(folder, PREFERENCE, &tables.preference_csv())?;
+    }
+    let io = |source| FolderError::Io {
+        path: folder.into(),
+        source,
+    };
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(folder).map_err(io)? {
+        let e = e.map_err(io)?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        if e.file_type().map_err(io)?.is_file() && name != MANIFEST && name != JOURNAL {
+            names.push(name);
+        }
+    }
+    names.sort();
+    let files = names
+        .iter()
+        .map(|n| entry(folder, n))
+        .collect::<Result<Vec<_>, _>>()?;
+    let protocol_sha256 = files
+        .iter()
+        .find(|f| f.name == PROTOCOL_COPY)
+        .map(|f| f.sha256.clone())
+        .ok_or_else(|| FolderError::Missing {
+            path: folder.join(PROTOCOL_COPY),
+        })?;
+    let manifest = Manifest {
+        format: FORMAT.to_owned(),
+        version: VERSION.to_owned(),
+        study: study.to_owned(),
+        participant: super::participant_id(number),
+        number,
+        protocol_sha256,
+        simulated,
+        conditions: tables.conditions.to_vec(),
+        files,
+    };
+    manifest.write(folder)?;
+    match std::fs::remove_file(folder.join(JOURNAL)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(e)),
+        _ => Ok(manifest),
+    }
 }
 
 impl Manifest {

@@ -4,8 +4,10 @@
 //! so neither the algorithm nor a fixed order can bias what people do.
 
 pub mod analyze;
+pub mod distractor;
 pub mod folder;
 pub mod order;
+pub mod participant;
 pub mod simulate;
 
 use crate::learner::Algorithm;
@@ -26,6 +28,10 @@ pub struct Protocol {
     /// What the participant reads before the first condition.
     #[serde(default)]
     pub instructions: String,
+    /// Episodes of the practice block a participant teaches before the first condition (not
+    /// recorded); 0, the default, is none.
+    #[serde(default)]
+    pub practice_episodes: u32,
     /// The conditions, each a run of the learner the participant teaches.
     #[serde(rename = "condition")]
     pub conditions: Vec<Condition>,
@@ -98,6 +104,9 @@ pub enum ProtocolError {
 /// The latest a distractor may first appear, and the longest interval: a day, in seconds.
 const MAX_SECONDS: f64 = 86_400.0;
 
+/// The longest practice block: practice is for learning the keys, not a condition.
+pub const MAX_PRACTICE_EPISODES: u32 = 20;
+
 /// Conditions at most: neutral names run from "Robot A" to "Robot Z".
 pub const MAX_CONDITIONS: usize = 26;
 
@@ -145,6 +154,12 @@ impl Protocol {
                 d.first_s, d.every_s
             )));
         }
+        if protocol.practice_episodes > MAX_PRACTICE_EPISODES {
+            return Err(invalid(format!(
+                "practice-episodes {} is more than {MAX_PRACTICE_EPISODES}: a practice block teaches the keys, it is not a condition",
+                protocol.practice_episodes
+            )));
+        }
         if let Some(q) = protocol.questions.iter().find(|q| q.points < 2) {
             return Err(invalid(format!(
                 "question \"{}\" needs a scale of at least 2 points",
@@ -163,6 +178,22 @@ impl Protocol {
         Protocol::parse(&text, path)
     }
 
+    /// The practice block: policy shaping on the paper profile with the `set` entries every
+    /// condition shares (so a study run at 2 steps/s practises at 2 steps/s).
+    pub fn practice(&self) -> Option<Condition> {
+        (self.practice_episodes > 0).then(|| Condition {
+            id: "practice".to_owned(),
+            algorithm: Algorithm::PolicyShaping,
+            set: self.conditions[0]
+                .set
+                .iter()
+                .filter(|s| self.conditions.iter().all(|c| c.set.contains(s)))
+                .cloned()
+                .collect(),
+            episodes: self.practice_episodes,
+        })
+    }
+
     /// The conditions participant `number` (counted from 1) meets, in order, as indices into
     /// [`Protocol::conditions`].
     pub fn order_for(&self, number: u32) -> Vec<usize> {
@@ -179,4 +210,19 @@ pub fn neutral_name(position: usize) -> String {
 /// A participant's pseudonym from their number: `P07`. Never a name (docs/study.md).
 pub fn participant_id(number: u32) -> String {
     format!("P{number:02}")
+}
+
+/// The number of a pseudonym as [`participant_id`] writes it (`P07` is 7; `P7`, `P007`,
+/// `P00` and anything else, a name above all, are refused).
+pub fn participant_number(id: &str) -> Result<u32, String> {
+    id.strip_prefix('P')
+        .filter(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()))
+        .and_then(|digits| digits.parse::<u32>().ok())
+        .filter(|&n| n >= 1 && participant_id(n) == id)
+        .ok_or_else(|| {
+            format!(
+                "participant \"{}\" is not a pseudonym: use P01, P02, … (P then the participant's number, at least two digits); never a name or anything else that identifies a person",
+                crate::record::escape_controls(id)
+            )
+        })
 }

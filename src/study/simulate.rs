@@ -11,9 +11,9 @@
 //! and every draw comes from the participant's own named streams, so the folders are
 //! byte-identical on any machine and any number of threads.
 
+use super::distractor::{DistractorTasks, Task};
 use super::folder::{
-    DISTRACTOR, FileEntry, FolderError, Manifest, ORDER, PROTOCOL_COPY, RunCondition, Simulated,
-    entry, sha256_hex, write_new,
+    FolderError, PROTOCOL_COPY, RunCondition, Simulated, Tables, complete, write_new,
 };
 use super::{Condition, Protocol, neutral_name};
 use crate::attention::AttentionSchedule;
@@ -89,57 +89,33 @@ pub fn run_index(number: u32, index: usize) -> u64 {
     u64::from(number) * 100 + index as u64
 }
 
-/// One distractor task as it happened (a row of `distractor.csv`).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Task {
-    pub shown_ms: u64,
-    pub answered_ms: u64,
-    pub number: u32,
-    pub expected: u32,
-    pub answer: u32,
-}
-
-/// The distractor tasks of one condition, appearing on schedule and answered by the
+/// The distractor tasks of one participant, appearing on schedule and answered by the
 /// simulated person.
-struct Distractor<'a> {
-    schedule: Option<super::DistractorSchedule>,
-    rng: &'a mut StreamRng,
-    /// The next scheduled appearance, counted from 0.
-    next: u64,
-    previous: u32,
+struct Distractor {
+    tasks: DistractorTasks,
     current: Option<Task>,
     done: Vec<Task>,
 }
 
-impl Distractor<'_> {
+impl Distractor {
     /// Advance to `t` ms; whether a task is on screen then.
     fn at(&mut self, t: u64) -> bool {
         if self.current.as_ref().is_some_and(|c| c.answered_ms <= t) {
             self.done.extend(self.current.take());
         }
-        if let Some(s) = self.schedule
-            && self.current.is_none()
-            && s.onset_ms(self.next) <= t
+        if self.current.is_none()
+            && let Some(shown) = self.tasks.due(t)
         {
-            self.next += 1;
-            let number = 1 + self.rng.below(9);
-            let expected = number + self.previous;
-            self.previous = number;
-            let wait = ANSWER_MIN_MS - ANSWER_EXTRA_MEAN_MS * (1.0 - self.rng.uniform()).ln();
-            let answer = if self.rng.uniform() < ANSWER_ACCURACY {
-                expected
-            } else if self.rng.coin() {
-                expected + 1
+            let rng = self.tasks.rng();
+            let wait = ANSWER_MIN_MS - ANSWER_EXTRA_MEAN_MS * (1.0 - rng.uniform()).ln();
+            let answer = if rng.uniform() < ANSWER_ACCURACY {
+                shown.expected
+            } else if rng.coin() {
+                shown.expected + 1
             } else {
-                expected - 1
+                shown.expected - 1
             };
-            self.current = Some(Task {
-                shown_ms: t,
-                answered_ms: t + wait.round() as u64,
-                number,
-                expected,
-                answer,
-            });
+            self.current = Some(shown.answered(t + wait.round() as u64, Some(answer)));
         }
         self.current.is_some()
     }
@@ -155,7 +131,7 @@ struct ConditionRun {
 fn run_condition(
     config: SessionConfig,
     model: HumanModel,
-    distractor: &mut Distractor<'_>,
+    distractor: &mut Distractor,
     dir: &Path,
     session: String,
 ) -> Result<ConditionRun, SimulateError> {
@@ -244,46 +220,6 @@ fn run_condition(
     })
 }
 
-/// The distractor rows of one participant, as `distractor.csv` holds them.
-fn distractor_csv(rows: &[(usize, &str, &Task)]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "position",
-        "condition",
-        "shown_ms",
-        "answered_ms",
-        "number",
-        "expected",
-        "answer",
-    ])
-    .expect("writes to memory");
-    for (position, condition, t) in rows {
-        w.write_record([
-            position.to_string(),
-            (*condition).to_owned(),
-            t.shown_ms.to_string(),
-            t.answered_ms.to_string(),
-            t.number.to_string(),
-            t.expected.to_string(),
-            t.answer.to_string(),
-        ])
-        .expect("writes to memory");
-    }
-    w.into_inner().expect("writes to memory")
-}
-
-/// The order a participant ran, as `order.csv` holds it.
-fn order_csv(conditions: &[RunCondition]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["position", "name", "condition", "session"])
-        .expect("writes to memory");
-    for c in conditions {
-        w.write_record([&c.position.to_string(), &c.name, &c.condition, &c.session])
-            .expect("writes to memory");
-    }
-    w.into_inner().expect("writes to memory")
-}
-
 /// What `study simulate` needs beyond the protocol.
 #[derive(Debug, Clone)]
 pub struct SimulateOptions {
@@ -316,13 +252,12 @@ pub fn simulate_participant(
         path: folder.clone(),
         source,
     })?;
-    let mut files: Vec<FileEntry> = vec![write_new(&folder, PROTOCOL_COPY, protocol_text)?];
-    let mut rng = StreamRng::new(options.seed, u64::from(number), Stream::Distractor);
+    write_new(&folder, PROTOCOL_COPY, protocol_text)?;
     let mut distractor = Distractor {
-        schedule: protocol.distractor,
-        rng: &mut rng,
-        next: 0,
-        previous: 0,
+        tasks: DistractorTasks::new(
+            protocol.distractor,
+            StreamRng::new(options.seed, u64::from(number), Stream::Distractor),
+        ),
         current: None,
         done: Vec::new(),
     };
@@ -332,44 +267,36 @@ pub fn simulate_participant(
         let condition = &protocol.conditions[index];
         let config = condition_config(condition, options.seed, run_index(number, index))?;
         let session = format!("{}-{}.jsonl", position + 1, condition.id);
-        // Each condition's tasks start on the schedule afresh; the sum runs on.
-        distractor.next = 0;
+        distractor.tasks.start_condition();
         let run = run_condition(config, options.teacher, &mut distractor, &folder, session)?;
-        files.push(entry(&folder, &run.session)?);
         conditions.push(RunCondition {
             position: position + 1,
             name: neutral_name(position),
             condition: condition.id.clone(),
             session: run.session.clone(),
+            skipped: false,
         });
         runs.push((position + 1, condition.id.as_str(), run));
     }
-    let rows: Vec<(usize, &str, &Task)> = runs
+    let tasks: Vec<(usize, &str, &Task)> = runs
         .iter()
         .flat_map(|(p, c, run)| run.tasks.iter().map(move |t| (*p, *c, t)))
         .collect();
-    files.push(write_new(&folder, DISTRACTOR, &distractor_csv(&rows))?);
-    files.push(write_new(&folder, ORDER, &order_csv(&conditions))?);
-    files.sort_by(|a, b| a.name.cmp(&b.name));
-    let manifest = Manifest {
-        format: super::folder::FORMAT.to_owned(),
-        version: super::folder::VERSION.to_owned(),
-        study: protocol.name.clone(),
-        participant: id,
-        number,
-        protocol_sha256: sha256_hex(protocol_text),
-        simulated: Some(Simulated {
-            teacher: Teacher::SimulatedHuman(options.teacher),
-            seed: options.seed,
-            not_simulated: vec![
-                "questionnaire answers".to_owned(),
-                "preference ranking".to_owned(),
-            ],
-        }),
-        conditions,
-        files,
+    let simulated = Simulated {
+        teacher: Teacher::SimulatedHuman(options.teacher),
+        seed: options.seed,
+        not_simulated: vec![
+            "questionnaire answers".to_owned(),
+            "preference ranking".to_owned(),
+        ],
     };
-    manifest.write(&folder)?;
+    let tables = Tables {
+        conditions: &conditions,
+        tasks: &tasks,
+        answers: &[],
+        ranking: &[],
+    };
+    complete(&folder, &protocol.name, number, Some(simulated), tables)?;
     Ok(folder)
 }
 

@@ -49,6 +49,9 @@ pub struct App {
     pub pause_between_episodes: bool,
     /// The participant view: grid, arm, attention and good/bad buttons, no internals.
     pub participant: bool,
+    /// In a study (`study run`): the name the participant knows this robot by ("Robot A");
+    /// only the label keys are theirs.
+    pub study_robot: Option<String>,
     /// The terminal's size as last reported (for mouse clicks on the participant's buttons).
     size: (u16, u16),
     /// The labels the session had when this console opened (a resumed session's parent's).
@@ -83,6 +86,7 @@ impl App {
             too_small: false,
             pause_between_episodes: opts.pause_between_episodes,
             participant: opts.participant && mode == Mode::Teach,
+            study_robot: None,
             size: (0, 0),
             labels_before,
             closed: None,
@@ -108,11 +112,34 @@ impl App {
         };
     }
 
+    /// The participant view of a study, for the robot the participant knows as `name`: only
+    /// the label keys are theirs (attention is measured, the pace is the condition's).
+    pub fn in_study(mut self, name: String) -> App {
+        self.participant = self.mode == Mode::Teach;
+        self.study_robot = Some(name);
+        self
+    }
+
     /// Running at this speed, the credit rule in force would put most of a typical person's
     /// presses on another step than the one they judged: the share it would, if so. Paused,
-    /// steps come one at a time whatever the speed, so nothing is said.
+    /// steps come one at a time whatever the speed, so nothing is said; nor in a study, where
+    /// the speed is the condition's and not the participant's to change.
     pub fn presses_mostly_missed(&self) -> Option<f64> {
-        (!self.paused && self.presses_missed > 0.5).then_some(self.presses_missed)
+        (!self.paused && self.study_robot.is_none() && self.presses_missed > 0.5)
+            .then_some(self.presses_missed)
+    }
+
+    /// Hold the session, or let it go on, for someone other than the keys (a study's
+    /// experimenter): no step starts while held, and the screen says paused.
+    pub fn hold(&mut self, on: bool) {
+        self.paused = on;
+        self.pace.reset();
+    }
+
+    /// Record attention as the program measured it (a study's distractor took the
+    /// participant's eyes, or gave them back), applied between steps like a key's.
+    pub fn measure_attention(&mut self, on: bool) {
+        self.driver.queue(Request::Input(Input::Attention { on }));
     }
 
     pub fn driver(&self) -> &Driver {
@@ -140,7 +167,9 @@ impl App {
     }
     /// The console keys are pressed in.
     pub fn console(&self) -> Console {
-        if self.participant {
+        if self.study_robot.is_some() {
+            Console::Study
+        } else if self.participant {
             Console::Participant
         } else {
             self.mode.into()

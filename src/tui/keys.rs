@@ -80,6 +80,10 @@ pub enum Console {
     Participant,
     Autoplay,
     Replay,
+    /// A study participant (`study run`): only the label keys are theirs (attention is
+    /// measured, the pace is the condition's); the experimenter's keys are Ctrl+letters
+    /// ([`EXPERIMENTER_KEYS`]), never shown.
+    Study,
 }
 
 impl Console {
@@ -87,9 +91,9 @@ impl Console {
     pub fn has(self, scope: Scope) -> bool {
         use Console::*;
         match scope {
-            Scope::Always => true,
-            Scope::Live => self != Replay,
-            Scope::Teach => matches!(self, Teach | Participant),
+            Scope::Always => self != Study,
+            Scope::Live => !matches!(self, Replay | Study),
+            Scope::Teach => matches!(self, Teach | Participant | Study),
             Scope::Replay => self == Replay,
             Scope::Operator => matches!(self, Teach | Autoplay),
             Scope::TeachOperator => self == Teach,
@@ -320,6 +324,35 @@ pub const KEYS: &[Binding] = &[
     },
 ];
 
+/// What a study's experimenter can do, from the participant's keyboard, unseen by them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, strum::EnumIter)]
+pub enum Experimenter {
+    /// Pause the study, or go on: its clock stands still, the participant's screen says paused.
+    Pause,
+    /// End the condition under way here (its session is kept, marked skipped).
+    Skip,
+    /// Clear an arm fault (the episode restarts) or resume after a stop.
+    Recover,
+    /// Stop the study now; `--resume` goes on later.
+    Abort,
+}
+
+/// The experimenter's keys in a study (Ctrl + the letter), for the docs and the dispatch.
+pub const EXPERIMENTER_KEYS: &[(char, Experimenter, &str)] = &[
+    ('p', Experimenter::Pause, "pause the study / go on"),
+    ('n', Experimenter::Skip, "skip the rest of this condition"),
+    (
+        'r',
+        Experimenter::Recover,
+        "recover the arm after a fault or a stop",
+    ),
+    (
+        'c',
+        Experimenter::Abort,
+        "stop the study now (--resume goes on)",
+    ),
+];
+
 /// The binding of a key press in a console, if any. Shift is ignored so that `+`, `<`, `>`,
 /// `?` work on every layout.
 pub fn lookup(key: KeyEvent, console: Console) -> Option<&'static Binding> {
@@ -353,14 +386,28 @@ pub enum Press {
     /// Unbound arrows and page keys: they scroll the help.
     Up,
     Down,
+    /// Unbound arrows: a study's rating scale.
+    Left,
+    Right,
     PageUp,
     PageDown,
+    /// A study experimenter's key.
+    Experimenter(Experimenter),
     /// Any other key: it answers a question ("any other key goes on") and does nothing else.
     Other,
 }
 
 /// The press a terminal key is in `console`: its binding first, else the text key it is.
 pub fn press_for(key: KeyEvent, console: Console) -> Press {
+    if console == Console::Study
+        && key.modifiers.contains(KeyModifiers::CONTROL)
+        && let KeyCode::Char(c) = key.code
+        && let Some((_, e, _)) = EXPERIMENTER_KEYS
+            .iter()
+            .find(|(k, _, _)| *k == c.to_ascii_lowercase())
+    {
+        return Press::Experimenter(*e);
+    }
     if let Some(intent) = intent_for(key, console) {
         return Press::Intent(intent);
     }
@@ -370,6 +417,8 @@ pub fn press_for(key: KeyEvent, console: Console) -> Press {
         KeyCode::Backspace => Press::Backspace,
         KeyCode::Up => Press::Up,
         KeyCode::Down => Press::Down,
+        KeyCode::Left => Press::Left,
+        KeyCode::Right => Press::Right,
         KeyCode::PageUp => Press::PageUp,
         KeyCode::PageDown => Press::PageDown,
         _ => Press::Other,

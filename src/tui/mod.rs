@@ -10,6 +10,7 @@ pub mod layout;
 mod options;
 pub mod pacing;
 pub mod replay;
+pub mod study;
 mod terminal;
 pub mod theme;
 pub mod view;
@@ -59,4 +60,22 @@ pub fn run_live(
         "console closed"
     );
     (app.recording(), result)
+}
+
+/// A participant's study on screen until it ends, the experimenter stops it, or a signal
+/// arrives; a block under way is closed however it ends. Returns how it ended beside how the
+/// console ended.
+pub fn run_study(
+    mut study: study::StudyConsole,
+    console: &ConsoleOptions,
+) -> (study::Ended, Result<(), LoopError>) {
+    let log = init_logging(console.log.as_deref());
+    tracing::info!(participant = %study.folder().dir().display(), log = ?log, "study starting");
+    let result = stop_flag()
+        .map_err(LoopError::from)
+        .and_then(|stop| in_terminal(&mut study, &stop));
+    study.stop();
+    let ended = study.ended().cloned().expect("stop ends the study");
+    tracing::info!(?ended, "study closed");
+    (ended, result)
 }

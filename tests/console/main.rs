@@ -13,6 +13,7 @@ mod replay;
 mod resume;
 mod screen;
 mod sizes;
+mod study;
 mod support;
 mod theme;
 mod tmux;

@@ -15,27 +15,26 @@ fn participant(args: &[&str]) -> App {
 
 /// What a participant must never see, in any frame: every algorithm's name, the operator's
 /// console name and the learner's symbols (τ, δ, Q as a word, Pr_q and Pr_c).
-fn assert_no_internals(frames: &Script) {
+pub(crate) fn assert_no_internals(frames: &Script) {
     for shot in frames.shots() {
-        let f = &shot.text;
-        for a in Algorithm::ALL {
-            assert!(
-                !f.contains(a.title()),
-                "{:?} at {:?}\n{f}",
-                a.title(),
-                shot.at
-            );
-        }
-        for hidden in [
-            "AMPS", "τ", "δ", "Pr_q", "Pr_c", "TEACH", "oracle", "overlay",
-        ] {
-            assert!(!f.contains(hidden), "{hidden:?} at {:?}\n{f}", shot.at);
-        }
-        let q_word = f
-            .split(|c: char| !c.is_alphanumeric() && c != '_')
-            .any(|w| w == "Q");
-        assert!(!q_word, "Q at {:?}\n{f}", shot.at);
+        assert_frame_hides_internals(&shot.text, shot.at);
     }
+}
+
+/// One frame (or a tmux pane), drawn at `at`, shows nothing of the learner's internals.
+pub(crate) fn assert_frame_hides_internals(f: &str, at: impl std::fmt::Debug) {
+    for a in Algorithm::ALL {
+        assert!(!f.contains(a.title()), "{:?} at {at:?}\n{f}", a.title());
+    }
+    for hidden in [
+        "AMPS", "τ", "δ", "Pr_q", "Pr_c", "TEACH", "oracle", "overlay",
+    ] {
+        assert!(!f.contains(hidden), "{hidden:?} at {at:?}\n{f}");
+    }
+    let q_word = f
+        .split(|c: char| !c.is_alphanumeric() && c != '_')
+        .any(|w| w == "Q");
+    assert!(!q_word, "Q at {at:?}\n{f}");
 }
 
 /// The participant's status line (the second last row).

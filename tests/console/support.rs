@@ -445,6 +445,12 @@ impl Script {
         );
         self.ended(r)
     }
+    /// Run any screen's real event loop on this script (a study participant's, say).
+    pub fn run_screen(mut self, screen: &mut impl tui::Screen) -> Script {
+        let mut terminal = Terminal::new(TestBackend::new(self.size.0, self.size.1)).unwrap();
+        let r = tui::run(&mut terminal, screen, &mut self, &AtomicBool::new(false));
+        self.ended(r)
+    }
     /// Run a replay's real event loop on this script.
     pub fn run_replay(mut self, replay: &mut Replay) -> Script {
         let mut terminal = Terminal::new(TestBackend::new(self.size.0, self.size.1)).unwrap();

@@ -20,6 +20,7 @@ mod participant;
 mod parts;
 mod replay;
 mod status;
+mod study;
 
 pub use arm::side_view;
 pub use parts::fit;
@@ -39,4 +40,10 @@ pub fn draw(frame: &mut Frame, app: &App) {
         live::draw(app, area, buf);
     }
     help::live_help(app, area, buf);
+}
+
+/// Draw a study participant's screen (`study run`).
+pub fn draw_study(frame: &mut Frame, study: &super::study::StudyConsole) {
+    let area = frame.area();
+    study::draw(study, area, frame.buffer_mut());
 }

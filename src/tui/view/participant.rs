@@ -44,30 +44,46 @@ pub(crate) fn draw(app: &App, area: Rect, buf: &mut Buffer) {
             .render(rect, buf);
     }
     let cfg = s.config();
+    let episode = format!(
+        "episode {} of {}",
+        (s.episode() + 1).min(cfg.episodes),
+        cfg.episodes
+    );
     let place = Item::text(
         0,
-        format!(
-            "episode {} of {}",
-            (s.episode() + 1).min(cfg.episodes),
-            cfg.episodes
-        ),
+        match &app.study_robot {
+            Some(name) => format!("{name} · {episode}"),
+            None => episode,
+        },
         t.status,
     );
-    let keys = [
-        Item::text(0, "a attention", t.dim),
-        Item::text(0, "+ good", t.dim),
-        Item::text(0, "- bad", t.dim),
-        Item::text(1, "u undo", t.dim),
-        Item::text(1, "space pause", t.dim),
-        Item::text(2, "< > speed", t.dim),
-        Item::text(0, "? help", t.dim),
-        Item::text(0, "q quit", t.dim),
-    ];
-    let mut now = vec![
-        place,
-        Item::new(0, vec![run_state(app, t.status)]),
-        Item::text(0, format!("speed {}", speed_label(app.speed())), t.status),
-    ];
+    // In a study only the label keys are the participant's.
+    let keys: &[Item] = if app.study_robot.is_some() {
+        &[
+            Item::text(0, "+ good", t.dim),
+            Item::text(0, "- bad", t.dim),
+            Item::text(1, "u undo", t.dim),
+        ]
+    } else {
+        &[
+            Item::text(0, "a attention", t.dim),
+            Item::text(0, "+ good", t.dim),
+            Item::text(0, "- bad", t.dim),
+            Item::text(1, "u undo", t.dim),
+            Item::text(1, "space pause", t.dim),
+            Item::text(2, "< > speed", t.dim),
+            Item::text(0, "? help", t.dim),
+            Item::text(0, "q quit", t.dim),
+        ]
+    };
+    let mut now = vec![place, Item::new(0, vec![run_state(app, t.status)])];
+    if app.study_robot.is_none() {
+        now.push(Item::text(
+            0,
+            format!("speed {}", speed_label(app.speed())),
+            t.status,
+        ));
+    }
     now.extend(now_items(app));
-    status_bar(t, &[], &now, app.notice(), &keys, r.status, buf);
+    status_bar(t, &[], &now, app.notice(), keys, r.status, buf);
 }

@@ -94,9 +94,14 @@ pub(crate) fn layout(
 /// Paint the theme's background over `area`; false (with the notice drawn) when it is below
 /// the minimum size.
 pub(crate) fn clear(t: &Theme, area: Rect, buf: &mut Buffer) -> bool {
+    clear_for(t, area, buf, "Enlarge it, or q to quit.")
+}
+
+/// [`clear`], with `what_to_do` as the too-small notice's last line.
+pub(crate) fn clear_for(t: &Theme, area: Rect, buf: &mut Buffer, what_to_do: &str) -> bool {
     Block::new().style(t.text).render(area, buf);
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
-        too_small(area, buf, t);
+        too_small(area, buf, t, what_to_do);
         return false;
     }
     true
@@ -110,7 +115,7 @@ pub(crate) fn panel<'a>(t: &Theme, title: impl Into<Line<'a>>) -> ratatui::widge
 
 /// Below the minimum: what is wrong, that the session waits, and what to do, in lines short
 /// enough for 40×12.
-fn too_small(area: Rect, buf: &mut Buffer, t: &Theme) {
+fn too_small(area: Rect, buf: &mut Buffer, t: &Theme, what_to_do: &str) {
     let w = usize::from(area.width);
     let lines = vec![
         Line::styled(fit("Terminal too small.", w), t.accent),
@@ -125,7 +130,7 @@ fn too_small(area: Rect, buf: &mut Buffer, t: &Theme) {
             t.text,
         ),
         Line::styled(fit("Paused until it is larger.", w), t.text),
-        Line::styled(fit("Enlarge it, or q to quit.", w), t.dim),
+        Line::styled(fit(what_to_do, w), t.dim),
     ];
     let h = (lines.len() as u16).min(area.height);
     let y = area.y + area.height.saturating_sub(h) / 2;
