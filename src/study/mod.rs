@@ -87,6 +87,12 @@ pub struct Question {
     pub id: String,
     pub text: String,
     pub points: u8,
+    /// What 1 means on the scale ("not at all", "strongly disagree"), shown under it.
+    #[serde(default)]
+    pub low: Option<String>,
+    /// What `points` means ("very much", "strongly agree").
+    #[serde(default)]
+    pub high: Option<String>,
 }
 
 /// Why a protocol cannot be used.

@@ -157,7 +157,7 @@ impl StudyConsole {
     /// What the participant calls a block.
     pub fn block_name(block: Block) -> String {
         match block {
-            Block::Practice => "the practice robot".to_owned(),
+            Block::Practice => "Practice robot".to_owned(),
             Block::Condition(p) => neutral_name(p),
         }
     }
@@ -295,7 +295,7 @@ impl StudyConsole {
                 if let Some(e) = closed_with_error(t.app.finish(true)) {
                     return self.fail(e);
                 }
-                format!("{name} (it starts again)")
+                format!("{name} (it starts again from its beginning)")
             }
             Stage::Ready(b) => Self::block_name(*b),
             Stage::Questions { position, .. } => {

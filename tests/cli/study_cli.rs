@@ -155,3 +155,34 @@ fn simulate_never_overwrites_a_participant_and_names_its_mistakes() {
     let err = failure(&[&analyze[..], &[dir.path().as_os_str()]].concat(), 1);
     assert!(err.contains("holds no participant's folder"), "{err}");
 }
+
+#[test]
+fn study_run_without_a_terminal_says_so_and_makes_no_folder_and_names_a_bad_pseudonym_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let run = |id: &str| {
+        amps()
+            .args([
+                "study",
+                "run",
+                PROTOCOL,
+                "--participant",
+                id,
+                "--arm",
+                "none",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = run("P01");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("study run needs a terminal"), "{stderr}");
+    assert!(!out.join("P01").exists(), "nothing made without a terminal");
+    let o = run("Alice");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("\"Alice\" is not a pseudonym"), "{stderr}");
+}

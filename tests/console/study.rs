@@ -477,3 +477,51 @@ fn on_a_tiny_terminal_the_study_waits_and_its_clock_stands_still() {
         "the task waited: {since:?}"
     );
 }
+
+#[test]
+fn a_practice_block_comes_first_is_not_recorded_and_is_not_repeated_on_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let protocol = write_protocol(
+        dir.path(),
+        &PROTOCOL.replace(
+            "name = \"scripted\"",
+            "name = \"scripted\"\npractice-episodes = 1",
+        ),
+    );
+    let out = dir.path().join("study");
+    let mut first = study(&protocol, &out, "P01", &[]);
+    let s = Script::new()
+        .key(enter())
+        .until("a practice robot", ms(1_000))
+        .key(enter()) // 2
+        .until("A number", ms(5_000)) // the practice has the distractor too
+        .keys("1")
+        .key(enter())
+        .until("Practice robot · episode 1 of 1", ms(1_000))
+        .key(ctrl('n')) // 5
+        .until("Next: Robot A", ms(1_000))
+        .key(ctrl('c'))
+        .run_screen(&mut first);
+    assert!(
+        s.before(5).contains("Practice robot · episode 1 of 1"),
+        "{}",
+        s.before(5)
+    );
+    assert_blind(&s);
+    let files: Vec<String> = std::fs::read_dir(out.join("P01"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        files
+            .iter()
+            .all(|f| !f.ends_with(".jsonl") || f == "progress.jsonl"),
+        "{files:?}"
+    );
+    let mut again = study(&protocol, &out, "P01", &["--resume"]);
+    let s = Script::new()
+        .until("Welcome back", ms(1_000))
+        .key(enter())
+        .run_screen(&mut again);
+    assert!(s.answer(1).contains("Next: Robot A"), "{}", s.answer(1));
+}

@@ -596,3 +596,145 @@ fn at_an_episodes_end_the_grid_shows_the_cup_where_the_arm_releases_it_and_marks
     t.keys(&["C-c"]);
     t.assert_clean_exit();
 }
+
+/// The number a study's distractor task shows (the grid panel's only all-digit line).
+fn task_number(pane: &str) -> u32 {
+    pane.lines()
+        .filter_map(|l| l.split('│').nth(1))
+        .map(str::trim)
+        .find(|c| !c.is_empty() && c.chars().all(|ch| ch.is_ascii_digit()))
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("no task number:\n{pane}"))
+}
+
+#[test]
+fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_analyze_reads_it() {
+    let dir = tempfile::tempdir().unwrap();
+    // A task at the start of each condition; at 1 step/s the goal is at least 12 s away, far
+    // longer than the answer takes.
+    std::fs::write(
+        dir.path().join("protocol.toml"),
+        r#"
+name = "tmux"
+instructions = "Teach two robots to push a cup."
+[distractor]
+first-s = 0
+every-s = 600
+[[condition]]
+id = "amps"
+algorithm = "amps"
+episodes = 1
+set = ["speed=1", "max-steps=14"]
+[[condition]]
+id = "best-action"
+algorithm = "best-action"
+episodes = 1
+set = ["speed=1", "max-steps=14"]
+[[question]]
+id = "effort"
+text = "How hard was it to teach this robot?"
+points = 7
+"#,
+    )
+    .unwrap();
+    let Some(t) = Tmux::start(
+        "study",
+        dir.path(),
+        "study run protocol.toml --participant P01 --out study --arm none",
+    ) else {
+        return;
+    };
+    let mut panes = Vec::new();
+    let mut seen = |p: String| {
+        panes.push(p.clone());
+        p
+    };
+    let p = seen(t.wait_for("Press Enter to begin", 30));
+    assert!(p.contains("Teach two robots to push a cup."), "{p}");
+    t.keys(&["Enter"]);
+    seen(t.wait_for("Next: Robot A", 20));
+    t.keys(&["Enter"]);
+    // The task turns attention off until it is answered (the right sum: the first adds 0).
+    let p = seen(t.wait_for("A number", 20));
+    assert!(
+        p.contains("ATTENTION OFF") && p.contains("Robot A · episode 1 of 1"),
+        "{p}"
+    );
+    let first = task_number(&p);
+    t.keys(&[&first.to_string(), "Enter"]);
+    let p = seen(t.poll("the task answered and attention on", 20, |p| {
+        !p.contains("A number") && p.contains("ATTENTION ON")
+    }));
+    assert!(p.contains("Robot A"), "{p}");
+    seen(t.wait_for("Question 1 of 1", 60));
+    t.keys(&["3", "Enter"]);
+    seen(t.wait_for("Next: Robot B", 20));
+    t.keys(&["Enter"]);
+    let p = seen(t.wait_for("A number", 20));
+    let second = task_number(&p);
+    // The experimenter pauses: the participant's screen says so, and then goes on.
+    t.keys(&["C-p"]);
+    seen(t.wait_for("❚❚ paused", 20));
+    t.keys(&["C-p"]);
+    seen(t.wait_gone("❚❚ paused", 20));
+    t.keys(&[&(first + second).to_string(), "Enter"]);
+    seen(t.wait_gone("A number", 20));
+    let p = seen(t.wait_for("Question 1 of 1", 60));
+    assert!(p.contains("About Robot B"), "{p}");
+    t.keys(&["5", "Enter"]);
+    seen(t.wait_for("Which robot did you like best?", 20));
+    t.keys(&["a", "Enter"]);
+    seen(t.wait_for("Thank you", 20));
+    t.keys(&["Enter"]);
+    let p = t.wait_for("EXIT=", 30);
+    assert!(p.contains("EXIT=0") && p.contains("is complete"), "{p}");
+    for (i, p) in panes.iter().enumerate() {
+        crate::participant::assert_frame_hides_internals(p, i);
+        for id in ["amps", "best-action", "Best Action"] {
+            assert!(!p.contains(id), "{id} in pane {i}:\n{p}");
+        }
+    }
+
+    // `study analyze` reads the folder: both sums right.
+    let out = dir.path().join("study");
+    let analyze = Command::new(BIN)
+        .args(["study", "analyze"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&analyze.stdout);
+    assert!(
+        analyze.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&analyze.stderr)
+    );
+    let accuracy = stdout
+        .lines()
+        .find(|l| l.starts_with("distractor-accuracy"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert_eq!(
+        accuracy.split_whitespace().nth(1),
+        Some("1.0000"),
+        "{accuracy}"
+    );
+    // The complete folder is never run again.
+    let again = Command::new(BIN)
+        .current_dir(dir.path())
+        .args([
+            "study",
+            "run",
+            "protocol.toml",
+            "--participant",
+            "P01",
+            "--out",
+            "study",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("is complete") && stderr.contains("never overwritten"),
+        "{stderr}"
+    );
+}

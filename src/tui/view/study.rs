@@ -48,7 +48,7 @@ pub(crate) fn draw(s: &StudyConsole, area: Rect, buf: &mut Buffer) {
                 .collect();
             lines.push(Line::raw(""));
             lines.push(Line::raw(
-                "Press + when a move was good and - when it was bad; u takes back your last press.",
+                "Keys: + a good move, - a bad move, u takes back your last press.",
             ));
             if p.distractor.is_some() {
                 lines.push(Line::raw(
@@ -101,15 +101,26 @@ pub(crate) fn draw(s: &StudyConsole, area: Rect, buf: &mut Buffer) {
             ..
         } => {
             let q = &p.questions[*item];
-            let mut scale = Vec::new();
-            for v in 1..=q.points {
-                let style = if Some(v) == *choice {
-                    t.accent.add_modifier(Modifier::REVERSED)
-                } else {
-                    t.text
-                };
-                scale.push(Span::styled(format!(" {v} "), style));
-            }
+            // The choice in brackets, so that it shows without colour too.
+            let w = if q.points > 9 { 2 } else { 1 };
+            let scale: Vec<Span> = (1..=q.points)
+                .map(|v| {
+                    if Some(v) == *choice {
+                        Span::styled(
+                            format!("[{v:>w$}]"),
+                            t.accent.add_modifier(Modifier::REVERSED),
+                        )
+                    } else {
+                        Span::styled(format!(" {v:>w$} "), t.text)
+                    }
+                })
+                .collect();
+            let anchors = match (&q.low, &q.high) {
+                (Some(low), Some(high)) => format!("1 = {low} … {} = {high}", q.points),
+                (Some(low), None) => format!("1 = {low}"),
+                (None, Some(high)) => format!("{} = {high}", q.points),
+                (None, None) => String::new(),
+            };
             let keys = if q.points <= 9 {
                 format!("Type 1–{} or use ← →, then Enter.", q.points)
             } else {
@@ -121,7 +132,7 @@ pub(crate) fn draw(s: &StudyConsole, area: Rect, buf: &mut Buffer) {
                 Line::styled(q.text.trim().to_owned(), t.title),
                 Line::raw(""),
                 Line::from(scale),
-                Line::styled(format!("1 = not at all … {} = very much", q.points), t.dim),
+                Line::styled(anchors, t.dim),
                 Line::raw(""),
                 hint(t, &keys),
             ];
