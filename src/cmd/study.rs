@@ -8,6 +8,7 @@ use crate::human::HumanModel;
 use crate::study::simulate::{SimulateOptions, default_teacher};
 use crate::study::{Protocol, neutral_name, participant_id};
 use crate::teacher::Teacher;
+use anyhow::Context as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -126,7 +127,7 @@ pub fn run(args: StudyArgs) -> anyhow::Result<()> {
         .run(),
         StudyCommand::Plan(a) => plan(&a),
         StudyCommand::Simulate(a) => simulate(&a),
-        StudyCommand::Analyze(a) => analyze(&a.dir, a.out.as_deref()),
+        StudyCommand::Analyze(a) => analyze(&a.dir, a.out.as_deref()).map(drop),
     }
 }
 
@@ -305,10 +306,55 @@ fn simulate(args: &SimulateArgs) -> anyhow::Result<()> {
         Teacher::SimulatedHuman(teacher)
     )?;
     drop(stdout);
-    analyze(&out, None)
+    let analysis = analyze(&out, None)?;
+    power(&analysis, &out.join("analysis"), args.seed)
 }
 
-fn analyze(dir: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+/// Resamples per measure for the power a simulated study prints.
+const POWER_DRAWS: u32 = 1000;
+
+/// The power of a study of this many participants, per measure, by resampling the simulated
+/// ones (StudyAnalysis::resampled_power); printed and written as `power.csv`.
+fn power(
+    analysis: &crate::study::analyze::StudyAnalysis,
+    out: &std::path::Path,
+    seed: u64,
+) -> anyhow::Result<()> {
+    let power = analysis.resampled_power(POWER_DRAWS, 0.05, seed);
+    let n = analysis.participants.len();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["measure", "participants", "resamples", "alpha", "power"])?;
+    let mut line = Vec::new();
+    for (m, p) in analysis.measures.iter().zip(&power) {
+        let shown = p.map_or_else(|| "-".to_owned(), |p| format!("{p:.2}"));
+        let cell = p.map_or_else(String::new, |p| p.to_string());
+        w.write_record([
+            m.measure.as_str(),
+            &n.to_string(),
+            &POWER_DRAWS.to_string(),
+            "0.05",
+            &cell,
+        ])?;
+        if p.is_some() {
+            line.push(format!("{} {shown}", m.measure));
+        }
+    }
+    let path = out.join("power.csv");
+    std::fs::write(&path, w.into_inner()?)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    writeln!(
+        std::io::stdout().lock(),
+        "power with {n} participants (share of {POWER_DRAWS} resamples of them whose RM-ANOVA p < .05): {}; {}",
+        line.join(", "),
+        path.display()
+    )?;
+    Ok(())
+}
+
+fn analyze(
+    dir: &std::path::Path,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<crate::study::analyze::StudyAnalysis> {
     let analysis = crate::study::analyze::analyze(dir)?;
     let out = out.map_or_else(|| dir.join("analysis"), std::path::Path::to_path_buf);
     let written = analysis.write(&out)?;
@@ -358,14 +404,14 @@ fn analyze(dir: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Resu
     writeln!(
         stdout,
         "RM-ANOVA p is Greenhouse–Geisser corrected; order p is the RM-ANOVA across positions. \
-         Tables: {}",
+         Tables and figures: {}",
         written
             .iter()
             .map(|w| w.display().to_string())
             .collect::<Vec<_>>()
             .join(", ")
     )?;
-    Ok(())
+    Ok(analysis)
 }
 
 fn plan(args: &PlanArgs) -> anyhow::Result<()> {

@@ -7,8 +7,10 @@ use super::folder::{
     DISTRACTOR, FolderError, MANIFEST, Manifest, PREFERENCE, PROTOCOL_COPY, QUESTIONNAIRE, read,
 };
 use super::simulate::SimulateError;
+use crate::experiment::plot::{Cell, FigureError, Interaction, Trace, t_half_width};
 use crate::record::Event;
 use crate::record::reader::SessionReader;
+use crate::rng::{Stream, StreamRng};
 use crate::session::Input;
 use crate::stats::{
     Bootstrap, Friedman, PairedRow, RepeatedAnova, UnitGroup, analyze_paired, friedman,
@@ -667,13 +669,96 @@ impl StudyAnalysis {
         text
     }
 
-    /// Write the four tables and the JSON into `out` (created if missing; files replaced:
-    /// an analysis is remade from the folders at will).
+    /// The power a study of as many participants as these can expect, per measure, by
+    /// resampling them: `draws` samples of the same number of participants, drawn with
+    /// replacement from those with a value under every condition, each tested by the
+    /// Greenhouse–Geisser corrected RM-ANOVA across conditions; the share with p < `alpha`
+    /// (a sample the test cannot be computed for counts as not significant). `None` for a
+    /// measure fewer than two participants have. Each measure draws from its own stream.
+    pub fn resampled_power(&self, draws: u32, alpha: f64, seed: u64) -> Vec<Option<f64>> {
+        (0..self.measures.len())
+            .map(|m| {
+                let rows: Vec<Vec<f64>> = self
+                    .participants
+                    .iter()
+                    .filter_map(|p| p.values[m].iter().copied().collect::<Option<Vec<f64>>>())
+                    .collect();
+                if rows.len() < 2 || draws == 0 {
+                    return None;
+                }
+                let n = u32::try_from(rows.len()).expect("participants fit in u32");
+                let mut rng = StreamRng::new(seed, m as u64, Stream::Bootstrap);
+                let significant = (0..draws)
+                    .filter(|_| {
+                        let sample: Vec<Vec<f64>> = (0..n)
+                            .map(|_| rows[rng.below(n) as usize].clone())
+                            .collect();
+                        repeated_anova(&sample).is_ok_and(|a| a.gg_p < alpha)
+                    })
+                    .count();
+                Some(significant as f64 / f64::from(draws))
+            })
+            .collect()
+    }
+
+    /// One figure per measure with a value under every condition: each condition's mean
+    /// over the participants who have one, with its Student's t 95% interval, drawn as the
+    /// experiments' figures are (`figures/MEASURE.svg` and `.png`; `q:ID` as `q-ID`).
+    pub fn figures(&self) -> Vec<(String, Interaction)> {
+        self.measures
+            .iter()
+            .filter_map(|m| {
+                let levels = &m.by_condition.levels;
+                let cells = levels
+                    .iter()
+                    .map(|l| {
+                        let mean = l.mean?;
+                        let hw = t_half_width(l.sd.unwrap_or(0.0), l.n);
+                        Some(Cell {
+                            mean,
+                            lower: mean - hw,
+                            upper: mean + hw,
+                        })
+                    })
+                    .collect::<Option<Vec<_>>>()?;
+                let n = levels.iter().map(|l| l.n).max().unwrap_or(0);
+                let figure = Interaction {
+                    x_factor: "Condition".into(),
+                    x_levels: self.conditions.clone(),
+                    trace_factor: "Mean".into(),
+                    y_label: m.description.clone(),
+                    interval_label: "95% CI of the mean".into(),
+                    traces: vec![Trace {
+                        level: format!("{n} participant{}", if n == 1 { "" } else { "s" }),
+                        cells,
+                    }],
+                    zero_line: false,
+                    // Conditions are categories: points side by side, not a path.
+                    joined: false,
+                };
+                Some((m.measure.replace(':', "-"), figure))
+            })
+            .collect()
+    }
+
+    /// Write the four tables, the JSON and the figures into `out` (created if missing; files
+    /// replaced: an analysis is remade from the folders at will).
     pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>, FolderError> {
-        std::fs::create_dir_all(out).map_err(|source| FolderError::Io {
-            path: out.into(),
+        let figures = out.join("figures");
+        std::fs::create_dir_all(&figures).map_err(|source| FolderError::Io {
+            path: figures.clone(),
             source,
         })?;
+        for (stem, figure) in self.figures() {
+            let invalid = |e: FigureError| FolderError::Invalid {
+                path: figures.join(format!("{stem}.svg")),
+                message: e.to_string(),
+            };
+            figure
+                .render()
+                .and_then(|f| f.write(&figures, &stem))
+                .map_err(invalid)?;
+        }
         let files = [
             ("participants.csv", self.participants_csv()),
             ("levels.csv", self.levels_csv()),
@@ -690,6 +775,7 @@ impl StudyAnalysis {
             })?;
             written.push(path);
         }
+        written.push(figures);
         Ok(written)
     }
 }

@@ -72,6 +72,9 @@ fn a_simulated_study_is_the_same_on_any_number_of_threads_and_is_analysed() {
         "analysis/analysis.json",
         "analysis/tests.csv",
         "analysis/pairs.csv",
+        "analysis/power.csv",
+        "analysis/figures/score.svg",
+        "analysis/figures/score.png",
     ] {
         assert!(
             names.contains(&expected),
@@ -84,6 +87,14 @@ fn a_simulated_study_is_the_same_on_any_number_of_threads_and_is_analysed() {
         "{text}"
     );
     assert!(text.lines().any(|l| l.starts_with("score")), "{text}");
+    let power = text
+        .lines()
+        .find(|l| l.starts_with("power with 6 participants (share of 1000 resamples"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        power.contains("score 0.") || power.contains("score 1.00"),
+        "{power}"
+    );
     // The copy is the protocol, byte for byte; P02 met the conditions in the square's order.
     assert_eq!(
         std::fs::read(one.join("P01/protocol.toml")).unwrap(),

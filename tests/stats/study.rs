@@ -255,3 +255,83 @@ fn an_answer_off_the_scale_is_refused_naming_the_file() {
         "{e}"
     );
 }
+
+#[test]
+fn every_measure_with_values_gets_a_figure_of_its_condition_means_with_t_intervals() {
+    let analysis = analyze(&fixture()).unwrap();
+    let figures = analysis.figures();
+    let drawn: Vec<&str> = figures.iter().map(|(stem, _)| stem.as_str()).collect();
+    let expected: Vec<String> = analysis
+        .measures
+        .iter()
+        .filter(|m| m.by_condition.levels.iter().all(|l| l.mean.is_some()))
+        .map(|m| m.measure.replace(':', "-"))
+        .collect();
+    assert_eq!(drawn, expected);
+    assert!(
+        drawn.contains(&"score") && drawn.contains(&"q-mental-demand"),
+        "{drawn:?}"
+    );
+    // t(0.975, 5) = 2.570582 (R: qt(0.975, 5)): six participants, one cell per condition.
+    let t5 = 2.570_582;
+    for (stem, figure) in &figures {
+        let m = analysis
+            .measures
+            .iter()
+            .find(|m| m.measure.replace(':', "-") == *stem)
+            .unwrap();
+        assert_eq!(figure.x_levels, analysis.conditions);
+        for (cell, level) in figure.traces[0].cells.iter().zip(&m.by_condition.levels) {
+            let half = t5 * level.sd.unwrap() / 6f64.sqrt();
+            assert_eq!(cell.mean, level.mean.unwrap());
+            assert!(
+                (cell.upper - cell.mean - half).abs() < 1e-5 * half.max(1.0),
+                "{stem}"
+            );
+            assert!(
+                (cell.mean - cell.lower - half).abs() < 1e-5 * half.max(1.0),
+                "{stem}"
+            );
+        }
+    }
+    let out = tempfile::tempdir().unwrap();
+    analysis.write(out.path()).unwrap();
+    for stem in drawn {
+        let png = std::fs::read(out.path().join(format!("figures/{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}");
+        let svg = std::fs::read_to_string(out.path().join(format!("figures/{stem}.svg"))).unwrap();
+        for c in &analysis.conditions {
+            assert!(svg.contains(c.as_str()), "{stem}: {c}");
+        }
+    }
+}
+
+#[test]
+fn resampled_power_is_near_one_for_a_large_effect_low_without_one_and_repeatable() {
+    let mut a = analyze(&fixture()).unwrap();
+    for (i, p) in a.participants.iter_mut().enumerate() {
+        let noise = [0.3, -0.2, 0.5, -0.4, 0.1, 0.0][i];
+        // The third condition 10 above the others for everyone.
+        p.values[0] = vec![
+            Some(1.0 + noise),
+            Some(1.0 - noise),
+            Some(11.0 + 2.0 * noise),
+        ];
+        // No condition effect: each participant's values are a rotation of 0, 1, 2.
+        p.values[1] = (0..3).map(|j| Some(((i + j) % 3) as f64)).collect();
+        // The same value under every condition: no test can be computed.
+        p.values[2] = vec![Some(i as f64); 3];
+        // Only one participant has a value.
+        p.values[3] = vec![(i == 0).then_some(1.0); 3];
+    }
+    let power = a.resampled_power(400, 0.05, 7);
+    assert!(power[0].unwrap() >= 0.99, "{power:?}");
+    assert!(power[1].unwrap() < 0.3, "{power:?}");
+    assert_eq!(power[2], Some(0.0), "{power:?}");
+    assert_eq!(power[3], None, "{power:?}");
+    assert_eq!(
+        a.resampled_power(400, 0.05, 7),
+        power,
+        "the same seed, the same power"
+    );
+}
