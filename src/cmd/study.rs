@@ -62,7 +62,8 @@ pub struct RunArgs {
     /// [default: sim].
     #[arg(long, value_name = "A", default_value = "sim")]
     pub arm: String,
-    /// A shipped theme's name or a theme file [default: the config file's, or the default].
+    /// Colour theme: default, light, high-contrast, colour-blind, monochrome, or a .toml
+    /// path [default: default, or the config file's `theme`]. `NO_COLOR` forces monochrome.
     #[arg(long, value_name = "NAME|PATH")]
     pub theme: Option<String>,
     /// The log file [default: $XDG_STATE_HOME/amps-lab/amps-lab.log].
@@ -172,13 +173,13 @@ impl RunConsole {
             )
             .into());
         }
-        let config = super::config::UserConfig::load()?;
-        let no_color = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-        let theme = crate::tui::theme::Theme::select(
-            args.theme.as_deref().or(config.theme.as_deref()),
-            no_color,
-        )
-        .map_err(|e| UsageError::new(format!("--theme: {e}")))?;
+        let console = super::args::ConsoleArgs {
+            theme: args.theme.clone(),
+            log: args.log.clone(),
+            ..Default::default()
+        };
+        // The speed is each condition's; the console's options give the theme and the log.
+        let options = console.options(&super::config::UserConfig::load()?, 1.0)?;
         let text = std::fs::read(&args.protocol)?;
         let out = args
             .out
@@ -204,17 +205,12 @@ impl RunConsole {
                 .map_err(|e| e.to_string())
             },
         );
-        let options = crate::tui::ConsoleOptions {
-            log: args.log.clone(),
-            participant: true,
-            ..crate::tui::ConsoleOptions::new(1.0, theme.clone())
-        };
         Ok(RunConsole {
             study: crate::tui::study::StudyConsole::new(
                 protocol,
                 folder,
                 args.seed,
-                theme,
+                options.theme.clone(),
                 make_driver,
             ),
             options,

@@ -20,7 +20,7 @@ use std::path::Path;
 
 /// Two short conditions (one episode of at most 12 steps at 4 steps/s), a task 1 s into each,
 /// one 7-point question.
-const PROTOCOL: &str = r#"
+pub(crate) const PROTOCOL: &str = r#"
 name = "scripted"
 instructions = "Teach two robots to push a cup."
 
@@ -524,4 +524,33 @@ fn a_practice_block_comes_first_is_not_recorded_and_is_not_repeated_on_resume() 
         .key(enter())
         .run_screen(&mut again);
     assert!(s.answer(1).contains("Next: Robot A"), "{}", s.answer(1));
+}
+
+#[test]
+fn in_a_study_only_the_label_keys_are_the_participants_and_ctrl_letters_the_experimenters() {
+    use amps_lab::tui::keys::{Console, EXPERIMENTER_KEYS, Experimenter, Intent, Press, press_for};
+    use strum::IntoEnumIterator as _;
+    for e in Experimenter::iter() {
+        let (c, _, _) = EXPERIMENTER_KEYS.iter().find(|(_, k, _)| *k == e).unwrap();
+        assert_eq!(press_for(ctrl(*c), Console::Study), Press::Experimenter(e));
+        assert!(!matches!(
+            press_for(ctrl(*c), Console::Participant),
+            Press::Experimenter(_)
+        ));
+    }
+    for (k, intent) in [
+        ('+', Intent::LabelGood),
+        ('-', Intent::LabelBad),
+        ('u', Intent::Undo),
+    ] {
+        assert_eq!(press_for(key(k), Console::Study), Press::Intent(intent));
+    }
+    // Attention, pausing, speed, help and quitting are not the participant's in a study.
+    for k in ['a', ' ', 'p', '<', '>', '?', 'q', 'o', 'v', 'x'] {
+        assert_eq!(press_for(key(k), Console::Study), Press::Char(k), "{k:?}");
+    }
+    assert_eq!(
+        press_for(KeyEvent::from(KeyCode::Left), Console::Study),
+        Press::Left
+    );
 }

@@ -610,33 +610,13 @@ fn task_number(pane: &str) -> u32 {
 #[test]
 fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_analyze_reads_it() {
     let dir = tempfile::tempdir().unwrap();
-    // A task at the start of each condition; at 1 step/s the goal is at least 12 s away, far
-    // longer than the answer takes.
-    std::fs::write(
-        dir.path().join("protocol.toml"),
-        r#"
-name = "tmux"
-instructions = "Teach two robots to push a cup."
-[distractor]
-first-s = 0
-every-s = 600
-[[condition]]
-id = "amps"
-algorithm = "amps"
-episodes = 1
-set = ["speed=1", "max-steps=14"]
-[[condition]]
-id = "best-action"
-algorithm = "best-action"
-episodes = 1
-set = ["speed=1", "max-steps=14"]
-[[question]]
-id = "effort"
-text = "How hard was it to teach this robot?"
-points = 7
-"#,
-    )
-    .unwrap();
+    // The scripted study's protocol with a task at the start of each condition; at 1 step/s
+    // the goal is at least 12 s away, far longer than the answer takes.
+    let protocol = crate::study::PROTOCOL
+        .replace("speed=4", "speed=1")
+        .replace("max-steps=12", "max-steps=14")
+        .replace("first-s = 1", "first-s = 0");
+    std::fs::write(dir.path().join("protocol.toml"), protocol).unwrap();
     let Some(t) = Tmux::start(
         "study",
         dir.path(),
@@ -690,7 +670,7 @@ points = 7
     assert!(p.contains("EXIT=0") && p.contains("is complete"), "{p}");
     for (i, p) in panes.iter().enumerate() {
         crate::participant::assert_frame_hides_internals(p, i);
-        for id in ["amps", "best-action", "Best Action"] {
+        for id in ["amps", "similarity"] {
             assert!(!p.contains(id), "{id} in pane {i}:\n{p}");
         }
     }
