@@ -157,10 +157,18 @@ impl ParticipantFolder {
         let mut done = Vec::new();
         let journal = if resume {
             done = read_journal(&journal_path)?;
-            std::fs::OpenOptions::new()
+            let file = std::fs::OpenOptions::new()
                 .append(true)
                 .open(&journal_path)
-                .map_err(io(&journal_path))?
+                .map_err(io(&journal_path))?;
+            // A line a crash cut short was never done: cut it off, so the next line starts
+            // on a line of its own.
+            let text = folder::read(&journal_path)?;
+            let whole = text.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            if whole < text.len() {
+                file.set_len(whole as u64).map_err(io(&journal_path))?;
+            }
+            file
         } else {
             std::fs::create_dir_all(out).map_err(io(out))?;
             std::fs::create_dir(&dir).map_err(io(&dir))?;
@@ -332,7 +340,10 @@ fn read_journal(path: &Path) -> Result<Vec<Entry>, ParticipantError> {
         path: path.into(),
         source: e,
     })?;
-    text.lines()
+    // The last line without its newline is a write a crash cut short: not done.
+    let whole = text.rfind('\n').map_or("", |i| &text[..=i]);
+    whole
+        .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(i, l)| {

@@ -337,6 +337,13 @@ fn skip_and_abort_are_the_experimenters_and_resume_goes_on_at_the_condition_not_
     };
     let interrupted = folder.join(format!("2-{b}.jsonl"));
     assert!(interrupted.exists());
+    // A crash cut the journal's last line short: that line was never done.
+    let mut journal = std::fs::OpenOptions::new()
+        .append(true)
+        .open(folder.join("progress.jsonl"))
+        .unwrap();
+    std::io::Write::write_all(&mut journal, b"{\"done\":\"preference\",\"rank").unwrap();
+    drop(journal);
 
     // Not resuming, the folder is refused; resuming goes on at Robot B, from its start.
     let e = run_console(&protocol, &out, "P02", &[])
