@@ -8,6 +8,7 @@ use crate::human::HumanModel;
 use crate::study::simulate::{SimulateOptions, default_teacher};
 use crate::study::{Protocol, neutral_name, participant_id};
 use crate::teacher::Teacher;
+use anyhow::Context as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -20,6 +21,11 @@ pub struct StudyArgs {
 
 #[derive(Debug, clap::Subcommand)]
 pub enum StudyCommand {
+    /// Take one participant through the protocol in the participant view: instructions,
+    /// practice, each condition under its neutral name with the distractor, the
+    /// questionnaires, a ranking; their folder is what `study analyze` reads.
+    #[cfg(feature = "tui")]
+    Run(RunArgs),
     /// The counterbalanced order of conditions for each participant, for the experimenter's
     /// sheet (participants see only the neutral names).
     Plan(PlanArgs),
@@ -30,6 +36,39 @@ pub enum StudyCommand {
     /// subjects (RM-ANOVA with Greenhouse–Geisser, Friedman, pairwise t and Wilcoxon with
     /// Holm), with the order effect beside them; CSV and JSON into DIR/analysis.
     Analyze(AnalyzeArgs),
+}
+
+#[cfg(feature = "tui")]
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The protocol file (TOML).
+    pub protocol: PathBuf,
+    /// The participant's pseudonym, P01, P02, … (its number picks their order of
+    /// conditions). Never a name.
+    #[arg(long, value_name = "ID")]
+    pub participant: String,
+    /// Go on with a participant whose folder is not complete, at the first condition not
+    /// finished (one interrupted mid-way starts again).
+    #[arg(long)]
+    pub resume: bool,
+    /// The study's folder, one subfolder per participant [default: study-NAME].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The study's seed: participant p's conditions draw from it and p (as in `simulate`).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// `sim` (the simulated Gen3), `none`, or `kortex://[USER@]HOST[:PORT]` for a real Gen3
+    /// (its password from KORTEX_PASSWORD: the participant's screen asks for none)
+    /// [default: sim].
+    #[arg(long, value_name = "A", default_value = "sim")]
+    pub arm: String,
+    /// Colour theme: default, light, high-contrast, colour-blind, monochrome, or a .toml
+    /// path [default: default, or the config file's `theme`]. `NO_COLOR` forces monochrome.
+    #[arg(long, value_name = "NAME|PATH")]
+    pub theme: Option<String>,
+    /// The log file [default: $XDG_STATE_HOME/amps-lab/amps-lab.log].
+    #[arg(long, value_name = "PATH")]
+    pub log: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -79,9 +118,132 @@ const MAX_PARTICIPANTS: i64 = 10_000;
 
 pub fn run(args: StudyArgs) -> anyhow::Result<()> {
     match args.command {
+        #[cfg(feature = "tui")]
+        StudyCommand::Run(a) => RunConsole::new(&a, || {
+            super::require_terminal(
+                "study run",
+                "a participant needs the console; `study simulate` runs a study headless",
+            )
+        })?
+        .run(),
         StudyCommand::Plan(a) => plan(&a),
         StudyCommand::Simulate(a) => simulate(&a),
-        StudyCommand::Analyze(a) => analyze(&a.dir, a.out.as_deref()),
+        StudyCommand::Analyze(a) => analyze(&a.dir, a.out.as_deref()).map(drop),
+    }
+}
+
+/// `study run`, resolved before the terminal is taken: the protocol checked, the folder
+/// opened (or refused), the arm named.
+#[cfg(feature = "tui")]
+#[derive(Debug)]
+pub struct RunConsole {
+    pub study: crate::tui::study::StudyConsole,
+    pub options: crate::tui::ConsoleOptions,
+}
+
+#[cfg(feature = "tui")]
+impl RunConsole {
+    /// Everything checked, then `ready` (whether there is a terminal), then the folder made.
+    pub fn new(
+        args: &RunArgs,
+        ready: impl FnOnce() -> anyhow::Result<()>,
+    ) -> anyhow::Result<RunConsole> {
+        use crate::live::{ArmSpec, LiveOptions, Recording};
+        use crate::study::participant::ParticipantFolder;
+        let usage = |e: &dyn std::fmt::Display| UsageError::new(e.to_string());
+        let protocol = Protocol::read(&args.protocol).map_err(|e| usage(&e))?;
+        for c in protocol
+            .conditions
+            .iter()
+            .chain(protocol.practice().as_ref())
+        {
+            crate::study::simulate::condition_config(c, 0, 0).map_err(|e| usage(&e))?;
+        }
+        let arm: ArmSpec = args.arm.parse().map_err(|e| {
+            UsageError::new(format!(
+                "--arm {}: {e} (expected sim, none, or kortex://[USER@]HOST[:PORT])",
+                args.arm
+            ))
+        })?;
+        if matches!(arm, ArmSpec::Kortex(_))
+            && crate::kortex::address::password_from_env().is_none()
+        {
+            return Err(UsageError::new(
+                "a study on a real Gen3 takes its password from KORTEX_PASSWORD: the participant's screen asks for none",
+            )
+            .into());
+        }
+        let console = super::args::ConsoleArgs {
+            theme: args.theme.clone(),
+            log: args.log.clone(),
+            ..Default::default()
+        };
+        // The speed is each condition's; the console's options give the theme and the log.
+        let options = console.options(&super::config::UserConfig::load()?, 1.0)?;
+        let text = std::fs::read(&args.protocol)?;
+        let out = args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("study-{}", protocol.name)));
+        ParticipantFolder::check(&text, &out, &args.participant, args.resume)
+            .map_err(|e| usage(&e))?;
+        ready()?;
+        let folder =
+            ParticipantFolder::open(&protocol, &text, &out, &args.participant, args.resume)?;
+        let make_driver = Box::new(
+            move |config: crate::session::SessionConfig, file: Option<&std::path::Path>| {
+                let live = LiveOptions {
+                    arm: arm.clone(),
+                    cell_length: crate::arm::calibration::DEFAULT_CELL_LENGTH,
+                    calibrate_here: false,
+                    sim_faults: crate::arm::sim::FaultRates::default(),
+                    recording: file.map_or(Recording::Off, |f| Recording::File(f.to_owned())),
+                };
+                crate::live::build_driver(crate::live::Mode::Teach, config, &live, |_| {
+                    Err(std::io::Error::other("KORTEX_PASSWORD is not set"))
+                })
+                .map_err(|e| e.to_string())
+            },
+        );
+        Ok(RunConsole {
+            study: crate::tui::study::StudyConsole::new(
+                protocol,
+                folder,
+                args.seed,
+                options.theme.clone(),
+                make_driver,
+            ),
+            options,
+        })
+    }
+
+    /// Run the participant's study on the terminal, then say how it ended.
+    pub fn run(self) -> anyhow::Result<()> {
+        use crate::tui::study::Ended;
+        let dir = self.study.folder().dir().to_owned();
+        let (ended, result) = crate::tui::run_study(self.study, &self.options);
+        let mut err = std::io::stderr();
+        match ended {
+            Ended::Complete(dir) => {
+                let _ = writeln!(
+                    err,
+                    "{} is complete; `amps-lab study analyze {}` reads the study",
+                    dir.display(),
+                    dir.parent()
+                        .map_or_else(String::new, |p| p.display().to_string())
+                );
+                result?;
+                Ok(())
+            }
+            Ended::Stopped(at) => {
+                result?;
+                anyhow::bail!(
+                    "the study of {} stopped at {at}; run the same command with --resume to go on",
+                    dir.display()
+                )
+            }
+            Ended::Failed(why) => anyhow::bail!("the study of {} failed: {why}", dir.display()),
+        }
     }
 }
 
@@ -140,10 +302,55 @@ fn simulate(args: &SimulateArgs) -> anyhow::Result<()> {
         Teacher::SimulatedHuman(teacher)
     )?;
     drop(stdout);
-    analyze(&out, None)
+    let analysis = analyze(&out, None)?;
+    power(&analysis, &out.join("analysis"), args.seed)
 }
 
-fn analyze(dir: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+/// Resamples per measure for the power a simulated study prints.
+const POWER_DRAWS: u32 = 1000;
+
+/// The power of a study of this many participants, per measure, by resampling the simulated
+/// ones (StudyAnalysis::resampled_power); printed and written as `power.csv`.
+fn power(
+    analysis: &crate::study::analyze::StudyAnalysis,
+    out: &std::path::Path,
+    seed: u64,
+) -> anyhow::Result<()> {
+    let power = analysis.resampled_power(POWER_DRAWS, 0.05, seed);
+    let n = analysis.participants.len();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["measure", "participants", "resamples", "alpha", "power"])?;
+    let mut line = Vec::new();
+    for (m, p) in analysis.measures.iter().zip(&power) {
+        let shown = p.map_or_else(|| "-".to_owned(), |p| format!("{p:.2}"));
+        let cell = p.map_or_else(String::new, |p| p.to_string());
+        w.write_record([
+            m.measure.as_str(),
+            &n.to_string(),
+            &POWER_DRAWS.to_string(),
+            "0.05",
+            &cell,
+        ])?;
+        if p.is_some() {
+            line.push(format!("{} {shown}", m.measure));
+        }
+    }
+    let path = out.join("power.csv");
+    std::fs::write(&path, w.into_inner()?)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    writeln!(
+        std::io::stdout().lock(),
+        "power with {n} participants (share of {POWER_DRAWS} resamples of them whose RM-ANOVA p < .05): {}; {}",
+        line.join(", "),
+        path.display()
+    )?;
+    Ok(())
+}
+
+fn analyze(
+    dir: &std::path::Path,
+    out: Option<&std::path::Path>,
+) -> anyhow::Result<crate::study::analyze::StudyAnalysis> {
     let analysis = crate::study::analyze::analyze(dir)?;
     let out = out.map_or_else(|| dir.join("analysis"), std::path::Path::to_path_buf);
     let written = analysis.write(&out)?;
@@ -193,14 +400,14 @@ fn analyze(dir: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Resu
     writeln!(
         stdout,
         "RM-ANOVA p is Greenhouse–Geisser corrected; order p is the RM-ANOVA across positions. \
-         Tables: {}",
+         Tables and figures: {}",
         written
             .iter()
             .map(|w| w.display().to_string())
             .collect::<Vec<_>>()
             .join(", ")
     )?;
-    Ok(())
+    Ok(analysis)
 }
 
 fn plan(args: &PlanArgs) -> anyhow::Result<()> {

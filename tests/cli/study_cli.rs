@@ -72,6 +72,9 @@ fn a_simulated_study_is_the_same_on_any_number_of_threads_and_is_analysed() {
         "analysis/analysis.json",
         "analysis/tests.csv",
         "analysis/pairs.csv",
+        "analysis/power.csv",
+        "analysis/figures/score.svg",
+        "analysis/figures/score.png",
     ] {
         assert!(
             names.contains(&expected),
@@ -84,6 +87,14 @@ fn a_simulated_study_is_the_same_on_any_number_of_threads_and_is_analysed() {
         "{text}"
     );
     assert!(text.lines().any(|l| l.starts_with("score")), "{text}");
+    let power = text
+        .lines()
+        .find(|l| l.starts_with("power with 6 participants (share of 1000 resamples"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        power.contains("score 0.") || power.contains("score 1.00"),
+        "{power}"
+    );
     // The copy is the protocol, byte for byte; P02 met the conditions in the square's order.
     assert_eq!(
         std::fs::read(one.join("P01/protocol.toml")).unwrap(),
@@ -154,4 +165,35 @@ fn simulate_never_overwrites_a_participant_and_names_its_mistakes() {
     let analyze = ["study", "analyze"].map(std::ffi::OsStr::new);
     let err = failure(&[&analyze[..], &[dir.path().as_os_str()]].concat(), 1);
     assert!(err.contains("holds no participant's folder"), "{err}");
+}
+
+#[test]
+fn study_run_without_a_terminal_says_so_and_makes_no_folder_and_names_a_bad_pseudonym_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("study");
+    let run = |id: &str| {
+        amps()
+            .args([
+                "study",
+                "run",
+                PROTOCOL,
+                "--participant",
+                id,
+                "--arm",
+                "none",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = run("P01");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("study run needs a terminal"), "{stderr}");
+    assert!(!out.join("P01").exists(), "nothing made without a terminal");
+    let o = run("Alice");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("\"Alice\" is not a pseudonym"), "{stderr}");
 }
