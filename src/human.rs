@@ -7,7 +7,7 @@
 
 use crate::label::LabelValue;
 use crate::rng::StreamRng;
-use crate::timing::{CreditRule, TimedStep, Timeline};
+use crate::timing::{CreditRule, TimedStep, Timeline, rounded_ms};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -256,9 +256,18 @@ impl SimulatedHuman {
             LabelValue::Good
         };
         let delay = (self.mu + self.sigma * standard_normal(&mut self.rng)).exp();
-        let at = step.start + delay.round() as u64;
-        let place = self.presses.partition_point(|q| q.at <= at);
-        self.presses.insert(place, Press { at, value });
+        let press = Press {
+            at: step.start + rounded_ms(delay),
+            value,
+        };
+        // Mostly after every press to come: in press order either way.
+        match self.presses.back() {
+            Some(last) if last.at > press.at => {
+                let place = self.presses.partition_point(|q| q.at <= press.at);
+                self.presses.insert(place, press);
+            }
+            _ => self.presses.push_back(press),
+        }
     }
 }
 

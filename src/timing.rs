@@ -65,6 +65,19 @@ pub fn duration_text(ms: u64) -> String {
     }
 }
 
+/// `x.round() as u64`, the same for every `x`, by integer conversions: below 2^52 the whole
+/// part and the fraction are exact, and on the baseline x86-64 target `f64::round` is a
+/// library call, which was a large share of a virtual-time step (`teacher-step` bench).
+#[inline]
+pub fn rounded_ms(x: f64) -> u64 {
+    if (0.0..4_503_599_627_370_496.0).contains(&x) {
+        let whole = x as i64;
+        (whole + i64::from(x - whole as f64 >= 0.5)) as u64
+    } else {
+        x.round() as u64
+    }
+}
+
 /// The longest delay a credit window may allow, ms: a minute is far beyond any reaction.
 pub const MAX_DELAY_MS: u64 = 60_000;
 
@@ -248,6 +261,40 @@ mod tests {
             t.push(step(i as u64, s));
         }
         t
+    }
+
+    #[test]
+    fn rounded_ms_is_rounding_half_away_from_zero_everywhere() {
+        let edges = [
+            0.0,
+            -0.0,
+            0.5,
+            0.49999999999999994,
+            1.5,
+            2.5,
+            -0.5,
+            -0.7,
+            -3.5,
+            1e-300,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9_007_199_254_740_993.0,
+            9.3e18,
+            1.9e19,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        // And a spread of magnitudes and fractions, as step times and delays have.
+        let spread = (0..20_000u32).map(|i| {
+            let i = f64::from(i);
+            (i * 0.37).exp2().min(1e20) * (1.0 + (i * 0.618).fract())
+        });
+        let halves = (0..2_000u32).map(|i| f64::from(i) + 0.5);
+        for x in edges.into_iter().chain(spread).chain(halves) {
+            assert_eq!(rounded_ms(x), x.round() as u64, "{x:e}");
+        }
     }
 
     const WINDOW: CreditRule = CreditRule::DelayWindow {

@@ -22,13 +22,13 @@ use crate::rng::{Stream, StreamRng};
 use crate::task::{Action, Cell, Grid};
 use crate::teacher::oracle_verdict;
 use crate::teacher::{LabelSource, Labels, StepView, Teacher};
-use crate::timing::TimedStep;
+use crate::timing::{TimedStep, rounded_ms};
 
 use std::sync::Arc;
 
 /// When step `index` starts in virtual time, ms.
 fn virtual_ms(index: u64, step_ms: f64) -> u64 {
-    (index as f64 * step_ms).round() as u64
+    rounded_ms(index as f64 * step_ms)
 }
 
 /// Who carries out the simulated human's presses.
