@@ -172,11 +172,14 @@ fn teacher_fitting(c: &mut Criterion) {
     let mut d = Driver::new(Session::new(config).unwrap(), None, None);
     d.set_virtual_pace(1.0);
     while d.session().steps_taken() < 1_000_000 {
+        // A tick's step, then the presses it applied: the order of a recording's lines.
         let report = d.tick(Duration::ZERO, 1);
+        if report.steps == 1 {
+            observer.step(d.last_outcome().unwrap());
+        }
         for a in &report.applied {
             observer.input(&a.applied);
         }
-        observer.step(d.last_outcome().unwrap());
     }
     let mut g = c.benchmark_group("teacher-fit");
     g.sample_size(10);

@@ -14,7 +14,8 @@
 //!   [`MAX_CANDIDATES`] back): a press is a mixture over which candidate it judged, each
 //!   weighted by the log-normal density of its delay from that step's onset and by whether the
 //!   press agrees with the oracle's verdict on that step (`correctness`, or `1 − correctness`).
-//!   Fitted by EM from the rule's reading (the credited step) as the start;
+//!   Fitted by EM (accelerated by SQUAREM) from the rule's reading (the credited step) as the
+//!   start;
 //! - **lapses**: the mean spells of watching and of looking away, from the attention of each
 //!   step (whether its decision was made while watching) at its onset. Attention is seen only
 //!   at onsets, so a glance away between two onsets leaves no trace and spells read off the
@@ -37,6 +38,7 @@ use crate::rng::{Stream, StreamRng};
 use crate::session::{Applied, Input, StepOutcome};
 use crate::task::Grid;
 use crate::teacher::{LabelSource, oracle_verdict};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// How far back from a press a step can be the one it judged: far beyond any reaction.
@@ -254,12 +256,10 @@ impl Observer {
         let (watched, labels) = self.episodes.iter().fold((0u64, 0u64), |(w, l), e| {
             (w + u64::from(e.0), l + u64::from(e.1))
         });
-        let label_rate = estimate(&self.episodes, &mut rng, |sample| {
-            let (w, l) = sample.fold((0.0, 0.0), |(w, l), e| {
-                (w + f64::from(e.0), l + f64::from(e.1))
-            });
-            l / w.max(1.0)
-        });
+        let label_rate = interval(
+            label_rate(self.episodes.iter()),
+            (0..RESAMPLES).map(|_| label_rate(resample(&self.episodes, &mut rng))),
+        );
         let credited: Vec<&Press> = self
             .presses
             .iter()
@@ -272,20 +272,9 @@ impl Observer {
             / credited.len().max(1) as f64;
         let (params, iterations) = em(&self.candidates, &placed);
         let shares = shares(&self.candidates, &placed, params);
-        let from_shares = |sample: &mut dyn Iterator<Item = &[f64; 3]>| {
-            let (mut n, mut s) = (0.0, [0.0; 3]);
-            for x in sample {
-                n += 1.0;
-                (0..3).for_each(|i| s[i] += x[i]);
-            }
-            let mu = s[0] / n;
-            let var = (s[1] / n - mu * mu).max(0.0);
-            let mean = (mu + var / 2.0).exp();
-            [mean, mean * var.exp_m1().sqrt(), s[2] / n]
-        };
-        let values = from_shares(&mut shares.iter());
+        let values = delay_and_correctness(shares.iter());
         let replicates: Vec<[f64; 3]> = (0..RESAMPLES)
-            .map(|_| from_shares(&mut resample(&shares, &mut rng)))
+            .map(|_| delay_and_correctness(resample(&shares, &mut rng)))
             .collect();
         let with_interval = |i: usize| interval(values[i], replicates.iter().map(|r| r[i]));
         let changes: Vec<(f64, Counts)> = self
@@ -335,7 +324,12 @@ struct Params {
 }
 
 /// EM for the mixture over candidates, from the credited steps' delays and agreement (the
-/// rule's reading; the latest candidate where the rule credited none of them).
+/// rule's reading; the latest candidate where the rule credited none of them), accelerated by
+/// squared extrapolation (SQUAREM, Varadhan & Roland 2008: two EM steps give a direction and a
+/// step length, the extrapolated point is taken only where it is valid and no less likely than
+/// the start, and one more EM step from it keeps the iteration stable). Plain EM needed hundreds
+/// of steps on a million recorded steps; the fixed point is the same. The count returned is of
+/// EM steps.
 fn em(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
     let n = presses.len() as f64;
     let (mut s1, mut s2, mut agree) = (0.0, 0.0, 0.0);
@@ -351,42 +345,116 @@ fn em(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
         var: (s2 / n - mu * mu).max(1e-6),
         correctness: (agree / n).clamp(0.01, 0.99),
     };
-    for iteration in 1..=MAX_ITERATIONS {
-        let (mut s1, mut s2, mut agree) = (0.0, 0.0, 0.0);
-        for_each_share(candidates, presses, params, |c, share| {
-            s1 += share * c.log_delay;
-            s2 += share * c.log_delay * c.log_delay;
-            if c.agrees {
-                agree += share;
-            }
-        });
-        let mu = s1 / n;
-        let next = Params {
-            mu,
-            var: (s2 / n - mu * mu).max(1e-12),
-            correctness: agree / n,
+    let steps = std::cell::Cell::new(0);
+    let step = |p: Params| {
+        steps.set(steps.get() + 1);
+        em_step(candidates, presses, p)
+    };
+    while steps.get() < MAX_ITERATIONS {
+        let (first, likelihood) = step(params);
+        let (second, _) = step(first);
+        let r = first.minus(params);
+        let v = second.minus(first).minus(r);
+        let alpha = -(r.norm() / v.norm()).max(1.0);
+        let jump = params.plus(r.scaled(-2.0 * alpha)).plus(v.scaled(alpha * alpha));
+        let next = match jump.valid().then(|| step(jump)) {
+            Some((next, at_jump)) if at_jump >= likelihood => next,
+            // Not better than where it started: the two plain steps.
+            _ => second,
         };
-        let moved = (next.mu - params.mu)
-            .abs()
-            .max((next.var - params.var).abs())
-            .max((next.correctness - params.correctness).abs());
+        let moved = next.minus(params).largest();
         params = next;
-        if moved < TOLERANCE {
-            return (params, iteration);
+        if moved < TOLERANCE || !moved.is_finite() {
+            break;
         }
     }
-    (params, MAX_ITERATIONS)
+    (params, steps.get().min(MAX_ITERATIONS))
 }
 
-/// Each candidate's share of its press (its posterior probability of being the step judged).
+impl Params {
+    fn minus(self, o: Params) -> Params {
+        Params {
+            mu: self.mu - o.mu,
+            var: self.var - o.var,
+            correctness: self.correctness - o.correctness,
+        }
+    }
+    fn plus(self, o: Params) -> Params {
+        Params {
+            mu: self.mu + o.mu,
+            var: self.var + o.var,
+            correctness: self.correctness + o.correctness,
+        }
+    }
+    fn scaled(self, k: f64) -> Params {
+        Params {
+            mu: self.mu * k,
+            var: self.var * k,
+            correctness: self.correctness * k,
+        }
+    }
+    fn norm(self) -> f64 {
+        (self.mu * self.mu + self.var * self.var + self.correctness * self.correctness).sqrt()
+    }
+    fn largest(self) -> f64 {
+        self.mu
+            .abs()
+            .max(self.var.abs())
+            .max(self.correctness.abs())
+    }
+    /// A point the likelihood is defined at.
+    fn valid(self) -> bool {
+        self.mu.is_finite() && self.var > 0.0 && 0.0 < self.correctness && self.correctness < 1.0
+    }
+}
+
+/// Presses per piece of an E-step's work: fixed, so that the sums (added piece by piece in
+/// order) are the same on any number of threads.
+const PRESSES_PER_PIECE: usize = 4096;
+
+/// One EM step from `p`: the parameters that maximise the expected log-likelihood under each
+/// candidate's share at `p`, and the log-likelihood at `p` (up to a constant). The presses in
+/// pieces, in parallel.
+fn em_step(candidates: &[Candidate], presses: &[Press], p: Params) -> (Params, f64) {
+    let n = presses.len() as f64;
+    let pieces: Vec<[f64; 4]> = presses
+        .par_chunks(PRESSES_PER_PIECE)
+        .map(|piece| {
+            let mut sums = [0.0; 4];
+            sums[3] = for_each_share(candidates, piece, p, |c, share| {
+                sums[0] += share * c.log_delay;
+                sums[1] += share * c.log_delay * c.log_delay;
+                if c.agrees {
+                    sums[2] += share;
+                }
+            });
+            sums
+        })
+        .collect();
+    let [s1, s2, agree, likelihood] = pieces.iter().fold([0.0; 4], |mut total, piece| {
+        (0..4).for_each(|i| total[i] += piece[i]);
+        total
+    });
+    let mu = s1 / n;
+    let next = Params {
+        mu,
+        var: (s2 / n - mu * mu).max(1e-12),
+        correctness: agree / n,
+    };
+    (next, likelihood - n / 2.0 * p.var.ln())
+}
+
+/// Each candidate's share of its press (its posterior probability of being the step judged);
+/// returns the log-likelihood of the presses at `p` without the density's `−½·ln var` per press.
 fn for_each_share(
     candidates: &[Candidate],
     presses: &[Press],
     p: Params,
     mut f: impl FnMut(Candidate, f64),
-) {
+) -> f64 {
     let mut weights = [0.0; MAX_CANDIDATES];
     let (right, wrong) = (p.correctness.ln(), (1.0 - p.correctness).ln());
+    let mut likelihood = 0.0;
     for press in presses {
         let cs = &candidates[press.from as usize..press.to as usize];
         // Log-densities: the log-normal's (its 1/d included) and the agreement's.
@@ -401,10 +469,12 @@ fn for_each_share(
             *w = (*w - top).exp();
             total += *w;
         }
+        likelihood += top + total.ln();
         for (w, c) in weights.iter().zip(cs) {
             f(*c, w / total);
         }
     }
+    likelihood
 }
 
 /// Each press's expected log delay, squared log delay and agreement at the fitted values.
@@ -444,17 +514,26 @@ fn interval(value: f64, replicates: impl Iterator<Item = f64>) -> Estimate {
     }
 }
 
-/// A ratio's estimate over episodes, resampled by episode.
-fn estimate(
-    episodes: &[(u32, u32)],
-    rng: &mut StreamRng,
-    ratio: impl Fn(&mut dyn Iterator<Item = &(u32, u32)>) -> f64,
-) -> Estimate {
-    let value = ratio(&mut episodes.iter());
-    let replicates: Vec<f64> = (0..RESAMPLES)
-        .map(|_| ratio(&mut resample(episodes, rng)))
-        .collect();
-    interval(value, replicates.into_iter())
+/// Verdict labels per watched step over `episodes` (watched steps, labels).
+fn label_rate<'a>(episodes: impl Iterator<Item = &'a (u32, u32)>) -> f64 {
+    let (w, l) = episodes.fold((0.0, 0.0), |(w, l), e| {
+        (w + f64::from(e.0), l + f64::from(e.1))
+    });
+    l / w.max(1.0)
+}
+
+/// The delay's mean and standard deviation and the correctness from presses' expected log
+/// delay, squared log delay and agreement ([`shares`]).
+fn delay_and_correctness<'a>(presses: impl Iterator<Item = &'a [f64; 3]>) -> [f64; 3] {
+    let (mut n, mut s) = (0.0, [0.0; 3]);
+    for x in presses {
+        n += 1.0;
+        (0..3).for_each(|i| s[i] += x[i]);
+    }
+    let mu = s[0] / n;
+    let var = (s[1] / n - mu * mu).max(0.0);
+    let mean = (mu + var / 2.0).exp();
+    [mean, mean * var.exp_m1().sqrt(), s[2] / n]
 }
 
 impl TeacherFit {
