@@ -2,14 +2,17 @@
 //! simulated human with known parameters (its presses recorded as a person's) recover them.
 
 use super::simulated_human::record;
+use amps_lab::driver::{Driver, Phase};
 use amps_lab::human::{DelayModel, HumanModel, Lapses};
 use amps_lab::learner::Algorithm;
 use amps_lab::profile::Profile;
-use amps_lab::session::SessionConfig;
+use amps_lab::session::{Session, SessionConfig};
+use amps_lab::task::Grid;
 use amps_lab::teacher::Teacher;
-use amps_lab::teacher_fit::{Estimate, FitError, TeacherFit, fit_files};
+use amps_lab::teacher_fit::{Estimate, FitError, Observer, TeacherFit, fit_files};
 use amps_lab::timing::CreditRule;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::time::Duration;
 
 /// Not the defaults, so that a fit that returned them would fail.
 const KNOWN: HumanModel = HumanModel {
@@ -25,24 +28,56 @@ const KNOWN: HumanModel = HumanModel {
     },
 };
 
-/// `sessions` sessions of `episodes` episodes by the simulated human at one step per second,
-/// under a window that a 900 ms delay often falls outside of.
-fn recorded(dir: &Path, sessions: u64, episodes: u32) -> Vec<PathBuf> {
-    (0..sessions)
+/// A session of `episodes` episodes by the simulated human at one step per second, under a
+/// window that a 900 ms delay often falls outside of.
+fn known(seed: u64, episodes: u32) -> SessionConfig {
+    let mut c = SessionConfig::new(Profile::paper(), Algorithm::Amps);
+    c.profile.teacher = Teacher::SimulatedHuman(KNOWN);
+    c.profile.credit = CreditRule::DelayWindow {
+        min_ms: 200,
+        max_ms: 1000,
+    };
+    c.episodes = episodes;
+    c.seed = seed;
+    c
+}
+
+/// The session `c` read into `observer` as `teacher-fit` reads its recording, but from the
+/// driver that would record it (`--arm none`, virtual time at the config's speed): each tick's
+/// step, then the inputs it applied (the presses of the steps before), the order of the
+/// file's lines. No file is written and read
+/// back, which was most of the round trip's time in a debug build;
+/// `a_file_is_fitted_as_its_session_observed_in_memory` holds the two readings equal.
+fn observe(observer: &mut Observer, c: SessionConfig) {
+    observer.begin(Grid::new(c.grid).unwrap().with_wall_bumps(c.profile.wall_bumps));
+    let speed = c.speed;
+    let mut d = Driver::new(Session::new(c).unwrap(), None, None);
+    d.set_virtual_pace(speed);
+    while d.phase() != &Phase::Finished {
+        let report = d.tick(Duration::ZERO, 1);
+        if report.steps == 1 {
+            observer.step(d.last_outcome().unwrap());
+        }
+        for a in &report.applied {
+            observer.input(&a.applied);
+        }
+    }
+    observer.end();
+}
+
+#[test]
+fn a_file_is_fitted_as_its_session_observed_in_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let files: Vec<PathBuf> = (0..2)
         .map(|seed| {
-            let mut c = SessionConfig::new(Profile::paper(), Algorithm::Amps);
-            c.profile.teacher = Teacher::SimulatedHuman(KNOWN);
-            c.profile.credit = CreditRule::DelayWindow {
-                min_ms: 200,
-                max_ms: 1000,
-            };
-            c.episodes = episodes;
-            c.seed = seed;
-            let file = dir.join(format!("{seed}.jsonl"));
-            record(c, &file);
+            let file = dir.path().join(format!("{seed}.jsonl"));
+            record(known(seed, 12), &file);
             file
         })
-        .collect()
+        .collect();
+    let mut observer = Observer::new();
+    (0..2).for_each(|seed| observe(&mut observer, known(seed, 12)));
+    assert_eq!(observer.fit().unwrap(), fit_files(&files).unwrap());
 }
 
 fn near(e: Estimate, truth: f64, within: f64, what: &str) {
@@ -54,13 +89,12 @@ fn near(e: Estimate, truth: f64, within: f64, what: &str) {
     assert!(e.low <= e.value && e.value <= e.high, "{what}: {e:?}");
 }
 
-/// The acceptance at its full size: 20 sessions of 50 episodes (about 20 000 steps;
-/// a few seconds in a debug build).
+/// The acceptance at its full size: 20 sessions of 50 episodes (about 20 000 steps).
 #[test]
 fn twenty_sessions_by_a_known_human_give_its_parameters_back() {
-    let dir = tempfile::tempdir().unwrap();
-    let files = recorded(dir.path(), 20, 50);
-    let fit: TeacherFit = fit_files(&files).unwrap();
+    let mut observer = Observer::new();
+    (0..20).for_each(|seed| observe(&mut observer, known(seed, 50)));
+    let fit: TeacherFit = observer.clone().fit().unwrap();
     near(fit.correctness, KNOWN.correctness, 0.05, "correctness");
     near(fit.label_rate, KNOWN.label_rate, 0.05, "label rate");
     near(fit.delay_mean, KNOWN.delay_ms.mean, 100.0, "mean delay");
@@ -85,7 +119,7 @@ fn twenty_sessions_by_a_known_human_give_its_parameters_back() {
     let text = fit.teacher_toml();
     let teacher: Teacher = toml::from_str(&text).unwrap();
     assert_eq!(teacher, Teacher::SimulatedHuman(fit.model()));
-    assert_eq!(fit_files(&files).unwrap().teacher_toml(), text);
+    assert_eq!(observer.fit().unwrap().teacher_toml(), text);
 }
 
 #[test]
