@@ -8,6 +8,8 @@
 use super::moments::unit_scaled;
 use crate::rng::{Stream, StreamRng};
 use serde::Serialize;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use statrs::distribution::{ContinuousCDF, Normal};
 
 /// How many resamples, from which seed.
@@ -64,24 +66,59 @@ impl Resamples {
     /// The mean of each resample of `values` (of the size these were drawn for), summed on
     /// values scaled by a power of two so that no sum overflows.
     pub fn means(&self, values: &[f64]) -> Vec<f64> {
-        debug_assert_eq!(values.len(), self.size as usize);
-        let (values, exponent) = unit_scaled(values);
-        let mean = |sum: f64| libm::ldexp(sum / f64::from(self.size), exponent);
+        self.means_of_each(std::slice::from_ref(&values))
+            .pop()
+            .expect("one sample")
+    }
+
+    /// [`Resamples::means`] of each of `samples`, reading the table once for all of them (it
+    /// is larger than a cache: a family of pairs reads it once per block of pairs, not per
+    /// pair). Each mean is summed in the same order as alone, so it is the same number.
+    pub fn means_of_each(&self, samples: &[&[f64]]) -> Vec<Vec<f64>> {
+        let scaled: Vec<(Vec<f64>, i32)> = samples
+            .iter()
+            .map(|values| {
+                debug_assert_eq!(values.len(), self.size as usize);
+                unit_scaled(values)
+            })
+            .collect();
+        let mean = |sum: f64, exponent: i32| libm::ldexp(sum / f64::from(self.size), exponent);
+        let mut out = vec![Vec::with_capacity(self.spec.resamples); samples.len()];
         match &self.table {
-            Some(table) => table
-                .chunks_exact(self.size as usize)
-                .map(|draws| mean(draws.iter().map(|&i| values[i as usize]).sum()))
-                .collect(),
+            Some(table) => {
+                // Unit by unit, the samples' values side by side: a draw adds one row to every
+                // sample's sum, each sum still taken in draw order from −0.0 as `Iterator::sum`
+                // takes it.
+                let k = samples.len();
+                let mut rows = vec![0.0; self.size as usize * k];
+                for (s, (values, _)) in scaled.iter().enumerate() {
+                    for (u, &v) in values.iter().enumerate() {
+                        rows[u * k + s] = v;
+                    }
+                }
+                let mut sums = vec![0.0; k];
+                for draws in table.chunks_exact(self.size as usize) {
+                    sums.fill(-0.0);
+                    for &i in draws {
+                        let row = &rows[i as usize * k..][..k];
+                        sums.iter_mut().zip(row).for_each(|(sum, v)| *sum += v);
+                    }
+                    for ((sum, means), (_, exponent)) in sums.iter().zip(&mut out).zip(&scaled) {
+                        means.push(mean(*sum, *exponent));
+                    }
+                }
+            }
             None => {
-                let mut rng = StreamRng::new(self.spec.seed, 0, Stream::Bootstrap);
-                (0..self.spec.resamples)
-                    .map(|_| {
+                for ((values, exponent), means) in scaled.iter().zip(&mut out) {
+                    let mut rng = StreamRng::new(self.spec.seed, 0, Stream::Bootstrap);
+                    means.extend((0..self.spec.resamples).map(|_| {
                         let sum = (0..self.size).map(|_| values[rng.below(self.size) as usize]);
-                        mean(sum.sum())
-                    })
-                    .collect()
+                        mean(sum.sum(), *exponent)
+                    }));
+                }
             }
         }
+        out
     }
 }
 
@@ -133,14 +170,77 @@ pub(super) fn bca_interval(
 
 /// The `p` quantile of `values` by linear interpolation between order statistics at position
 /// `p·(B − 1)` (NumPy's and SciPy's default). The two order statistics are selected, not
-/// sorted for (linear time: a family of pairs takes two quantiles of each pair's resamples).
+/// sorted for (linear time: a family of pairs takes two quantiles of each pair's resamples):
+/// near either end (BCa's 2.5% and 97.5% levels) by keeping the few extreme values in a heap,
+/// elsewhere by quickselect. Both find the same values (order statistics under `total_cmp`).
 fn quantile(values: &mut [f64], p: f64) -> f64 {
     let position = p * (values.len() - 1) as f64;
     let i = (position.floor() as usize).min(values.len() - 1);
-    let (_, &mut at_i, above) = values.select_nth_unstable_by(i, f64::total_cmp);
-    let at_j = above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i);
+    let (at_i, at_j) = if i + 2 <= values.len() / TAIL_SHARE {
+        let [at_j, at_i] = tail_order_statistics(values.iter().copied().map(Total), i);
+        (at_i.0, at_j.0)
+    } else if values.len() - i <= values.len() / TAIL_SHARE {
+        // The i-th smallest is the (n − 1 − i)-th largest, the one after it the one before.
+        let largest = values.iter().copied().map(|v| Reverse(Total(v)));
+        match values.len() - 1 - i {
+            0 => {
+                let [_, top] = tail_order_statistics(largest, 0);
+                (top.0.0, top.0.0)
+            }
+            from_top => {
+                let [at_i, at_j] = tail_order_statistics(largest, from_top - 1);
+                (at_i.0.0, at_j.0.0)
+            }
+        }
+    } else {
+        let (_, &mut at_i, above) = values.select_nth_unstable_by(i, f64::total_cmp);
+        let at_j = above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i);
+        (at_i, at_j)
+    };
     let fraction = position - i as f64;
     at_i + fraction * (at_j - at_i)
+}
+
+/// An order statistic counts as near an end within `1/TAIL_SHARE` of the values.
+const TAIL_SHARE: usize = 8;
+
+/// A float ordered by `total_cmp`.
+#[derive(Debug, Clone, Copy)]
+struct Total(f64);
+impl PartialEq for Total {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.total_cmp(&other.0).is_eq()
+    }
+}
+impl Eq for Total {}
+impl PartialOrd for Total {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Total {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+/// The `i`-th and `(i + 1)`-th smallest of `values` (0-based; the `i`-th twice when there is
+/// no next), as `[next, i-th]`: the `i + 2` smallest kept in a max-heap.
+fn tail_order_statistics<T: Ord + Copy>(values: impl Iterator<Item = T>, i: usize) -> [T; 2] {
+    let keep = i + 2;
+    let mut heap = BinaryHeap::with_capacity(keep + 1);
+    for v in values {
+        if heap.len() < keep {
+            heap.push(v);
+        } else if heap.peek().is_some_and(|top| v < *top) {
+            heap.pop();
+            heap.push(v);
+        }
+    }
+    let mut smallest = heap.into_sorted_vec();
+    smallest.truncate(keep);
+    let at_i = smallest[i];
+    [smallest.get(i + 1).copied().unwrap_or(at_i), at_i]
 }
 
 #[cfg(test)]
@@ -226,6 +326,68 @@ mod tests {
             ..Resamples::new(7, &spec)
         };
         assert_eq!(tabled.means(&values), fresh.means(&values));
+    }
+
+    /// Reading the table once for several samples gives each the means it gets alone.
+    #[test]
+    fn means_of_several_samples_are_each_samples_own() {
+        let spec = Bootstrap {
+            resamples: 500,
+            seed: 2,
+        };
+        let samples: Vec<Vec<f64>> = (0..5)
+            .map(|k| (0..9).map(|i| f64::from(i * k) * 0.7 - 3e5 * f64::from(k)).collect())
+            .collect();
+        let refs: Vec<&[f64]> = samples.iter().map(Vec::as_slice).collect();
+        for resamples in [
+            Resamples::new(9, &spec),
+            Resamples {
+                table: None,
+                ..Resamples::new(9, &spec)
+            },
+        ] {
+            let each = resamples.means_of_each(&refs);
+            for (sample, means) in samples.iter().zip(&each) {
+                // Resample by resample from the bootstrap stream, as one sample alone.
+                let (values, exponent) = unit_scaled(sample);
+                let mut rng = StreamRng::new(2, 0, Stream::Bootstrap);
+                let alone: Vec<f64> = (0..500)
+                    .map(|_| {
+                        let sum: f64 = (0..9).map(|_| values[rng.below(9) as usize]).sum();
+                        libm::ldexp(sum / 9.0, exponent)
+                    })
+                    .collect();
+                assert_eq!(means, &alone);
+            }
+        }
+    }
+
+    /// The heap at the ends and quickselect in the middle give the order statistics a sort
+    /// gives, ties and signed zeros included.
+    #[test]
+    fn quantile_is_the_sorted_interpolation_everywhere() {
+        let mut rng = StreamRng::new(5, 0, Stream::Bootstrap);
+        for n in [1usize, 2, 3, 9, 17, 100, 1001] {
+            // Few distinct values, so that ties are common.
+            let values: Vec<f64> = (0..n)
+                .map(|_| match rng.below(5) {
+                    0 => -0.0,
+                    1 => 0.0,
+                    k => f64::from(k) * rng.uniform(),
+                })
+                .collect();
+            let mut sorted = values.clone();
+            sorted.sort_by(f64::total_cmp);
+            for step in 0..=200 {
+                let p = f64::from(step) / 200.0;
+                let position = p * (n - 1) as f64;
+                let i = (position.floor() as usize).min(n - 1);
+                let j = (i + 1).min(n - 1);
+                let expected = sorted[i] + (position - i as f64) * (sorted[j] - sorted[i]);
+                let got = quantile(&mut values.clone(), p);
+                assert_eq!(got.to_bits(), expected.to_bits(), "n {n}, p {p}");
+            }
+        }
     }
 
     #[test]

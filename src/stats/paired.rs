@@ -4,7 +4,7 @@
 
 use super::bootstrap::{Bootstrap, Resamples, bca_interval};
 use super::moments::{Moments, moments};
-use super::wilcoxon::{WilcoxonMethod, signed_rank};
+use super::wilcoxon::{ExactNull, WilcoxonMethod, signed_rank};
 use super::{CONFIDENCE, StatsError};
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -52,16 +52,54 @@ pub fn paired_with(
     b: &[f64],
     bootstrap: &Bootstrap,
 ) -> Result<PairedComparison, StatsError> {
-    paired_drawn(a, b, &Resamples::new(a.len(), bootstrap))
+    paired_drawn(a, b, &SizeShared::new(a.len(), bootstrap), None)
 }
 
-/// [`paired_with`] on resamples already drawn for samples of `a`'s size, which a family of
-/// comparisons shares.
+/// What every paired comparison on `n` units has in common, worked out once for a family of
+/// them (`stats --paired-by`): the bootstrap's resamples, the critical t on `n − 1` degrees of
+/// freedom and Wilcoxon's exact null distribution. Each is what a lone comparison computes.
+#[derive(Debug)]
+pub(super) struct SizeShared {
+    resamples: Resamples,
+    /// `None` below two units, where no comparison is made.
+    critical: Option<f64>,
+    null: Option<ExactNull>,
+}
+
+impl SizeShared {
+    pub fn new(n: usize, bootstrap: &Bootstrap) -> SizeShared {
+        let df = n as f64 - 1.0;
+        SizeShared {
+            resamples: Resamples::new(n, bootstrap),
+            critical: StudentsT::new(0.0, 1.0, df)
+                .ok()
+                .map(|t| t.inverse_cdf(0.5 + 0.5 * CONFIDENCE)),
+            null: ExactNull::for_size(n),
+        }
+    }
+
+    /// The means of the resamples of each pair's differences `b − a`, the resample table read
+    /// once for all the pairs.
+    pub fn resampled_means(&self, pairs: &[(&[f64], &[f64])]) -> Vec<Vec<f64>> {
+        let differences: Vec<Vec<f64>> = pairs
+            .iter()
+            .map(|(a, b)| a.iter().zip(*b).map(|(x, y)| y - x).collect())
+            .collect();
+        let samples: Vec<&[f64]> = differences.iter().map(Vec::as_slice).collect();
+        self.resamples.means_of_each(&samples)
+    }
+}
+
+/// [`paired_with`] on what comparisons of samples of `a`'s size share, which a family of them
+/// computes once; `resampled` the means of the differences' resamples when already taken
+/// ([`SizeShared::resampled_means`]).
 pub(super) fn paired_drawn(
     a: &[f64],
     b: &[f64],
-    resamples: &Resamples,
+    shared: &SizeShared,
+    resampled: Option<Vec<f64>>,
 ) -> Result<PairedComparison, StatsError> {
+    let resamples = &shared.resamples;
     let bootstrap = &resamples.spec();
     if a.len() != b.len() {
         return Err(StatsError::UnequalPairs {
@@ -96,15 +134,14 @@ pub(super) fn paired_drawn(
     let t = mean_diff / se;
     // Two-sided p = I_{ν/(ν + t²)}(ν/2, 1/2): no cancellation for large |t|.
     let t_p = beta_reg(0.5 * df, 0.5, df / (df + t * t));
-    let critical = StudentsT::new(0.0, 1.0, df)
-        .map_err(|_| StatsError::InvalidParameter {
+    let critical = shared.critical.ok_or(StatsError::InvalidParameter {
             name: "degrees of freedom",
             value: df,
-        })?
-        .inverse_cdf(0.5 + 0.5 * CONFIDENCE);
-    let wilcoxon = signed_rank(&differences);
+        })?;
+    let wilcoxon = signed_rank(&differences, shared.null.as_ref());
     let boot = if bootstrap.resamples >= 2 {
-        bca_interval(&differences, resamples.means(&differences), CONFIDENCE)
+        let means = resampled.unwrap_or_else(|| resamples.means(&differences));
+        bca_interval(&differences, means, CONFIDENCE)
     } else {
         None
     };

@@ -2,9 +2,9 @@
 //! (`stats --per`), and every pair of groups compared unit by unit (`stats --paired-by`), with
 //! Holm's correction across the family of pairs.
 
-use super::bootstrap::{Bootstrap, Resamples};
+use super::bootstrap::Bootstrap;
 use super::moments::{Moments, mean, moments};
-use super::paired::{PairedComparison, holm, paired_drawn};
+use super::paired::{PairedComparison, SizeShared, holm, paired_drawn};
 use super::{Group, GroupSummary, MAX_PAIRWISE_GROUPS, StatsError, UnitGroup};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -57,6 +57,10 @@ pub struct PairedRow {
     /// Holm-adjusted `wilcoxon_p` across the pairs that have one.
     pub wilcoxon_p_holm: Option<f64>,
 }
+
+/// Pairs whose bootstrap means are taken together (the resample table, 800 KB at 9,999
+/// resamples of 20 units, read once for them).
+const PAIRS_PER_BLOCK: usize = 16;
 
 /// Pairs every two groups by unit (named by the `unit` column) and compares them. Every group
 /// must have one value per unit (see [`per_unit_means`]) and the same units as the others; at
@@ -138,23 +142,43 @@ pub fn analyze_paired(
             row
         })
         .collect();
-    // One draw of the resample indices for every pair, the pairs in parallel (in order).
-    let resamples = Resamples::new(first.units.len(), bootstrap);
+    // One draw of the resample indices (and one critical t, one exact null distribution) for
+    // every pair, the pairs in parallel (in order).
+    let shared = SizeShared::new(first.units.len(), bootstrap);
     let pairs: Vec<(usize, usize)> = (0..groups.len())
         .flat_map(|i| (i + 1..groups.len()).map(move |j| (i, j)))
         .collect();
+    // In blocks of pairs, so that the resample table is read once per block.
     let rows = pairs
-        .par_iter()
-        .map(|&(i, j)| {
+        .par_chunks(PAIRS_PER_BLOCK)
+        .flat_map_iter(|block| {
             // In `a`'s own unit order, as each pair was always read.
-            let ys: Vec<f64> = positions[i].iter().map(|&u| aligned[j][u]).collect();
-            paired_drawn(&values[i], &ys, &resamples)
-                .map(|comparison| (groups[i].name.clone(), groups[j].name.clone(), comparison))
-                .map_err(|e| StatsError::Pair {
-                    a: groups[i].name.clone(),
-                    b: groups[j].name.clone(),
-                    error: Box::new(e),
+            let ys: Vec<Vec<f64>> = block
+                .iter()
+                .map(|&(i, j)| positions[i].iter().map(|&u| aligned[j][u]).collect())
+                .collect();
+            let inputs: Vec<(&[f64], &[f64])> = block
+                .iter()
+                .zip(&ys)
+                .map(|(&(i, _), y)| (values[i].as_slice(), y.as_slice()))
+                .collect();
+            let means = shared.resampled_means(&inputs);
+            let rows: Vec<_> = block
+                .iter()
+                .zip(inputs.iter().zip(means))
+                .map(|(&(i, j), (&(a, b), means))| {
+                    paired_drawn(a, b, &shared, Some(means))
+                        .map(|comparison| {
+                            (groups[i].name.clone(), groups[j].name.clone(), comparison)
+                        })
+                        .map_err(|e| StatsError::Pair {
+                            a: groups[i].name.clone(),
+                            b: groups[j].name.clone(),
+                            error: Box::new(e),
+                        })
                 })
+                .collect();
+            rows
         })
         .collect::<Vec<_>>()
         .into_iter()

@@ -35,8 +35,13 @@ pub(super) struct SignedRank {
     pub method: WilcoxonMethod,
 }
 
-/// The two-sided signed-rank test on `differences`; `None` when every difference is zero.
-pub(super) fn signed_rank(differences: &[f64]) -> Option<SignedRank> {
+/// The two-sided signed-rank test on `differences`; `None` when every difference is zero. The
+/// exact null distribution is read from `null` when it is the one of the sample's size (a
+/// family of comparisons on the same units computes it once), else computed here.
+pub(super) fn signed_rank(
+    differences: &[f64],
+    null: Option<&ExactNull>,
+) -> Option<SignedRank> {
     let nonzero: Vec<f64> = differences.iter().copied().filter(|&d| d != 0.0).collect();
     let m = nonzero.len();
     if m == 0 {
@@ -56,7 +61,11 @@ pub(super) fn signed_rank(differences: &[f64]) -> Option<SignedRank> {
     let has_ties = tie_sizes.iter().any(|&t| t > 1);
     let has_zeros = m < differences.len();
     let (p, method) = if !has_ties && !has_zeros && m <= EXACT_UP_TO {
-        (exact_p(r_plus, m), WilcoxonMethod::Exact)
+        let p = match null {
+            Some(null) if null.n == m => null.p(r_plus),
+            _ => ExactNull::new(m).p(r_plus),
+        };
+        (p, WilcoxonMethod::Exact)
     } else if differences.len() <= ENUMERATED_UP_TO {
         (enumerated_p(r_plus, &ranks), WilcoxonMethod::Enumerated)
     } else {
@@ -96,23 +105,41 @@ fn midranks(values: &[f64]) -> (Vec<f64>, Vec<usize>) {
     (ranks, sizes)
 }
 
-/// Two-sided exact p-value of the positive rank sum `r_plus` among `n` untied ranks:
-/// `2·min(P(T ≥ r), P(T ≤ r))`, counting the subsets of `1..n` by their sum.
-fn exact_p(r_plus: f64, n: usize) -> f64 {
-    let total = n * (n + 1) / 2;
-    // counts[s] = number of subsets with sum s, as f64 (2^50 is exact).
-    let mut counts = vec![0.0_f64; total + 1];
-    counts[0] = 1.0;
-    for rank in 1..=n {
-        for s in (rank..=total).rev() {
-            counts[s] += counts[s - rank];
-        }
+/// The exact null distribution of the positive rank sum among `n` untied ranks: how many
+/// subsets of `1..n` have each sum.
+#[derive(Debug, Clone)]
+pub(super) struct ExactNull {
+    n: usize,
+    /// `counts[s]`: the subsets with sum `s`, as f64 (2^50 is exact).
+    counts: Vec<f64>,
+}
+
+impl ExactNull {
+    /// The distribution for `n` ranks; `None` above the size the exact test is used for.
+    pub fn for_size(n: usize) -> Option<ExactNull> {
+        (n <= EXACT_UP_TO).then(|| ExactNull::new(n))
     }
-    let all = 2f64.powi(n as i32);
-    let r = r_plus.round() as usize;
-    let upper: f64 = counts[r..].iter().sum::<f64>() / all;
-    let lower: f64 = counts[..=r].iter().sum::<f64>() / all;
-    (2.0 * upper.min(lower)).min(1.0)
+
+    fn new(n: usize) -> ExactNull {
+        let total = n * (n + 1) / 2;
+        let mut counts = vec![0.0_f64; total + 1];
+        counts[0] = 1.0;
+        for rank in 1..=n {
+            for s in (rank..=total).rev() {
+                counts[s] += counts[s - rank];
+            }
+        }
+        ExactNull { n, counts }
+    }
+
+    /// Two-sided exact p-value of the positive rank sum `r_plus`: `2·min(P(T ≥ r), P(T ≤ r))`.
+    fn p(&self, r_plus: f64) -> f64 {
+        let all = 2f64.powi(self.n as i32);
+        let r = r_plus.round() as usize;
+        let upper: f64 = self.counts[r..].iter().sum::<f64>() / all;
+        let lower: f64 = self.counts[..=r].iter().sum::<f64>() / all;
+        (2.0 * upper.min(lower)).min(1.0)
+    }
 }
 
 /// Two-sided p-value over every sign pattern of the ranked differences: the share of patterns
