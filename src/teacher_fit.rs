@@ -356,7 +356,9 @@ fn em(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
         let r = first.minus(params);
         let v = second.minus(first).minus(r);
         let alpha = -(r.norm() / v.norm()).max(1.0);
-        let jump = params.plus(r.scaled(-2.0 * alpha)).plus(v.scaled(alpha * alpha));
+        let jump = params
+            .plus(r.scaled(-2.0 * alpha))
+            .plus(v.scaled(alpha * alpha));
         let next = match jump.valid().then(|| step(jump)) {
             Some((next, at_jump)) if at_jump >= likelihood => next,
             // Not better than where it started: the two plain steps.

@@ -8,9 +8,9 @@
 use super::moments::unit_scaled;
 use crate::rng::{Stream, StreamRng};
 use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, Normal};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use statrs::distribution::{ContinuousCDF, Normal};
 
 /// How many resamples, from which seed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -336,7 +336,11 @@ mod tests {
             seed: 2,
         };
         let samples: Vec<Vec<f64>> = (0..5)
-            .map(|k| (0..9).map(|i| f64::from(i * k) * 0.7 - 3e5 * f64::from(k)).collect())
+            .map(|k| {
+                (0..9)
+                    .map(|i| f64::from(i * k) * 0.7 - 3e5 * f64::from(k))
+                    .collect()
+            })
             .collect();
         let refs: Vec<&[f64]> = samples.iter().map(Vec::as_slice).collect();
         for resamples in [

@@ -135,9 +135,9 @@ pub(super) fn paired_drawn(
     // Two-sided p = I_{ν/(ν + t²)}(ν/2, 1/2): no cancellation for large |t|.
     let t_p = beta_reg(0.5 * df, 0.5, df / (df + t * t));
     let critical = shared.critical.ok_or(StatsError::InvalidParameter {
-            name: "degrees of freedom",
-            value: df,
-        })?;
+        name: "degrees of freedom",
+        value: df,
+    })?;
     let wilcoxon = signed_rank(&differences, shared.null.as_ref());
     let boot = if bootstrap.resamples >= 2 {
         let means = resampled.unwrap_or_else(|| resamples.means(&differences));

@@ -38,10 +38,7 @@ pub(super) struct SignedRank {
 /// The two-sided signed-rank test on `differences`; `None` when every difference is zero. The
 /// exact null distribution is read from `null` when it is the one of the sample's size (a
 /// family of comparisons on the same units computes it once), else computed here.
-pub(super) fn signed_rank(
-    differences: &[f64],
-    null: Option<&ExactNull>,
-) -> Option<SignedRank> {
+pub(super) fn signed_rank(differences: &[f64], null: Option<&ExactNull>) -> Option<SignedRank> {
     let nonzero: Vec<f64> = differences.iter().copied().filter(|&d| d != 0.0).collect();
     let m = nonzero.len();
     if m == 0 {

@@ -49,7 +49,11 @@ fn known(seed: u64, episodes: u32) -> SessionConfig {
 /// back, which was most of the round trip's time in a debug build;
 /// `a_file_is_fitted_as_its_session_observed_in_memory` holds the two readings equal.
 fn observe(observer: &mut Observer, c: SessionConfig) {
-    observer.begin(Grid::new(c.grid).unwrap().with_wall_bumps(c.profile.wall_bumps));
+    observer.begin(
+        Grid::new(c.grid)
+            .unwrap()
+            .with_wall_bumps(c.profile.wall_bumps),
+    );
     let speed = c.speed;
     let mut d = Driver::new(Session::new(c).unwrap(), None, None);
     d.set_virtual_pace(speed);
