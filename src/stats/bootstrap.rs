@@ -9,8 +9,6 @@ use super::moments::unit_scaled;
 use crate::rng::{Stream, StreamRng};
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, Normal};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 
 /// How many resamples, from which seed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -170,77 +168,14 @@ pub(super) fn bca_interval(
 
 /// The `p` quantile of `values` by linear interpolation between order statistics at position
 /// `p·(B − 1)` (NumPy's and SciPy's default). The two order statistics are selected, not
-/// sorted for (linear time: a family of pairs takes two quantiles of each pair's resamples):
-/// near either end (BCa's 2.5% and 97.5% levels) by keeping the few extreme values in a heap,
-/// elsewhere by quickselect. Both find the same values (order statistics under `total_cmp`).
+/// sorted for (linear time: a family of pairs takes two quantiles of each pair's resamples).
 fn quantile(values: &mut [f64], p: f64) -> f64 {
     let position = p * (values.len() - 1) as f64;
     let i = (position.floor() as usize).min(values.len() - 1);
-    let (at_i, at_j) = if i + 2 <= values.len() / TAIL_SHARE {
-        let [at_j, at_i] = tail_order_statistics(values.iter().copied().map(Total), i);
-        (at_i.0, at_j.0)
-    } else if values.len() - i <= values.len() / TAIL_SHARE {
-        // The i-th smallest is the (n − 1 − i)-th largest, the one after it the one before.
-        let largest = values.iter().copied().map(|v| Reverse(Total(v)));
-        match values.len() - 1 - i {
-            0 => {
-                let [_, top] = tail_order_statistics(largest, 0);
-                (top.0.0, top.0.0)
-            }
-            from_top => {
-                let [at_i, at_j] = tail_order_statistics(largest, from_top - 1);
-                (at_i.0.0, at_j.0.0)
-            }
-        }
-    } else {
-        let (_, &mut at_i, above) = values.select_nth_unstable_by(i, f64::total_cmp);
-        let at_j = above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i);
-        (at_i, at_j)
-    };
+    let (_, &mut at_i, above) = values.select_nth_unstable_by(i, f64::total_cmp);
+    let at_j = above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i);
     let fraction = position - i as f64;
     at_i + fraction * (at_j - at_i)
-}
-
-/// An order statistic counts as near an end within `1/TAIL_SHARE` of the values.
-const TAIL_SHARE: usize = 8;
-
-/// A float ordered by `total_cmp`.
-#[derive(Debug, Clone, Copy)]
-struct Total(f64);
-impl PartialEq for Total {
-    fn eq(&self, other: &Self) -> bool {
-        self.0.total_cmp(&other.0).is_eq()
-    }
-}
-impl Eq for Total {}
-impl PartialOrd for Total {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Total {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
-}
-
-/// The `i`-th and `(i + 1)`-th smallest of `values` (0-based; the `i`-th twice when there is
-/// no next), as `[next, i-th]`: the `i + 2` smallest kept in a max-heap.
-fn tail_order_statistics<T: Ord + Copy>(values: impl Iterator<Item = T>, i: usize) -> [T; 2] {
-    let keep = i + 2;
-    let mut heap = BinaryHeap::with_capacity(keep + 1);
-    for v in values {
-        if heap.len() < keep {
-            heap.push(v);
-        } else if heap.peek().is_some_and(|top| v < *top) {
-            heap.pop();
-            heap.push(v);
-        }
-    }
-    let mut smallest = heap.into_sorted_vec();
-    smallest.truncate(keep);
-    let at_i = smallest[i];
-    [smallest.get(i + 1).copied().unwrap_or(at_i), at_i]
 }
 
 #[cfg(test)]
@@ -366,8 +301,7 @@ mod tests {
         }
     }
 
-    /// The heap at the ends and quickselect in the middle give the order statistics a sort
-    /// gives, ties and signed zeros included.
+    /// Quickselect gives the order statistics a sort gives, ties and signed zeros included.
     #[test]
     fn quantile_is_the_sorted_interpolation_everywhere() {
         let mut rng = StreamRng::new(5, 0, Stream::Bootstrap);
