@@ -6,6 +6,7 @@
 use super::app::App;
 use super::keys::{self, Console, Press};
 use super::replay::Replay;
+use super::study::StudyConsole;
 use crossterm::event::{self, Event, KeyEventKind, MouseButton, MouseEventKind};
 use ratatui::Terminal;
 use ratatui::backend::Backend;
@@ -178,6 +179,36 @@ impl Screen for Live<'_> {
     }
     fn draw(&self, frame: &mut ratatui::Frame) {
         super::view::draw(frame, self.app);
+    }
+}
+
+impl Screen for StudyConsole {
+    fn console(&self) -> Console {
+        Console::Study
+    }
+    fn press(&mut self, press: Press) {
+        StudyConsole::press(self, press);
+    }
+    fn resize(&mut self, width: u16, height: u16) {
+        StudyConsole::resize(self, width, height);
+    }
+    fn click(&mut self, x: u16, y: u16) {
+        StudyConsole::click(self, x, y);
+    }
+    fn wants_mouse(&self) -> bool {
+        true
+    }
+    fn should_quit(&self) -> bool {
+        StudyConsole::should_quit(self)
+    }
+    fn tick(&mut self, elapsed: Duration) {
+        StudyConsole::tick(self, elapsed);
+    }
+    fn wants_more(&self) -> bool {
+        StudyConsole::wants_more(self)
+    }
+    fn draw(&self, frame: &mut ratatui::Frame) {
+        super::view::draw_study(frame, self);
     }
 }
 

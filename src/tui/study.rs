@@ -10,7 +10,7 @@
 //! distractor task comes due, and response times exclude the pause.
 
 use super::app::{App, Mode};
-use super::keys::{Console, Experimenter, Intent, Press};
+use super::keys::{Experimenter, Intent, Press};
 use super::layout::{MIN_HEIGHT, MIN_WIDTH};
 use super::options::ConsoleOptions;
 use super::theme::Theme;
@@ -480,24 +480,23 @@ fn closed_with_error(status: Option<RecorderStatus>) -> Option<String> {
     })
 }
 
-impl super::Screen for StudyConsole {
-    fn console(&self) -> Console {
-        Console::Study
-    }
-    fn press(&mut self, press: Press) {
+/// What the event loop asks of a study (its `Screen` is in `event_loop.rs`, beside the live
+/// console's and replay's, so that the drawing, which reads this state, is not imported here).
+impl StudyConsole {
+    pub fn press(&mut self, press: Press) {
         if let Press::Experimenter(key) = press {
             self.experimenter(key);
         } else if !self.held && !self.too_small() {
             self.participant_key(press);
         }
     }
-    fn resize(&mut self, width: u16, height: u16) {
+    pub fn resize(&mut self, width: u16, height: u16) {
         self.size = (width, height);
         if let Stage::Teaching(t) = &mut self.stage {
             t.app.resize(width, height);
         }
     }
-    fn click(&mut self, x: u16, y: u16) {
+    pub fn click(&mut self, x: u16, y: u16) {
         if let Stage::Teaching(t) = &mut self.stage
             && t.task.is_none()
             && !self.held
@@ -505,19 +504,13 @@ impl super::Screen for StudyConsole {
             t.app.click(x, y);
         }
     }
-    fn wants_mouse(&self) -> bool {
-        true
-    }
-    fn should_quit(&self) -> bool {
+    pub fn should_quit(&self) -> bool {
         self.ended.is_some()
     }
-    fn tick(&mut self, elapsed: Duration) {
+    pub fn tick(&mut self, elapsed: Duration) {
         self.advance_time(elapsed);
     }
-    fn wants_more(&self) -> bool {
+    pub fn wants_more(&self) -> bool {
         matches!(&self.stage, Stage::Teaching(t) if t.app.wants_more() && !self.held)
-    }
-    fn draw(&self, frame: &mut ratatui::Frame) {
-        super::view::draw_study(frame, self);
     }
 }
