@@ -351,21 +351,25 @@ fn overview_01_devices_routing_answers_per_device() {
     assert_eq!(error_of(missing).1, SubErrorCode::InvalidDevice as u32);
 }
 
-#[test]
-fn movement_01_home_then_cartesian_then_angular() {
-    let server = serve();
-    let base = connect(&server);
-    move_to_home(&base);
-    // Cartesian: 10 cm to the right and 20 cm down from the feedback pose.
+/// The examples' Cartesian target: 10 cm to the right and 20 cm down from the feedback pose.
+fn right_and_down_of_feedback(base: &KortexClient) -> Pose {
     let fb = base.refresh_feedback().unwrap().base.unwrap();
-    let target = Pose {
+    Pose {
         x: fb.tool_pose_x,
         y: fb.tool_pose_y - 0.1,
         z: fb.tool_pose_z - 0.2,
         theta_x: fb.tool_pose_theta_x,
         theta_y: fb.tool_pose_theta_y,
         theta_z: fb.tool_pose_theta_z,
-    };
+    }
+}
+
+#[test]
+fn movement_01_home_then_cartesian_then_angular() {
+    let server = serve();
+    let base = connect(&server);
+    move_to_home(&base);
+    let target = right_and_down_of_feedback(&base);
     let actions = base.subscribe_actions().unwrap();
     base.execute_action(&crate::reach_pose(
         "Example Cartesian action movement",
@@ -409,17 +413,9 @@ fn movement_02_sequence_reports_each_task_and_completes() {
     let base = connect(&server);
     move_to_home(&base);
     let count = actuator_count(&base);
-    let fb = base.refresh_feedback().unwrap().base.unwrap();
     let cartesian = crate::reach_pose(
         "Example Cartesian action",
-        Pose {
-            x: fb.tool_pose_x,
-            y: fb.tool_pose_y - 0.1,
-            z: fb.tool_pose_z - 0.2,
-            theta_x: fb.tool_pose_theta_x,
-            theta_y: fb.tool_pose_theta_y,
-            theta_z: fb.tool_pose_theta_z,
-        },
+        right_and_down_of_feedback(&base),
     );
     // The example leaves every joint identifier at 0: the angles count in list order.
     let angular = Action {
