@@ -42,6 +42,10 @@ pub(super) struct Resamples {
 /// The most indices [`Resamples`] keeps as a table (4 bytes each: 32 MiB).
 const MAX_TABLE_DRAWS: usize = 1 << 23;
 
+/// Samples whose resample means are summed side by side from the table: sixteen sums are
+/// eight SSE2 registers, enough independent additions to keep the adder busy.
+const LANES: usize = 16;
+
 impl Resamples {
     pub fn new(size: usize, spec: &Bootstrap) -> Self {
         let size = u32::try_from(size).unwrap_or(u32::MAX);
@@ -61,69 +65,89 @@ impl Resamples {
         self.spec
     }
 
-    /// The mean of each resample of `values` (of the size these were drawn for), summed on
-    /// values scaled by a power of two so that no sum overflows.
-    pub fn means(&self, values: &[f64]) -> Vec<f64> {
-        self.means_of_each(std::slice::from_ref(&values))
+    /// The mean of each resample of `values` (of the size these were drawn for) in the scale
+    /// of [`unit_scaled`]`(values)`: summed on values scaled by a power of two so that no sum
+    /// overflows, and left in that scale, which [`bca_interval_scaled`] reads.
+    pub fn scaled_means(&self, values: &[f64]) -> Vec<f64> {
+        self.scaled_means_of_each(std::slice::from_ref(&values))
             .pop()
             .expect("one sample")
     }
 
-    /// [`Resamples::means`] of each of `samples`, reading the table once for all of them (it
-    /// is larger than a cache: a family of pairs reads it once per block of pairs, not per
-    /// pair). Each mean is summed in the same order as alone, so it is the same number.
-    pub fn means_of_each(&self, samples: &[&[f64]]) -> Vec<Vec<f64>> {
-        let scaled: Vec<(Vec<f64>, i32)> = samples
+    /// [`Resamples::scaled_means`] of each of `samples`, reading the table once for all of
+    /// them (it is larger than a cache: a family of pairs reads it once per block of pairs, not
+    /// per pair). Each mean is summed in the same order as alone, so it is the same number.
+    pub fn scaled_means_of_each(&self, samples: &[&[f64]]) -> Vec<Vec<f64>> {
+        let scaled: Vec<Vec<f64>> = samples
             .iter()
             .map(|values| {
                 debug_assert_eq!(values.len(), self.size as usize);
-                unit_scaled(values)
+                unit_scaled(values).0
             })
             .collect();
-        let mean = |sum: f64, exponent: i32| libm::ldexp(sum / f64::from(self.size), exponent);
-        let mut out = vec![Vec::with_capacity(self.spec.resamples); samples.len()];
+        let size = f64::from(self.size);
+        let resamples = self.spec.resamples;
         match &self.table {
             Some(table) => {
-                // Unit by unit, the samples' values side by side: a draw adds one row to every
-                // sample's sum, each sum still taken in draw order from −0.0 as `Iterator::sum`
-                // takes it.
-                let k = samples.len();
-                let mut rows = vec![0.0; self.size as usize * k];
-                for (s, (values, _)) in scaled.iter().enumerate() {
-                    for (u, &v) in values.iter().enumerate() {
-                        rows[u * k + s] = v;
+                let mut out = vec![vec![0.0; resamples]; samples.len()];
+                // [`LANES`] samples at a time, unit by unit their values side by side (unused
+                // lanes zero): a draw adds one row to every sample's sum, each sum still taken
+                // in draw order from −0.0 as `Iterator::sum` takes it. A row of fixed width
+                // is added in vector registers, every lane's chain independent.
+                for (group, outs) in scaled.chunks(LANES).zip(out.chunks_mut(LANES)) {
+                    let mut rows = vec![[0.0; LANES]; self.size as usize];
+                    for (lane, values) in group.iter().enumerate() {
+                        for (row, &v) in rows.iter_mut().zip(values) {
+                            row[lane] = v;
+                        }
+                    }
+                    for (r, draws) in table.chunks_exact(self.size as usize).enumerate() {
+                        let mut sums = [-0.0; LANES];
+                        for &i in draws {
+                            let row = &rows[i as usize];
+                            for (sum, v) in sums.iter_mut().zip(row) {
+                                *sum += v;
+                            }
+                        }
+                        for (means, sum) in outs.iter_mut().zip(sums) {
+                            means[r] = sum / size;
+                        }
                     }
                 }
-                let mut sums = vec![0.0; k];
-                for draws in table.chunks_exact(self.size as usize) {
-                    sums.fill(-0.0);
-                    for &i in draws {
-                        let row = &rows[i as usize * k..][..k];
-                        sums.iter_mut().zip(row).for_each(|(sum, v)| *sum += v);
-                    }
-                    for ((sum, means), (_, exponent)) in sums.iter().zip(&mut out).zip(&scaled) {
-                        means.push(mean(*sum, *exponent));
-                    }
-                }
+                out
             }
-            None => {
-                for ((values, exponent), means) in scaled.iter().zip(&mut out) {
+            None => scaled
+                .iter()
+                .map(|values| {
                     let mut rng = StreamRng::new(self.spec.seed, 0, Stream::Bootstrap);
-                    means.extend((0..self.spec.resamples).map(|_| {
-                        let sum = (0..self.size).map(|_| values[rng.below(self.size) as usize]);
-                        mean(sum.sum(), *exponent)
-                    }));
-                }
-            }
+                    (0..resamples)
+                        .map(|_| {
+                            let sum = (0..self.size).map(|_| values[rng.below(self.size) as usize]);
+                            sum.sum::<f64>() / size
+                        })
+                        .collect()
+                })
+                .collect(),
         }
-        out
     }
 }
 
+/// [`bca_interval_scaled`] from resampled means in the scale of `values` themselves.
+#[cfg(test)]
+fn bca_interval(values: &[f64], resampled: Vec<f64>, confidence: f64) -> Option<(f64, f64)> {
+    let exponent = unit_scaled(values).1;
+    let scaled = resampled
+        .iter()
+        .map(|&t| libm::ldexp(t, -exponent))
+        .collect();
+    bca_interval_scaled(values, scaled, confidence)
+}
+
 /// The BCa interval at `confidence` for the mean of `values`, from the resampled means
-/// `resampled`. `None` when it is undefined (the resampled means all on one side of the
-/// estimate, or no spread in the jackknife).
-pub(super) fn bca_interval(
+/// `resampled` in the scale of [`unit_scaled`]`(values)` ([`Resamples::scaled_means`]).
+/// `None` when it is undefined (the resampled means all on one side of the estimate, or no
+/// spread in the jackknife).
+pub(super) fn bca_interval_scaled(
     values: &[f64],
     resampled: Vec<f64>,
     confidence: f64,
@@ -131,16 +155,16 @@ pub(super) fn bca_interval(
     // On values scaled by a power of two: the same comparisons and quantiles, and no sum
     // or cube of a jackknife deviation that overflows.
     let (values, exponent) = unit_scaled(values);
-    let mut resampled = resampled;
-    for t in &mut resampled {
-        *t = libm::ldexp(*t, -exponent);
-    }
     let n = values.len() as f64;
     let b = resampled.len() as f64;
     let estimate = values.iter().sum::<f64>() / n;
     // Bias: the share of resampled means below the estimate, ties counted half.
-    let below = resampled.iter().filter(|&&t| t < estimate).count();
-    let at_most = resampled.iter().filter(|&&t| t <= estimate).count();
+    let mut resampled = resampled;
+    let (mut below, mut at_most) = (0usize, 0usize);
+    for &t in &resampled {
+        below += usize::from(t < estimate);
+        at_most += usize::from(t <= estimate);
+    }
     let share = (below + at_most) as f64 / (2.0 * b);
     let normal = Normal::standard();
     let z0 = normal.inverse_cdf(share);
@@ -161,10 +185,106 @@ pub(super) fn bca_interval(
     if !(low.is_finite() && high.is_finite()) {
         return None;
     }
-    let lower = libm::ldexp(quantile(&mut resampled, low), exponent);
-    let upper = libm::ldexp(quantile(&mut resampled, high), exponent);
+    let (lower, upper) = two_quantiles(&mut resampled, low, high);
+    let (lower, upper) = (libm::ldexp(lower, exponent), libm::ldexp(upper, exponent));
     Some((lower, upper))
 }
+
+/// The `low` and `high` quantiles of `values` ([`quantile`]'s, `low ≤ high`), the two order
+/// statistics each needs found in one pass (Floyd & Rivest's idea, 1975): a sorted sample of
+/// every [`SAMPLE_STRIDE`]-th value brackets each pair's ranks with a wide margin, one pass
+/// counts the values below each bracket and keeps those inside it, and the ranks are selected
+/// among the few kept. Where a bracket misses (never seen, but possible), or for few values,
+/// both are selected in full. Exactly [`quantile`]'s numbers either way.
+fn two_quantiles(values: &mut [f64], low: f64, high: f64) -> (f64, f64) {
+    bracketed(values, low, high).unwrap_or_else(|| (quantile(values, low), quantile(values, high)))
+}
+
+/// [`two_quantiles`] by brackets, `None` where they do not serve.
+fn bracketed(values: &mut [f64], low: f64, high: f64) -> Option<(f64, f64)> {
+    let n = values.len();
+    // Positions of the order statistics each quantile interpolates between.
+    let ranks = |p: f64| {
+        let i = ((p * (n - 1) as f64).floor() as usize).min(n - 1);
+        (i, (i + 1).min(n - 1))
+    };
+    if n < 32 * SAMPLE_STRIDE || !(0.0..=1.0).contains(&low) || !(low..=1.0).contains(&high) {
+        return None;
+    }
+    let mut sample: Vec<f64> = values.iter().step_by(SAMPLE_STRIDE).copied().collect();
+    sample.sort_unstable_by(f64::total_cmp);
+    let m = sample.len();
+    // The sample's values around a rank, a margin of 4 standard deviations of where it falls
+    // (a miss costs only time), and how many values the bracket should hold.
+    let bracket = |(i, j): (usize, usize)| {
+        let q = i as f64 / n as f64;
+        let margin = 4.0 * (m as f64 * q * (1.0 - q)).sqrt() + 2.0;
+        let from = (i as f64 / SAMPLE_STRIDE as f64 - margin).floor();
+        let to = (j as f64 / SAMPLE_STRIDE as f64 + margin).ceil();
+        let expected = ((to - from + 1.0) * SAMPLE_STRIDE as f64) as usize;
+        let from = if from < 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            sample[from as usize]
+        };
+        let to = if to >= m as f64 {
+            f64::INFINITY
+        } else {
+            sample[to as usize]
+        };
+        (from, to, expected)
+    };
+    let (lo_ranks, hi_ranks) = (ranks(low), ranks(high));
+    let (lo, hi) = (bracket(lo_ranks), bracket(hi_ranks));
+    // Compared as `f64`s, which order finite values as `total_cmp` does but for the two zeros:
+    // the same counts where no bound is a zero.
+    if hi.0 <= lo.1 || [lo.0, lo.1, hi.0, hi.1].contains(&0.0) {
+        // The brackets meet (the two quantiles are close), or a bound is a zero.
+        return None;
+    }
+    // One pass without branches: every value is written at the end of each bracket's list,
+    // which grows only when the value is inside (past the room made for it, the bracket
+    // holds more than it should, and is given up).
+    let (mut below_lo, mut below_hi, mut unordered) = (0usize, 0usize, 0usize);
+    let (mut in_lo, mut in_hi) = (vec![0.0; 2 * lo.2 + 64], vec![0.0; 2 * hi.2 + 64]);
+    let (mut lo_len, mut hi_len) = (0usize, 0usize);
+    let (lo_last, hi_last) = (in_lo.len() - 1, in_hi.len() - 1);
+    for &x in values.iter() {
+        below_lo += usize::from(x < lo.0);
+        below_hi += usize::from(x < hi.0);
+        unordered += usize::from(x.is_nan());
+        in_lo[lo_len.min(lo_last)] = x;
+        lo_len += usize::from((lo.0 <= x) & (x <= lo.1));
+        in_hi[hi_len.min(hi_last)] = x;
+        hi_len += usize::from((hi.0 <= x) & (x <= hi.1));
+    }
+    if unordered > 0 || lo_len >= lo_last || hi_len >= hi_last {
+        return None;
+    }
+    in_lo.truncate(lo_len);
+    in_hi.truncate(hi_len);
+    let pick = |kept: &mut [f64], below: usize, (i, j): (usize, usize), p: f64| {
+        // Both order statistics inside the bracket, else not found here.
+        if i < below || j >= below + kept.len() {
+            return None;
+        }
+        let (_, &mut at_i, above) = kept.select_nth_unstable_by(i - below, f64::total_cmp);
+        let at_j = if j > i {
+            above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i)
+        } else {
+            at_i
+        };
+        let position = p * (n - 1) as f64;
+        Some(at_i + (position - i as f64) * (at_j - at_i))
+    };
+    Some((
+        pick(&mut in_lo, below_lo, lo_ranks, low)?,
+        pick(&mut in_hi, below_hi, hi_ranks, high)?,
+    ))
+}
+
+/// Every how many resampled means [`two_quantiles`] samples.
+const SAMPLE_STRIDE: usize = 32;
 
 /// The `p` quantile of `values` by linear interpolation between order statistics at position
 /// `p·(B − 1)` (NumPy's and SciPy's default). The two order statistics are selected, not
@@ -239,9 +359,11 @@ mod tests {
             resamples: 4_000,
             seed: 9,
         };
-        let means = Resamples::new(5, &spec).means(&values);
-        assert_eq!(means, Resamples::new(5, &spec).means(&values));
-        let grand = means.iter().sum::<f64>() / means.len() as f64;
+        let means = Resamples::new(5, &spec).scaled_means(&values);
+        assert_eq!(means, Resamples::new(5, &spec).scaled_means(&values));
+        // In the values' unit scale: divided by 8, the power of two above the largest, 4.
+        assert_eq!(unit_scaled(&values).1, 3);
+        let grand = means.iter().sum::<f64>() / means.len() as f64 * 8.0;
         // Mean of the resample means: 2, with SE √2/√5/√4000 ≈ 0.01.
         assert!((grand - 2.0).abs() < 0.05, "{grand}");
     }
@@ -260,7 +382,7 @@ mod tests {
             table: None,
             ..Resamples::new(7, &spec)
         };
-        assert_eq!(tabled.means(&values), fresh.means(&values));
+        assert_eq!(tabled.scaled_means(&values), fresh.scaled_means(&values));
     }
 
     /// Reading the table once for several samples gives each the means it gets alone.
@@ -285,15 +407,15 @@ mod tests {
                 ..Resamples::new(9, &spec)
             },
         ] {
-            let each = resamples.means_of_each(&refs);
+            let each = resamples.scaled_means_of_each(&refs);
             for (sample, means) in samples.iter().zip(&each) {
                 // Resample by resample from the bootstrap stream, as one sample alone.
-                let (values, exponent) = unit_scaled(sample);
+                let (values, _) = unit_scaled(sample);
                 let mut rng = StreamRng::new(2, 0, Stream::Bootstrap);
                 let alone: Vec<f64> = (0..500)
                     .map(|_| {
                         let sum: f64 = (0..9).map(|_| values[rng.below(9) as usize]).sum();
-                        libm::ldexp(sum / 9.0, exponent)
+                        sum / 9.0
                     })
                     .collect();
                 assert_eq!(means, &alone);
@@ -325,6 +447,59 @@ mod tests {
                 let got = quantile(&mut values.clone(), p);
                 assert_eq!(got.to_bits(), expected.to_bits(), "n {n}, p {p}");
             }
+        }
+    }
+
+    /// The bracketed pair of quantiles is the pair of full selections, bit for bit, on sizes
+    /// above and below where bracketing starts, with ties, signed zeros and far tails.
+    #[test]
+    fn two_quantiles_are_the_full_selections() {
+        let mut rng = StreamRng::new(8, 0, Stream::Bootstrap);
+        for n in [10usize, 511, 1023, 1024, 1100, 9_999, 20_000] {
+            let values: Vec<f64> = (0..n)
+                .map(|_| match rng.below(7) {
+                    0 => -0.0,
+                    1 => 0.0,
+                    2 => 1e300 * rng.uniform(),
+                    k => f64::from(k) * rng.uniform() - 3.0,
+                })
+                .collect();
+            for (low, high) in [
+                (0.025, 0.975),
+                (0.0, 1.0),
+                (0.001, 0.999),
+                (0.3, 0.31),
+                (0.5, 0.5),
+                (0.0001, 0.9),
+                (0.9, 0.2),
+            ] {
+                let want = (
+                    quantile(&mut values.clone(), low),
+                    quantile(&mut values.clone(), high),
+                );
+                let got = two_quantiles(&mut values.clone(), low, high);
+                assert_eq!(
+                    (got.0.to_bits(), got.1.to_bits()),
+                    (want.0.to_bits(), want.1.to_bits()),
+                    "n {n}, {low}–{high}"
+                );
+            }
+        }
+    }
+
+    /// Where a BCa interval's levels are, on resampled means of continuous values, the
+    /// brackets serve (the full selections are only the fallback).
+    #[test]
+    fn brackets_find_the_outer_quantiles() {
+        let mut rng = StreamRng::new(9, 0, Stream::Bootstrap);
+        let values: Vec<f64> = (0..9_999).map(|_| rng.uniform() - 0.3).collect();
+        for (low, high) in [(0.025, 0.975), (0.001, 0.999), (0.0, 1.0), (0.2, 0.6)] {
+            let got = bracketed(&mut values.clone(), low, high).expect("bracketed");
+            let want = (
+                quantile(&mut values.clone(), low),
+                quantile(&mut values.clone(), high),
+            );
+            assert_eq!(got, want, "{low}–{high}");
         }
     }
 

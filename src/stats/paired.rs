@@ -2,7 +2,7 @@
 //! streams, say), compared through the differences `b − a` unit by unit. Pairing removes the
 //! variation the units share, which an unpaired test leaves in its error term.
 
-use super::bootstrap::{Bootstrap, Resamples, bca_interval};
+use super::bootstrap::{Bootstrap, Resamples, bca_interval_scaled};
 use super::moments::{Moments, moments};
 use super::wilcoxon::{ExactNull, WilcoxonMethod, signed_rank};
 use super::{CONFIDENCE, StatsError};
@@ -78,15 +78,15 @@ impl SizeShared {
         }
     }
 
-    /// The means of the resamples of each pair's differences `b − a`, the resample table read
-    /// once for all the pairs.
+    /// The means of the resamples of each pair's differences `b − a` (in their unit scale,
+    /// [`Resamples::scaled_means`]), the resample table read once for all the pairs.
     pub fn resampled_means(&self, pairs: &[(&[f64], &[f64])]) -> Vec<Vec<f64>> {
         let differences: Vec<Vec<f64>> = pairs
             .iter()
             .map(|(a, b)| a.iter().zip(*b).map(|(x, y)| y - x).collect())
             .collect();
         let samples: Vec<&[f64]> = differences.iter().map(Vec::as_slice).collect();
-        self.resamples.means_of_each(&samples)
+        self.resamples.scaled_means_of_each(&samples)
     }
 }
 
@@ -140,8 +140,8 @@ pub(super) fn paired_drawn(
     })?;
     let wilcoxon = signed_rank(&differences, shared.null.as_ref());
     let boot = if bootstrap.resamples >= 2 {
-        let means = resampled.unwrap_or_else(|| resamples.means(&differences));
-        bca_interval(&differences, means, CONFIDENCE)
+        let means = resampled.unwrap_or_else(|| resamples.scaled_means(&differences));
+        bca_interval_scaled(&differences, means, CONFIDENCE)
     } else {
         None
     };
