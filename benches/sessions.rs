@@ -181,6 +181,11 @@ fn teacher_fitting(c: &mut Criterion) {
             observer.input(&a.applied);
         }
     }
+    let fit = observer.clone().fit().unwrap();
+    eprintln!(
+        "teacher-fit of {} steps ({} key labels): {} passes over the presses",
+        fit.steps, fit.labels, fit.iterations
+    );
     let mut g = c.benchmark_group("teacher-fit");
     g.sample_size(10);
     g.throughput(Throughput::Elements(1_000_000));

@@ -14,8 +14,8 @@
 //!   [`MAX_CANDIDATES`] back): a press is a mixture over which candidate it judged, each
 //!   weighted by the log-normal density of its delay from that step's onset and by whether the
 //!   press agrees with the oracle's verdict on that step (`correctness`, or `1 − correctness`).
-//!   Fitted by EM (accelerated by SQUAREM) from the rule's reading (the credited step) as the
-//!   start;
+//!   Fitted from the rule's reading (the credited step) by EM's steps far from the maximum and
+//!   Newton's near it;
 //! - **lapses**: the mean spells of watching and of looking away, from the attention of each
 //!   step (whether its decision was made while watching) at its onset. Attention is seen only
 //!   at onsets, so a glance away between two onsets leaves no trace and spells read off the
@@ -26,9 +26,10 @@
 //!
 //! Each estimate has a 95% percentile bootstrap interval from [`RESAMPLES`] resamples drawn
 //! from the named bootstrap stream (seed 0), so the output is byte-identical on every run:
-//! watched steps and labels by episode; presses with their share of each candidate held at the
-//! fitted values (one M-step per resample); the attention changes of each state and time
-//! between onsets (binomially, as drawing them one by one would), each resample refitted.
+//! watched steps and labels by episode; presses, each weighted by a Poisson(1) count, with
+//! their share of each candidate held at the fitted values (one M-step per resample); the
+//! attention changes of each state and time between onsets (binomially, as drawing them one by
+//! one would), each resample refitted.
 
 use crate::feedback::LabelValue;
 use crate::human::{DelayModel, HumanModel, Lapses};
@@ -38,6 +39,7 @@ use crate::rng::{Stream, StreamRng};
 use crate::session::{Applied, Input, StepOutcome};
 use crate::task::Grid;
 use crate::teacher::{LabelSource, oracle_verdict};
+use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -47,9 +49,9 @@ pub const HORIZON_MS: u64 = 10_000;
 pub const MAX_CANDIDATES: usize = 16;
 /// Bootstrap resamples for every interval.
 pub const RESAMPLES: usize = 400;
-/// EM stops when no parameter moves more than this, or after [`MAX_ITERATIONS`].
+/// The fit stops when no parameter moves more than this, or after [`MAX_PASSES`].
 const TOLERANCE: f64 = 1e-9;
-const MAX_ITERATIONS: usize = 1000;
+const MAX_PASSES: usize = 1000;
 
 /// An estimate with its 95% bootstrap interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,6 +70,7 @@ pub struct TeacherFit {
     pub labels: u64,
     /// Labels with no watched step within reach: left out of the delay and correctness fit.
     pub unplaced: u64,
+    /// Passes over the presses the maximum-likelihood fit took.
     pub iterations: usize,
     pub label_rate: Estimate,
     pub correctness: Estimate,
@@ -270,12 +273,14 @@ impl Observer {
             .filter(|p| self.candidates[p.credited.expect("kept") as usize].agrees)
             .count() as f64
             / credited.len().max(1) as f64;
-        let (params, iterations) = em(&self.candidates, &placed);
+        let (params, iterations) = fit_delay_and_correctness(&self.candidates, &placed);
         let shares = shares(&self.candidates, &placed, params);
-        let values = delay_and_correctness(shares.iter());
-        let replicates: Vec<[f64; 3]> = (0..RESAMPLES)
-            .map(|_| delay_and_correctness(resample(&shares, &mut rng)))
-            .collect();
+        let total = shares.iter().fold([0.0; 3], |mut s, x| {
+            (0..3).for_each(|i| s[i] += x[i]);
+            s
+        });
+        let values = delay_and_correctness(shares.len() as f64, total);
+        let replicates = delay_and_correctness_resampled(&shares);
         let with_interval = |i: usize| interval(values[i], replicates.iter().map(|r| r[i]));
         let changes: Vec<(f64, Counts)> = self
             .changes
@@ -323,14 +328,27 @@ struct Params {
     correctness: f64,
 }
 
-/// EM for the mixture over candidates, from the credited steps' delays and agreement (the
-/// rule's reading; the latest candidate where the rule credited none of them), accelerated by
-/// squared extrapolation (SQUAREM, Varadhan & Roland 2008: two EM steps give a direction and a
-/// step length, the extrapolated point is taken only where it is valid and no less likely than
-/// the start, and one more EM step from it keeps the iteration stable). Plain EM needed hundreds
-/// of steps on a million recorded steps; the fixed point is the same. The count returned is of
-/// EM steps.
-fn em(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
+impl Params {
+    fn vector(self) -> Vector3<f64> {
+        Vector3::new(self.mu, self.var, self.correctness)
+    }
+
+    /// A point the likelihood is defined at.
+    fn valid(self) -> bool {
+        self.mu.is_finite() && self.var > 0.0 && 0.0 < self.correctness && self.correctness < 1.0
+    }
+}
+
+/// Maximum likelihood for the mixture over candidates, from the credited steps' delays and
+/// agreement (the rule's reading; the latest candidate where the rule credited none of them).
+/// Each pass over the presses gives the log-likelihood, its gradient and Hessian (the
+/// observed information, by Louis's identity from the candidates' shares) and EM's update.
+/// After one EM step, Newton's step ([`newton_step`]) is taken where the Hessian is negative
+/// definite and the step leads somewhere no less likely; else EM's step, which never lowers
+/// the likelihood. Far from the maximum that is EM; near it Newton converges quadratically,
+/// where EM crawled linearly (hundreds of passes on a million recorded steps, as the
+/// candidates overlap). The count returned is of passes.
+fn fit_delay_and_correctness(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
     let n = presses.len() as f64;
     let (mut s1, mut s2, mut agree) = (0.0, 0.0, 0.0);
     for p in presses {
@@ -345,120 +363,169 @@ fn em(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
         var: (s2 / n - mu * mu).max(1e-6),
         correctness: (agree / n).clamp(0.01, 0.99),
     };
-    let steps = std::cell::Cell::new(0);
-    let step = |p: Params| {
-        steps.set(steps.get() + 1);
-        em_step(candidates, presses, p)
-    };
-    while steps.get() < MAX_ITERATIONS {
-        let (first, likelihood) = step(params);
-        let (second, _) = step(first);
-        let r = first.minus(params);
-        let v = second.minus(first).minus(r);
-        let alpha = -(r.norm() / v.norm()).max(1.0);
-        let jump = params
-            .plus(r.scaled(-2.0 * alpha))
-            .plus(v.scaled(alpha * alpha));
-        let next = match jump.valid().then(|| step(jump)) {
-            Some((next, at_jump)) if at_jump >= likelihood => next,
-            // Not better than where it started: the two plain steps.
-            _ => second,
-        };
-        let moved = next.minus(params).largest();
+    let mut at = pass(candidates, presses, params);
+    let mut passes = 1;
+    while passes < MAX_PASSES {
+        // From the rule's reading, which can be far off, EM's step first.
+        let newton = (passes > 1).then(|| newton_step(params, &at)).flatten();
+        if let Some((moved, next)) = newton {
+            if moved < TOLERANCE {
+                params = next;
+                break;
+            }
+            let there = pass(candidates, presses, next);
+            passes += 1;
+            if there.likelihood >= at.likelihood {
+                (params, at) = (next, there);
+                continue;
+            }
+        }
+        let next = at.em;
+        let moved = (next.vector() - params.vector()).amax();
+        at = pass(candidates, presses, next);
+        passes += 1;
         params = next;
         if moved < TOLERANCE || !moved.is_finite() {
             break;
         }
     }
-    (params, steps.get().min(MAX_ITERATIONS))
+    (params, passes)
 }
 
-impl Params {
-    fn minus(self, o: Params) -> Params {
-        Params {
-            mu: self.mu - o.mu,
-            var: self.var - o.var,
-            correctness: self.correctness - o.correctness,
-        }
-    }
-    fn plus(self, o: Params) -> Params {
-        Params {
-            mu: self.mu + o.mu,
-            var: self.var + o.var,
-            correctness: self.correctness + o.correctness,
-        }
-    }
-    fn scaled(self, k: f64) -> Params {
-        Params {
-            mu: self.mu * k,
-            var: self.var * k,
-            correctness: self.correctness * k,
-        }
-    }
-    fn norm(self) -> f64 {
-        (self.mu * self.mu + self.var * self.var + self.correctness * self.correctness).sqrt()
-    }
-    fn largest(self) -> f64 {
-        self.mu
-            .abs()
-            .max(self.var.abs())
-            .max(self.correctness.abs())
-    }
-    /// A point the likelihood is defined at.
-    fn valid(self) -> bool {
-        self.mu.is_finite() && self.var > 0.0 && 0.0 < self.correctness && self.correctness < 1.0
-    }
+/// Newton's step from `p` and how far it moves a parameter, where the Hessian there is
+/// negative definite. Taken in `μ`, `ln σ²` and `logit(correctness)`, where the likelihood is
+/// nearer a quadratic than in `σ²` and `correctness` and every step lands on a valid point:
+/// the derivatives by the chain rule (`∂/∂ln σ² = σ²·∂/∂σ²`, `∂/∂logit c = c(1−c)·∂/∂c`, the
+/// second derivatives with their first-derivative terms).
+fn newton_step(p: Params, at: &Pass) -> Option<(f64, Params)> {
+    let (v, c) = (p.var, p.correctness);
+    let (dv, dc) = (v, c * (1.0 - c));
+    let scale = Vector3::new(1.0, dv, dc);
+    let gradient = at.gradient.component_mul(&scale);
+    let mut hessian = at.hessian.component_mul(&(scale * scale.transpose()));
+    hessian[(1, 1)] += v * at.gradient[1];
+    hessian[(2, 2)] += dc * (1.0 - 2.0 * c) * at.gradient[2];
+    let step = (-hessian).cholesky()?.solve(&gradient);
+    let logit = (c / (1.0 - c)).ln() + step[2];
+    let next = Params {
+        mu: p.mu + step[0],
+        var: v * step[1].exp(),
+        correctness: 1.0 / (1.0 + (-logit).exp()),
+    };
+    let moved = (next.vector() - p.vector()).amax();
+    (next.valid() && moved.is_finite()).then_some((moved, next))
 }
 
-/// Presses per piece of an E-step's work: fixed, so that the sums (added piece by piece in
+/// Presses per piece of a pass's work: fixed, so that the sums (added piece by piece in
 /// order) are the same on any number of threads.
 const PRESSES_PER_PIECE: usize = 4096;
 
-/// One EM step from `p`: the parameters that maximise the expected log-likelihood under each
-/// candidate's share at `p`, and the log-likelihood at `p` (up to a constant). The presses in
-/// pieces, in parallel.
-fn em_step(candidates: &[Candidate], presses: &[Press], p: Params) -> (Params, f64) {
+/// One pass over the presses at a point.
+struct Pass {
+    /// The log-likelihood (up to a constant).
+    likelihood: f64,
+    /// EM's update: the point maximising the expected log-likelihood under the shares here.
+    em: Params,
+    gradient: Vector3<f64>,
+    hessian: Matrix3<f64>,
+}
+
+/// The presses' log-likelihood at `p` with its derivatives and EM's update, the presses in
+/// pieces, in parallel. With `w` the candidates' shares of a press and `s`, `H` the score
+/// and Hessian of a candidate's own log-likelihood, the press adds `Σ w·s` to the gradient
+/// and `Σ w·(H + s·sᵀ) − (Σ w·s)(Σ w·s)ᵀ` to the Hessian (Louis 1982). Both are sums of the
+/// press's shared moments of `d = log delay − μ` and of agreement, which is all a candidate
+/// adds to; the press's terms follow from them.
+fn pass(candidates: &[Candidate], presses: &[Press], p: Params) -> Pass {
     let n = presses.len() as f64;
-    let pieces: Vec<[f64; 4]> = presses
+    let (mu, v, c) = (p.mu, p.var, p.correctness);
+    let (v2, v3) = (v * v, v * v * v);
+    // A candidate's score in the correctness is `a·(1/c + 1/(1−c)) − 1/(1−c)`, `a` its agreement.
+    let (right, wrong) = (1.0 / c, 1.0 / (1.0 - c));
+    let both = right + wrong;
+    let pieces: Vec<[f64; 13]> = presses
         .par_chunks(PRESSES_PER_PIECE)
         .map(|piece| {
-            let mut sums = [0.0; 4];
-            sums[3] = for_each_share(candidates, piece, p, |c, share| {
-                sums[0] += share * c.log_delay;
-                sums[1] += share * c.log_delay * c.log_delay;
-                if c.agrees {
-                    sums[2] += share;
+            // EM's sums of d, d² and agreement, the likelihood, the gradient (3), the
+            // Hessian's upper triangle (6).
+            let mut sums = [0.0; 13];
+            sums[3] = for_each_press(candidates, piece, p, |cs, shares| {
+                // Σw·d, Σw·d², Σw·d³, Σw·d⁴; Σw·a, Σw·a·d, Σw·a·d².
+                let mut m = [0.0; 7];
+                for (cand, &w) in cs.iter().zip(shares) {
+                    let d = cand.log_delay - mu;
+                    let (wd, d2) = (w * d, d * d);
+                    m[0] += wd;
+                    m[1] += wd * d;
+                    m[2] += wd * d2;
+                    m[3] += w * d2 * d2;
+                    if cand.agrees {
+                        m[4] += w;
+                        m[5] += wd;
+                        m[6] += wd * d;
+                    }
+                }
+                let [d1, d2, d3, d4, a0, a1, a2] = m;
+                let g = [d1 / v, (d2 / v - 1.0) / (2.0 * v), a0 * both - wrong];
+                // Σw·(H + s·sᵀ): the correctness's own term cancels; it has no cross term
+                // in H with μ or σ².
+                let mm = [
+                    d2 / v2 - 1.0 / v,
+                    d3 / (2.0 * v3) - 1.5 * d1 / v2,
+                    (both * a1 - wrong * d1) / v,
+                    0.75 / v2 - 1.5 * d2 / v3 + d4 / (4.0 * v2 * v2),
+                    both * (a2 / v - a0) / (2.0 * v) - wrong * (d2 / v - 1.0) / (2.0 * v),
+                    0.0,
+                ];
+                sums[0] += d1;
+                sums[1] += d2;
+                sums[2] += a0;
+                for i in 0..3 {
+                    sums[4 + i] += g[i];
+                }
+                for (k, (i, j)) in UPPER.into_iter().enumerate() {
+                    sums[7 + k] += mm[k] - g[i] * g[j];
                 }
             });
             sums
         })
         .collect();
-    let [s1, s2, agree, likelihood] = pieces.iter().fold([0.0; 4], |mut total, piece| {
-        (0..4).for_each(|i| total[i] += piece[i]);
+    let t = pieces.iter().fold([0.0; 13], |mut total, piece| {
+        (0..13).for_each(|i| total[i] += piece[i]);
         total
     });
-    let mu = s1 / n;
-    let next = Params {
-        mu,
-        var: (s2 / n - mu * mu).max(1e-12),
-        correctness: agree / n,
-    };
-    (next, likelihood - n / 2.0 * p.var.ln())
+    // EM's update: the shares' mean and variance of the log delay, and agreement.
+    let (shift, spread) = (t[0] / n, t[1] / n);
+    Pass {
+        likelihood: t[3] - n / 2.0 * v.ln(),
+        em: Params {
+            mu: mu + shift,
+            var: (spread - shift * shift).max(1e-12),
+            correctness: t[2] / n,
+        },
+        gradient: Vector3::new(t[4], t[5], t[6]),
+        hessian: Matrix3::new(t[7], t[8], t[9], t[8], t[10], t[11], t[9], t[11], t[12]),
+    }
 }
 
-/// Each candidate's share of its press (its posterior probability of being the step judged);
-/// returns the log-likelihood of the presses at `p` without the density's `−½·ln var` per press.
-fn for_each_share(
+/// The upper triangle of a symmetric 3 × 3 matrix, in the order [`pass`] sums it.
+const UPPER: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+/// Each press's candidates with their shares (their posterior probabilities of being the step
+/// judged); returns the log-likelihood of the presses at `p` without the density's `−½·ln var`
+/// per press.
+fn for_each_press(
     candidates: &[Candidate],
     presses: &[Press],
     p: Params,
-    mut f: impl FnMut(Candidate, f64),
+    mut f: impl FnMut(&[Candidate], &[f64]),
 ) -> f64 {
     let mut weights = [0.0; MAX_CANDIDATES];
     let (right, wrong) = (p.correctness.ln(), (1.0 - p.correctness).ln());
     let mut likelihood = 0.0;
     for press in presses {
         let cs = &candidates[press.from as usize..press.to as usize];
+        let weights = &mut weights[..cs.len()];
         // Log-densities: the log-normal's (its 1/d included) and the agreement's.
         let mut top = f64::NEG_INFINITY;
         for (w, c) in weights.iter_mut().zip(cs) {
@@ -466,34 +533,31 @@ fn for_each_share(
             *w = -z * z / (2.0 * p.var) - c.log_delay + if c.agrees { right } else { wrong };
             top = top.max(*w);
         }
+        // `libm`'s exponential and logarithm: inlined, and the same on every machine (the
+        // system library picks its code by the processor).
         let mut total = 0.0;
-        for w in weights.iter_mut().take(cs.len()) {
-            *w = (*w - top).exp();
+        for w in weights.iter_mut() {
+            *w = libm::exp(*w - top);
             total += *w;
         }
-        likelihood += top + total.ln();
-        for (w, c) in weights.iter().zip(cs) {
-            f(*c, w / total);
-        }
+        likelihood += top + libm::log(total);
+        weights.iter_mut().for_each(|w| *w /= total);
+        f(cs, weights);
     }
     likelihood
 }
 
 /// Each press's expected log delay, squared log delay and agreement at the fitted values.
 fn shares(candidates: &[Candidate], presses: &[Press], params: Params) -> Vec<[f64; 3]> {
-    let mut out = vec![[0.0; 3]; presses.len()];
-    let mut at = 0;
-    let mut left = presses.first().map_or(0, |p| p.to - p.from);
-    for_each_share(candidates, presses, params, |c, share| {
-        while left == 0 {
-            at += 1;
-            left = presses[at].to - presses[at].from;
+    let mut out = Vec::with_capacity(presses.len());
+    for_each_press(candidates, presses, params, |cs, shares| {
+        let mut s = [0.0; 3];
+        for (c, &w) in cs.iter().zip(shares) {
+            s[0] += w * c.log_delay;
+            s[1] += w * c.log_delay * c.log_delay;
+            s[2] += w * f64::from(u8::from(c.agrees));
         }
-        let s = &mut out[at];
-        s[0] += share * c.log_delay;
-        s[1] += share * c.log_delay * c.log_delay;
-        s[2] += share * f64::from(u8::from(c.agrees));
-        left -= 1;
+        out.push(s);
     });
     out
 }
@@ -502,6 +566,113 @@ fn shares(candidates: &[Candidate], presses: &[Press], params: Params) -> Vec<[f
 fn resample<'a, T>(items: &'a [T], rng: &'a mut StreamRng) -> impl Iterator<Item = &'a T> + 'a {
     let n = u32::try_from(items.len()).unwrap_or(u32::MAX);
     (0..n).map(move |_| &items[rng.below(n) as usize])
+}
+
+/// The delay's mean and standard deviation and the correctness from each press's expected log
+/// delay, squared log delay and agreement ([`shares`]) in [`RESAMPLES`] Poisson bootstrap
+/// resamples (Hanley & MacGibbon 2006; Chamandy et al. 2012): every press weighted by its own
+/// Poisson(1) count, as drawing the presses with replacement weights them by a multinomial
+/// count that tends to it. Each resample has its own run of the bootstrap stream, so they are
+/// the same on any number of threads; a group of them reads the presses a piece at a time, so
+/// a million presses come from memory once per group, not once per resample.
+fn delay_and_correctness_resampled(presses: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    const PER_GROUP: usize = 25;
+    const PIECE: usize = 2048;
+    let poisson = PoissonOne::new();
+    let runs: Vec<u64> = (1..=RESAMPLES as u64).collect();
+    runs.par_chunks(PER_GROUP)
+        .flat_map_iter(|group| {
+            let mut draws: Vec<PoissonDraws> = group
+                .iter()
+                .map(|&run| PoissonDraws::new(StreamRng::new(0, run, Stream::Bootstrap)))
+                .collect();
+            let mut sums = vec![[0.0; 4]; group.len()];
+            for piece in presses.chunks(PIECE) {
+                for (d, s) in draws.iter_mut().zip(&mut sums) {
+                    for x in piece {
+                        let k = poisson.draw(d.next());
+                        s[0] += k;
+                        s[1] += k * x[0];
+                        s[2] += k * x[1];
+                        s[3] += k * x[2];
+                    }
+                }
+            }
+            sums.into_iter()
+                .map(|s| delay_and_correctness(s[0].max(1.0), [s[1], s[2], s[3]]))
+        })
+        .collect()
+}
+
+/// 32-bit uniform draws from a stream: each 64-bit draw's high half, then its low half.
+struct PoissonDraws {
+    rng: StreamRng,
+    low: Option<u32>,
+}
+
+impl PoissonDraws {
+    fn new(rng: StreamRng) -> PoissonDraws {
+        PoissonDraws { rng, low: None }
+    }
+
+    fn next(&mut self) -> u32 {
+        match self.low.take() {
+            Some(low) => low,
+            None => {
+                let u = self.rng.next_u64();
+                self.low = Some(u as u32);
+                (u >> 32) as u32
+            }
+        }
+    }
+}
+
+/// Poisson(1) by inversion of a 32-bit draw `u`: the count of the steps of its distribution
+/// function (scaled to 2³²) at or below `u`, to where the tail is below 2⁻³². A guide table
+/// (Chen & Asau 1974) by `u`'s top [`GUIDE_BITS`] bits gives the count at once, except in the
+/// few slices a step falls within, where the steps are counted.
+struct PoissonOne {
+    steps: Vec<u32>,
+    /// The count at each slice's start, with [`STEP_INSIDE`] where a step falls inside it.
+    guide: Vec<u8>,
+}
+
+const GUIDE_BITS: u32 = 12;
+const STEP_INSIDE: u8 = 0x80;
+
+impl PoissonOne {
+    fn new() -> PoissonOne {
+        let (mut p, mut total, mut steps) = (libm::exp(-1.0), 0.0, Vec::new());
+        for k in 1..=16 {
+            total += p;
+            // Saturating at 2³² − 1 where the distribution function rounds to 1.
+            steps.push((total * 2f64.powi(32)) as u32);
+            p /= f64::from(k);
+        }
+        let width = 1u64 << (32 - GUIDE_BITS);
+        let guide = (0..1u64 << GUIDE_BITS)
+            .map(|slice| {
+                let (start, end) = (slice * width, (slice + 1) * width);
+                let below = steps.iter().filter(|&&s| u64::from(s) <= start).count() as u8;
+                let inside = steps
+                    .iter()
+                    .any(|&s| start < u64::from(s) && u64::from(s) < end);
+                below | if inside { STEP_INSIDE } else { 0 }
+            })
+            .collect();
+        PoissonOne { steps, guide }
+    }
+
+    fn draw(&self, u: u32) -> f64 {
+        let entry = self.guide[(u >> (32 - GUIDE_BITS)) as usize];
+        let mut k = entry & !STEP_INSIDE;
+        if entry & STEP_INSIDE != 0 {
+            while self.steps.get(usize::from(k)).is_some_and(|&s| u >= s) {
+                k += 1;
+            }
+        }
+        f64::from(k)
+    }
 }
 
 /// `value` with the 2.5% and 97.5% percentiles of its replicates.
@@ -524,14 +695,10 @@ fn label_rate<'a>(episodes: impl Iterator<Item = &'a (u32, u32)>) -> f64 {
     l / w.max(1.0)
 }
 
-/// The delay's mean and standard deviation and the correctness from presses' expected log
-/// delay, squared log delay and agreement ([`shares`]).
-fn delay_and_correctness<'a>(presses: impl Iterator<Item = &'a [f64; 3]>) -> [f64; 3] {
-    let (mut n, mut s) = (0.0, [0.0; 3]);
-    for x in presses {
-        n += 1.0;
-        (0..3).for_each(|i| s[i] += x[i]);
-    }
+/// The delay's mean and standard deviation and the correctness from the (weighted) number of
+/// presses and the sums of their expected log delay, squared log delay and agreement
+/// ([`shares`]).
+fn delay_and_correctness(n: f64, s: [f64; 3]) -> [f64; 3] {
     let mu = s[0] / n;
     let var = (s[1] / n - mu * mu).max(0.0);
     let mean = (mu + var / 2.0).exp();
@@ -569,7 +736,7 @@ impl TeacherFit {
             )
         };
         format!(
-            "fitted {} ({} steps, {} watched, {} key labels{}; EM in {} iterations)\n\
+            "fitted {} ({} steps, {} watched, {} key labels{}; maximum likelihood in {} passes)\n\
              label rate     {}  labels per watched step\n\
              correctness    {}  agreeing with the oracle on the step judged \
              (on the step credited: {:.3})\n\
@@ -761,4 +928,148 @@ fn observe_file(observer: &mut Observer, path: &Path) -> Result<(), FitError> {
     }
     observer.end();
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Presses of a person reacting 700 ± 300 ms to steps a second apart, right 9 times in 10:
+    /// the step judged came on screen at 0, the others every second before and after it, and
+    /// a press's candidates are those on screen before it, at most 4 s back (the model).
+    fn presses(n: usize) -> (Vec<Candidate>, Vec<Press>) {
+        let mut rng = StreamRng::new(7, 0, Stream::Human);
+        let (mut candidates, mut presses) = (Vec::new(), Vec::new());
+        for _ in 0..n {
+            let press = (6.45 + 0.41 * crate::human::standard_normal(&mut rng)).exp();
+            let right = rng.uniform() < 0.9;
+            let from = candidates.len() as u32;
+            for onset in (-4..=60).map(|k| f64::from(k) * 1000.0) {
+                if onset < press && press - onset <= 4000.0 {
+                    candidates.push(Candidate {
+                        log_delay: (press - onset).ln(),
+                        agrees: if onset == 0.0 {
+                            right
+                        } else {
+                            rng.uniform() < 0.5
+                        },
+                    });
+                }
+            }
+            presses.push(Press {
+                from,
+                to: candidates.len() as u32,
+                credited: None,
+            });
+        }
+        (candidates, presses)
+    }
+
+    #[test]
+    fn the_gradient_and_hessian_are_the_likelihoods_derivatives() {
+        let (candidates, presses) = presses(500);
+        let at = Params {
+            mu: 6.3,
+            var: 0.25,
+            correctness: 0.8,
+        };
+        let here = pass(&candidates, &presses, at);
+        let step = [1e-5, 1e-6, 1e-6];
+        for i in 0..3 {
+            let moved = |h: f64| {
+                let mut v = at.vector();
+                v[i] += h;
+                let moved = Params {
+                    mu: v[0],
+                    var: v[1],
+                    correctness: v[2],
+                };
+                pass(&candidates, &presses, moved)
+            };
+            let (up, down) = (moved(step[i]), moved(-step[i]));
+            let slope = (up.likelihood - down.likelihood) / (2.0 * step[i]);
+            assert!(
+                (slope - here.gradient[i]).abs() < 1e-4 * here.gradient[i].abs().max(1.0),
+                "∂{i}: {slope} by differences, {} computed",
+                here.gradient[i]
+            );
+            for j in 0..3 {
+                let curve = (up.gradient[j] - down.gradient[j]) / (2.0 * step[i]);
+                let h = here.hessian[(i, j)];
+                assert!(
+                    (curve - h).abs() < 1e-4 * h.abs().max(1.0),
+                    "∂{i}∂{j}: {curve} by differences, {h} computed"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_fit_is_the_maximum_plain_em_climbs_to() {
+        let (candidates, presses) = presses(2000);
+        let (fitted, passes) = fit_delay_and_correctness(&candidates, &presses);
+        assert!(passes < 30, "{passes} passes");
+        // EM's fixed point: its step from the fit goes nowhere, and the slope there is flat.
+        let at = pass(&candidates, &presses, fitted);
+        let gap = (at.em.vector() - fitted.vector()).amax();
+        assert!(gap < 1e-9, "EM moves {gap} from {fitted:?}");
+        assert!(at.gradient.amax() < 1e-5, "{}", at.gradient);
+        // Plain EM from far away climbs towards it and never above it.
+        let mut em = Params {
+            mu: 6.0,
+            var: 1.0,
+            correctness: 0.5,
+        };
+        for _ in 0..200 {
+            em = pass(&candidates, &presses, em).em;
+        }
+        let there = pass(&candidates, &presses, em);
+        let rounding = 1e-12 * at.likelihood.abs();
+        assert!(
+            there.likelihood <= at.likelihood + rounding,
+            "{em:?} above {fitted:?}"
+        );
+        assert!(
+            (em.vector() - fitted.vector()).amax() < 1e-3,
+            "{em:?} {fitted:?}"
+        );
+        // The person's own parameters, within what 2,000 presses can tell.
+        assert!((fitted.correctness - 0.9).abs() < 0.03, "{fitted:?}");
+        assert!((fitted.mu - 6.45).abs() < 0.05, "{fitted:?}");
+    }
+
+    /// Poisson(1): P(0) = P(1) = e⁻¹, P(2) = e⁻¹/2, mean and variance 1.
+    #[test]
+    fn poisson_weights_have_the_distribution_of_a_poisson_one() {
+        let poisson = PoissonOne::new();
+        let n = 400_000;
+        let mut uniform = PoissonDraws::new(StreamRng::new(3, 0, Stream::Bootstrap));
+        let draws: Vec<f64> = (0..n).map(|_| poisson.draw(uniform.next())).collect();
+        let share = |k: f64| draws.iter().filter(|&&d| d == k).count() as f64 / n as f64;
+        let e = (-1.0f64).exp();
+        for (k, p) in [(0.0, e), (1.0, e), (2.0, e / 2.0), (3.0, e / 6.0)] {
+            assert!(
+                (share(k) - p).abs() < 0.003,
+                "P({k}) {} against {p}",
+                share(k)
+            );
+        }
+        let mean = draws.iter().sum::<f64>() / n as f64;
+        let var = draws.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64;
+        assert!(
+            (mean - 1.0).abs() < 0.005 && (var - 1.0).abs() < 0.01,
+            "{mean} {var}"
+        );
+        assert!(draws.iter().any(|&d| d >= 7.0), "the tail is drawn");
+        // The guide table counts the steps at or below every draw, at each step and beside it.
+        let counted = |u: u32| poisson.steps.iter().filter(|&&s| s <= u).count() as f64;
+        for &s in &poisson.steps {
+            for u in [s.saturating_sub(1), s, s.saturating_add(1)] {
+                assert_eq!(poisson.draw(u), counted(u), "at {u}");
+            }
+        }
+        for u in (0..=u32::MAX).step_by(65_537) {
+            assert_eq!(poisson.draw(u), counted(u), "at {u}");
+        }
+    }
 }
