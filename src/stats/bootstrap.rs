@@ -132,17 +132,6 @@ impl Resamples {
     }
 }
 
-/// [`bca_interval_scaled`] from resampled means in the scale of `values` themselves.
-#[cfg(test)]
-fn bca_interval(values: &[f64], resampled: Vec<f64>, confidence: f64) -> Option<(f64, f64)> {
-    let exponent = unit_scaled(values).1;
-    let scaled = resampled
-        .iter()
-        .map(|&t| libm::ldexp(t, -exponent))
-        .collect();
-    bca_interval_scaled(values, scaled, confidence)
-}
-
 /// The BCa interval at `confidence` for the mean of `values`, from the resampled means
 /// `resampled` in the scale of [`unit_scaled`]`(values)` ([`Resamples::scaled_means`]).
 /// `None` when it is undefined (the resampled means all on one side of the estimate, or no
@@ -192,12 +181,18 @@ pub(super) fn bca_interval_scaled(
 
 /// The `low` and `high` quantiles of `values` ([`quantile`]'s, `low ≤ high`), the two order
 /// statistics each needs found in one pass (Floyd & Rivest's idea, 1975): a sorted sample of
-/// every [`SAMPLE_STRIDE`]-th value brackets each pair's ranks with a wide margin, one pass
-/// counts the values below each bracket and keeps those inside it, and the ranks are selected
-/// among the few kept. Where a bracket misses (never seen, but possible), or for few values,
-/// both are selected in full. Exactly [`quantile`]'s numbers either way.
+/// every [`SAMPLE_STRIDE`]-th value brackets each pair's ranks with a margin of four standard
+/// deviations, one pass counts the values below each bracket and keeps those inside it, and
+/// the ranks are selected among the few kept. Where a bracket misses (rarely), a bound is a
+/// zero, or for few values, both are selected in full. Exactly [`quantile`]'s numbers either
+/// way.
 fn two_quantiles(values: &mut [f64], low: f64, high: f64) -> (f64, f64) {
-    bracketed(values, low, high).unwrap_or_else(|| (quantile(values, low), quantile(values, high)))
+    bracketed(values, low, high).unwrap_or_else(|| selected(values, low, high))
+}
+
+/// The two quantiles by selections over all of `values`.
+fn selected(values: &mut [f64], low: f64, high: f64) -> (f64, f64) {
+    (quantile(values, low), quantile(values, high))
 }
 
 /// [`two_quantiles`] by brackets, `None` where they do not serve.
@@ -301,6 +296,16 @@ fn quantile(values: &mut [f64], p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`bca_interval_scaled`] from resampled means in the scale of `values` themselves.
+    fn bca_interval(values: &[f64], resampled: Vec<f64>, confidence: f64) -> Option<(f64, f64)> {
+        let exponent = unit_scaled(values).1;
+        let scaled = resampled
+            .iter()
+            .map(|&t| libm::ldexp(t, -exponent))
+            .collect();
+        bca_interval_scaled(values, scaled, confidence)
+    }
 
     const DIFFERENCES: [f64; 10] = [0.8, 0.3, 1.2, -0.2, 1.3, 0.8, 1.2, 0.3, 1.3, 1.1];
 
@@ -473,10 +478,7 @@ mod tests {
                 (0.0001, 0.9),
                 (0.9, 0.2),
             ] {
-                let want = (
-                    quantile(&mut values.clone(), low),
-                    quantile(&mut values.clone(), high),
-                );
+                let want = selected(&mut values.clone(), low, high);
                 let got = two_quantiles(&mut values.clone(), low, high);
                 assert_eq!(
                     (got.0.to_bits(), got.1.to_bits()),
@@ -495,11 +497,11 @@ mod tests {
         let values: Vec<f64> = (0..9_999).map(|_| rng.uniform() - 0.3).collect();
         for (low, high) in [(0.025, 0.975), (0.001, 0.999), (0.0, 1.0), (0.2, 0.6)] {
             let got = bracketed(&mut values.clone(), low, high).expect("bracketed");
-            let want = (
-                quantile(&mut values.clone(), low),
-                quantile(&mut values.clone(), high),
+            assert_eq!(
+                got,
+                selected(&mut values.clone(), low, high),
+                "{low}–{high}"
             );
-            assert_eq!(got, want, "{low}–{high}");
         }
     }
 
