@@ -428,6 +428,21 @@ mod tests {
         }
     }
 
+    fn sorted_copy(values: &[f64]) -> Vec<f64> {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        sorted
+    }
+
+    /// The `p` quantile of `sorted` by interpolation at `p·(n − 1)`, NumPy's definition.
+    fn sorted_quantile(sorted: &[f64], p: f64) -> f64 {
+        let n = sorted.len();
+        let position = p * (n - 1) as f64;
+        let i = (position.floor() as usize).min(n - 1);
+        let j = (i + 1).min(n - 1);
+        sorted[i] + (position - i as f64) * (sorted[j] - sorted[i])
+    }
+
     /// Quickselect gives the order statistics a sort gives, ties and signed zeros included.
     #[test]
     fn quantile_is_the_sorted_interpolation_everywhere() {
@@ -441,21 +456,17 @@ mod tests {
                     k => f64::from(k) * rng.uniform(),
                 })
                 .collect();
-            let mut sorted = values.clone();
-            sorted.sort_by(f64::total_cmp);
+            let sorted = sorted_copy(&values);
             for step in 0..=200 {
                 let p = f64::from(step) / 200.0;
-                let position = p * (n - 1) as f64;
-                let i = (position.floor() as usize).min(n - 1);
-                let j = (i + 1).min(n - 1);
-                let expected = sorted[i] + (position - i as f64) * (sorted[j] - sorted[i]);
+                let expected = sorted_quantile(&sorted, p);
                 let got = quantile(&mut values.clone(), p);
                 assert_eq!(got.to_bits(), expected.to_bits(), "n {n}, p {p}");
             }
         }
     }
 
-    /// The bracketed pair of quantiles is the pair of full selections, bit for bit, on sizes
+    /// The bracketed pair of quantiles is the pair a sort gives, bit for bit, on sizes
     /// above and below where bracketing starts, with ties, signed zeros and far tails.
     #[test]
     fn two_quantiles_are_the_full_selections() {
@@ -469,6 +480,7 @@ mod tests {
                     k => f64::from(k) * rng.uniform() - 3.0,
                 })
                 .collect();
+            let sorted = sorted_copy(&values);
             for (low, high) in [
                 (0.025, 0.975),
                 (0.0, 1.0),
@@ -478,7 +490,10 @@ mod tests {
                 (0.0001, 0.9),
                 (0.9, 0.2),
             ] {
-                let want = selected(&mut values.clone(), low, high);
+                let want = (
+                    sorted_quantile(&sorted, low),
+                    sorted_quantile(&sorted, high),
+                );
                 let got = two_quantiles(&mut values.clone(), low, high);
                 assert_eq!(
                     (got.0.to_bits(), got.1.to_bits()),
