@@ -65,19 +65,20 @@ impl Resamples {
         self.spec
     }
 
-    /// The mean of each resample of `values` (of the size these were drawn for) in the scale
-    /// of [`unit_scaled`]`(values)`: summed on values scaled by a power of two so that no sum
-    /// overflows, and left in that scale, which [`bca_interval_scaled`] reads.
-    pub fn scaled_means(&self, values: &[f64]) -> Vec<f64> {
-        self.scaled_means_of_each(std::slice::from_ref(&values))
+    /// The sum of each resample of `values` (of the size these were drawn for) in the scale of
+    /// [`unit_scaled`]`(values)`: summed on values scaled by a power of two so that no sum
+    /// overflows, and left in that scale, which [`bca_interval_scaled`] reads. Divided by the
+    /// size they are the resample means; [`bca_interval_scaled`] divides only the few it needs.
+    pub fn scaled_sums(&self, values: &[f64]) -> Vec<f64> {
+        self.scaled_sums_of_each(std::slice::from_ref(&values))
             .pop()
             .expect("one sample")
     }
 
-    /// [`Resamples::scaled_means`] of each of `samples`, reading the table once for all of
+    /// [`Resamples::scaled_sums`] of each of `samples`, reading the table once for all of
     /// them (it is larger than a cache: a family of pairs reads it once per block of pairs, not
-    /// per pair). Each mean is summed in the same order as alone, so it is the same number.
-    pub fn scaled_means_of_each(&self, samples: &[&[f64]]) -> Vec<Vec<f64>> {
+    /// per pair). Each sum is taken in the same order as alone, so it is the same number.
+    pub fn scaled_sums_of_each(&self, samples: &[&[f64]]) -> Vec<Vec<f64>> {
         let scaled: Vec<Vec<f64>> = samples
             .iter()
             .map(|values| {
@@ -85,11 +86,10 @@ impl Resamples {
                 unit_scaled(values).0
             })
             .collect();
-        let size = f64::from(self.size);
         let resamples = self.spec.resamples;
         match &self.table {
             Some(table) => {
-                let mut out = vec![vec![0.0; resamples]; samples.len()];
+                let mut out: Vec<Vec<f64>> = samples.iter().map(|_| vec![0.0; resamples]).collect();
                 // [`LANES`] samples at a time, unit by unit their values side by side (unused
                 // lanes zero): a draw adds one row to every sample's sum, each sum still taken
                 // in draw order from −0.0 as `Iterator::sum` takes it. A row of fixed width
@@ -109,8 +109,8 @@ impl Resamples {
                                 *sum += v;
                             }
                         }
-                        for (means, sum) in outs.iter_mut().zip(sums) {
-                            means[r] = sum / size;
+                        for (out, sum) in outs.iter_mut().zip(sums) {
+                            out[r] = sum;
                         }
                     }
                 }
@@ -123,7 +123,7 @@ impl Resamples {
                     (0..resamples)
                         .map(|_| {
                             let sum = (0..self.size).map(|_| values[rng.below(self.size) as usize]);
-                            sum.sum::<f64>() / size
+                            sum.sum::<f64>()
                         })
                         .collect()
                 })
@@ -132,13 +132,19 @@ impl Resamples {
     }
 }
 
-/// The BCa interval at `confidence` for the mean of `values`, from the resampled means
-/// `resampled` in the scale of [`unit_scaled`]`(values)` ([`Resamples::scaled_means`]).
-/// `None` when it is undefined (the resampled means all on one side of the estimate, or no
-/// spread in the jackknife).
+/// The BCa interval at `confidence` for the mean of `values`, from the sums `resampled` of
+/// its resamples in the scale of [`unit_scaled`]`(values)` ([`Resamples::scaled_sums`]), each
+/// resample's mean being its sum divided by `divisor`. `None` when it is undefined (the
+/// resampled means all on one side of the estimate, or no spread in the jackknife).
+///
+/// Dividing by `divisor > 0` keeps the order of the sums (it is correctly rounded, so
+/// monotone), so the means' order statistics are the sums' divided, and the means below the
+/// estimate are the sums below a threshold: only the two order statistics each quantile needs
+/// and a few dozen thresholds' trials are divided, not every resample.
 pub(super) fn bca_interval_scaled(
     values: &[f64],
-    resampled: Vec<f64>,
+    mut resampled: Vec<f64>,
+    divisor: f64,
     confidence: f64,
 ) -> Option<(f64, f64)> {
     // On values scaled by a power of two: the same comparisons and quantiles, and no sum
@@ -148,11 +154,12 @@ pub(super) fn bca_interval_scaled(
     let b = resampled.len() as f64;
     let estimate = values.iter().sum::<f64>() / n;
     // Bias: the share of resampled means below the estimate, ties counted half.
-    let mut resampled = resampled;
+    let below_at = largest_where(|s| s / divisor < estimate);
+    let at_most_at = largest_where(|s| s / divisor <= estimate);
     let (mut below, mut at_most) = (0usize, 0usize);
     for &t in &resampled {
-        below += usize::from(t < estimate);
-        at_most += usize::from(t <= estimate);
+        below += usize::from(t <= below_at);
+        at_most += usize::from(t <= at_most_at);
     }
     let share = (below + at_most) as f64 / (2.0 * b);
     let normal = Normal::standard();
@@ -174,63 +181,123 @@ pub(super) fn bca_interval_scaled(
     if !(low.is_finite() && high.is_finite()) {
         return None;
     }
-    let (lower, upper) = two_quantiles(&mut resampled, low, high);
+    let (lower, upper) = two_quantiles(&mut resampled, low, high, divisor);
     let (lower, upper) = (libm::ldexp(lower, exponent), libm::ldexp(upper, exponent));
     Some((lower, upper))
 }
 
-/// The `low` and `high` quantiles of `values` ([`quantile`]'s, `low ≤ high`), the two order
-/// statistics each needs found in one pass (Floyd & Rivest's idea, 1975): a sorted sample of
-/// every [`SAMPLE_STRIDE`]-th value brackets each pair's ranks with a margin of four standard
-/// deviations, one pass counts the values below each bracket and keeps those inside it, and
-/// the ranks are selected among the few kept. Where a bracket misses (rarely), a bound is a
-/// zero, or for few values, both are selected in full. Exactly [`quantile`]'s numbers either
-/// way.
-fn two_quantiles(values: &mut [f64], low: f64, high: f64) -> (f64, f64) {
-    bracketed(values, low, high).unwrap_or_else(|| selected(values, low, high))
+/// The largest finite `x` where `holds(x)`, for a `holds` that is true up to some point in
+/// `f64::total_cmp`'s order and false after it (−∞ if it holds nowhere, ∞ if everywhere):
+/// bisected over the order's bit patterns, at most 64 trials. Signed zeros must agree.
+fn largest_where(holds: impl Fn(f64) -> bool) -> f64 {
+    const SIGN: u64 = 1 << 63;
+    let key = |x: f64| {
+        let bits = x.to_bits();
+        if bits & SIGN != 0 { !bits } else { bits | SIGN }
+    };
+    let value = |k: u64| f64::from_bits(if k & SIGN != 0 { k & !SIGN } else { !k });
+    if !holds(f64::MIN) {
+        return f64::NEG_INFINITY;
+    }
+    if holds(f64::MAX) {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (key(f64::MIN), key(f64::MAX));
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if holds(value(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    value(lo)
 }
 
-/// The two quantiles by selections over all of `values`.
-fn selected(values: &mut [f64], low: f64, high: f64) -> (f64, f64) {
-    (quantile(values, low), quantile(values, high))
+/// The `low` and `high` quantiles ([`interpolated`]'s, `low ≤ high`) of `values` divided by
+/// `divisor`, the two order statistics each needs found in one pass (Floyd & Rivest's idea,
+/// 1975): a sample of every [`SAMPLE_STRIDE`]-th value brackets each pair's ranks with a
+/// margin of four standard deviations, one pass counts the values below each bracket and keeps
+/// those inside it, and the ranks are selected among the few kept. Where a bracket misses
+/// (rarely), a bound is a zero, or for few values, both are selected in full. Exactly the
+/// numbers of a sort either way.
+fn two_quantiles(values: &mut [f64], low: f64, high: f64, divisor: f64) -> (f64, f64) {
+    let [lo, hi] = bracketed(values, low, high).unwrap_or_else(|| selected(values, low, high));
+    let n = values.len();
+    (
+        interpolated(n, low, lo, divisor),
+        interpolated(n, high, hi, divisor),
+    )
 }
 
-/// [`two_quantiles`] by brackets, `None` where they do not serve.
-fn bracketed(values: &mut [f64], low: f64, high: f64) -> Option<(f64, f64)> {
+/// The two order statistics of each quantile by selections over all of `values`.
+fn selected(values: &mut [f64], low: f64, high: f64) -> [(f64, f64); 2] {
+    [order_pair(values, low), order_pair(values, high)]
+}
+
+/// Where the `p` quantile of `n` values falls: the rank of the order statistic below it.
+fn rank_below(n: usize, p: f64) -> usize {
+    ((p * (n - 1) as f64).floor() as usize).min(n - 1)
+}
+
+/// The `p` quantile of `n` values whose order statistics around it are `(at_i, at_j)`, the
+/// values divided by `divisor`: linear interpolation at position `p·(n − 1)` (NumPy's and
+/// SciPy's default).
+fn interpolated(n: usize, p: f64, (at_i, at_j): (f64, f64), divisor: f64) -> f64 {
+    let position = p * (n - 1) as f64;
+    let (at_i, at_j) = (at_i / divisor, at_j / divisor);
+    at_i + (position - rank_below(n, p) as f64) * (at_j - at_i)
+}
+
+/// [`two_quantiles`]'s order statistics by brackets, `None` where they do not serve.
+fn bracketed(values: &mut [f64], low: f64, high: f64) -> Option<[(f64, f64); 2]> {
     let n = values.len();
     // Positions of the order statistics each quantile interpolates between.
     let ranks = |p: f64| {
-        let i = ((p * (n - 1) as f64).floor() as usize).min(n - 1);
+        let i = rank_below(n, p);
         (i, (i + 1).min(n - 1))
     };
     if n < 32 * SAMPLE_STRIDE || !(0.0..=1.0).contains(&low) || !(low..=1.0).contains(&high) {
         return None;
     }
     let mut sample: Vec<f64> = values.iter().step_by(SAMPLE_STRIDE).copied().collect();
-    sample.sort_unstable_by(f64::total_cmp);
     let m = sample.len();
-    // The sample's values around a rank, a margin of 4 standard deviations of where it falls
-    // (a miss costs only time), and how many values the bracket should hold.
+    // The sample's ranks around a rank, a margin of 4 standard deviations of where it falls
+    // (a miss costs only time; `None` past the ends), and how many values the bracket should
+    // hold.
     let bracket = |(i, j): (usize, usize)| {
         let q = i as f64 / n as f64;
         let margin = 4.0 * (m as f64 * q * (1.0 - q)).sqrt() + 2.0;
         let from = (i as f64 / SAMPLE_STRIDE as f64 - margin).floor();
         let to = (j as f64 / SAMPLE_STRIDE as f64 + margin).ceil();
         let expected = ((to - from + 1.0) * SAMPLE_STRIDE as f64) as usize;
-        let from = if from < 0.0 {
-            f64::NEG_INFINITY
-        } else {
-            sample[from as usize]
-        };
-        let to = if to >= m as f64 {
-            f64::INFINITY
-        } else {
-            sample[to as usize]
-        };
+        let from = (from >= 0.0).then_some(from as usize);
+        let to = (to < m as f64).then_some(to as usize);
         (from, to, expected)
     };
     let (lo_ranks, hi_ranks) = (ranks(low), ranks(high));
-    let (lo, hi) = (bracket(lo_ranks), bracket(hi_ranks));
+    let ((lo_from, Some(lo_to), lo_expected), (Some(hi_from), hi_to, hi_expected)) =
+        (bracket(lo_ranks), bracket(hi_ranks))
+    else {
+        // An inner bound past the sample's ends: the brackets meet.
+        return None;
+    };
+    if hi_from <= lo_to {
+        return None;
+    }
+    // The sample's order statistics at those ranks, in rising order, each selected among the
+    // values above the one before (not a sort: four selections).
+    let mut start = 0;
+    let mut at = |rank: usize| {
+        let (_, &mut x, _) = sample[start..].select_nth_unstable_by(rank - start, f64::total_cmp);
+        start = rank + 1;
+        x
+    };
+    let lo_from = lo_from.map_or(f64::NEG_INFINITY, &mut at);
+    let lo_to = at(lo_to);
+    let hi_from = at(hi_from);
+    let hi_to = hi_to.map_or(f64::INFINITY, &mut at);
+    let (lo, hi) = ((lo_from, lo_to, lo_expected), (hi_from, hi_to, hi_expected));
     // Compared as `f64`s, which order finite values as `total_cmp` does but for the two zeros:
     // the same counts where no bound is a zero.
     if hi.0 <= lo.1 || [lo.0, lo.1, hi.0, hi.1].contains(&0.0) {
@@ -258,7 +325,7 @@ fn bracketed(values: &mut [f64], low: f64, high: f64) -> Option<(f64, f64)> {
     }
     in_lo.truncate(lo_len);
     in_hi.truncate(hi_len);
-    let pick = |kept: &mut [f64], below: usize, (i, j): (usize, usize), p: f64| {
+    let pick = |kept: &mut [f64], below: usize, (i, j): (usize, usize)| {
         // Both order statistics inside the bracket, else not found here.
         if i < below || j >= below + kept.len() {
             return None;
@@ -269,42 +336,46 @@ fn bracketed(values: &mut [f64], low: f64, high: f64) -> Option<(f64, f64)> {
         } else {
             at_i
         };
-        let position = p * (n - 1) as f64;
-        Some(at_i + (position - i as f64) * (at_j - at_i))
+        Some((at_i, at_j))
     };
-    Some((
-        pick(&mut in_lo, below_lo, lo_ranks, low)?,
-        pick(&mut in_hi, below_hi, hi_ranks, high)?,
-    ))
+    Some([
+        pick(&mut in_lo, below_lo, lo_ranks)?,
+        pick(&mut in_hi, below_hi, hi_ranks)?,
+    ])
 }
 
 /// Every how many resampled means [`two_quantiles`] samples.
 const SAMPLE_STRIDE: usize = 32;
 
-/// The `p` quantile of `values` by linear interpolation between order statistics at position
-/// `p·(B − 1)` (NumPy's and SciPy's default). The two order statistics are selected, not
-/// sorted for (linear time: a family of pairs takes two quantiles of each pair's resamples).
-fn quantile(values: &mut [f64], p: f64) -> f64 {
-    let position = p * (values.len() - 1) as f64;
-    let i = (position.floor() as usize).min(values.len() - 1);
+/// The two order statistics the `p` quantile of `values` interpolates between ([`interpolated`]),
+/// selected, not sorted for (linear time: a family of pairs takes two quantiles of each
+/// pair's resamples).
+fn order_pair(values: &mut [f64], p: f64) -> (f64, f64) {
+    let i = rank_below(values.len(), p);
     let (_, &mut at_i, above) = values.select_nth_unstable_by(i, f64::total_cmp);
     let at_j = above.iter().copied().min_by(f64::total_cmp).unwrap_or(at_i);
-    let fraction = position - i as f64;
-    at_i + fraction * (at_j - at_i)
+    (at_i, at_j)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// [`bca_interval_scaled`] from resampled means in the scale of `values` themselves.
+    /// [`bca_interval_scaled`] from resampled means in the scale of `values` themselves (as
+    /// sums of one).
     fn bca_interval(values: &[f64], resampled: Vec<f64>, confidence: f64) -> Option<(f64, f64)> {
         let exponent = unit_scaled(values).1;
         let scaled = resampled
             .iter()
             .map(|&t| libm::ldexp(t, -exponent))
             .collect();
-        bca_interval_scaled(values, scaled, confidence)
+        bca_interval_scaled(values, scaled, 1.0, confidence)
+    }
+
+    /// The `p` quantile of `values`, by selections.
+    fn quantile(values: &mut [f64], p: f64) -> f64 {
+        let pair = order_pair(values, p);
+        interpolated(values.len(), p, pair, 1.0)
     }
 
     const DIFFERENCES: [f64; 10] = [0.8, 0.3, 1.2, -0.2, 1.3, 0.8, 1.2, 0.3, 1.3, 1.1];
@@ -364,11 +435,11 @@ mod tests {
             resamples: 4_000,
             seed: 9,
         };
-        let means = Resamples::new(5, &spec).scaled_means(&values);
-        assert_eq!(means, Resamples::new(5, &spec).scaled_means(&values));
+        let sums = Resamples::new(5, &spec).scaled_sums(&values);
+        assert_eq!(sums, Resamples::new(5, &spec).scaled_sums(&values));
         // In the values' unit scale: divided by 8, the power of two above the largest, 4.
         assert_eq!(unit_scaled(&values).1, 3);
-        let grand = means.iter().sum::<f64>() / means.len() as f64 * 8.0;
+        let grand = sums.iter().sum::<f64>() / 5.0 / sums.len() as f64 * 8.0;
         // Mean of the resample means: 2, with SE √2/√5/√4000 ≈ 0.01.
         assert!((grand - 2.0).abs() < 0.05, "{grand}");
     }
@@ -387,12 +458,12 @@ mod tests {
             table: None,
             ..Resamples::new(7, &spec)
         };
-        assert_eq!(tabled.scaled_means(&values), fresh.scaled_means(&values));
+        assert_eq!(tabled.scaled_sums(&values), fresh.scaled_sums(&values));
     }
 
-    /// Reading the table once for several samples gives each the means it gets alone.
+    /// Reading the table once for several samples gives each the sums it gets alone.
     #[test]
-    fn means_of_several_samples_are_each_samples_own() {
+    fn sums_of_several_samples_are_each_samples_own() {
         let spec = Bootstrap {
             resamples: 500,
             seed: 2,
@@ -412,18 +483,15 @@ mod tests {
                 ..Resamples::new(9, &spec)
             },
         ] {
-            let each = resamples.scaled_means_of_each(&refs);
-            for (sample, means) in samples.iter().zip(&each) {
+            let each = resamples.scaled_sums_of_each(&refs);
+            for (sample, sums) in samples.iter().zip(&each) {
                 // Resample by resample from the bootstrap stream, as one sample alone.
                 let (values, _) = unit_scaled(sample);
                 let mut rng = StreamRng::new(2, 0, Stream::Bootstrap);
                 let alone: Vec<f64> = (0..500)
-                    .map(|_| {
-                        let sum: f64 = (0..9).map(|_| values[rng.below(9) as usize]).sum();
-                        sum / 9.0
-                    })
+                    .map(|_| (0..9).map(|_| values[rng.below(9) as usize]).sum())
                     .collect();
-                assert_eq!(means, &alone);
+                assert_eq!(sums, &alone);
             }
         }
     }
@@ -494,7 +562,7 @@ mod tests {
                     sorted_quantile(&sorted, low),
                     sorted_quantile(&sorted, high),
                 );
-                let got = two_quantiles(&mut values.clone(), low, high);
+                let got = two_quantiles(&mut values.clone(), low, high, 1.0);
                 assert_eq!(
                     (got.0.to_bits(), got.1.to_bits()),
                     (want.0.to_bits(), want.1.to_bits()),
@@ -517,6 +585,82 @@ mod tests {
                 selected(&mut values.clone(), low, high),
                 "{low}–{high}"
             );
+        }
+    }
+
+    /// Sums a few ulps apart, which division by the resample size often rounds to one mean:
+    /// ties among the means that are not ties among the sums, and signed zeros.
+    fn crowded_sums(rng: &mut StreamRng, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|_| match rng.below(6) {
+                0 => -0.0,
+                1 => 0.0,
+                2 => -1e-310,
+                k => {
+                    let base = f64::from(k) * 0.37 - 1.2;
+                    f64::from_bits(base.to_bits() + u64::from(rng.below(8)))
+                }
+            })
+            .collect()
+    }
+
+    /// The quantiles of the sums' order statistics divided are those of the means themselves
+    /// (the sums divided one by one, then sorted), bit for bit.
+    #[test]
+    fn quantiles_of_sums_are_the_quantiles_of_their_means() {
+        let mut rng = StreamRng::new(12, 0, Stream::Bootstrap);
+        for n in [3usize, 1023, 9_999] {
+            let sums = crowded_sums(&mut rng, n);
+            for divisor in [1.0, 3.0, 7.0, 20.0, 9_999.0] {
+                let means: Vec<f64> = sums.iter().map(|s| s / divisor).collect();
+                let sorted = sorted_copy(&means);
+                for (low, high) in [(0.025, 0.975), (0.0, 1.0), (0.4, 0.45), (0.31, 0.3)] {
+                    let want = (
+                        sorted_quantile(&sorted, low),
+                        sorted_quantile(&sorted, high),
+                    );
+                    let got = two_quantiles(&mut sums.clone(), low, high, divisor);
+                    assert_eq!(
+                        (got.0.to_bits(), got.1.to_bits()),
+                        (want.0.to_bits(), want.1.to_bits()),
+                        "n {n}, divisor {divisor}, {low}–{high}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The sums at or below the thresholds are the resamples whose means are below (at most)
+    /// the estimate, for estimates at, between and around the means, zeros among them.
+    #[test]
+    fn thresholds_on_sums_count_the_means_below_the_estimate() {
+        let mut rng = StreamRng::new(13, 0, Stream::Bootstrap);
+        let sums = crowded_sums(&mut rng, 2_000);
+        for divisor in [1.0, 7.0, 20.0, 9_999.0] {
+            let means: Vec<f64> = sums.iter().map(|s| s / divisor).collect();
+            let mut estimates: Vec<f64> = means.iter().step_by(97).copied().collect();
+            estimates.extend(
+                estimates
+                    .clone()
+                    .iter()
+                    .flat_map(|&e| [e.next_up(), e.next_down()]),
+            );
+            estimates.extend([0.0, -0.0, f64::MAX, f64::MIN, f64::INFINITY, -1e300]);
+            for e in estimates {
+                let below = largest_where(|s| s / divisor < e);
+                let at_most = largest_where(|s| s / divisor <= e);
+                let count = |t: f64| sums.iter().filter(|&&s| s <= t).count();
+                assert_eq!(
+                    count(below),
+                    means.iter().filter(|&&m| m < e).count(),
+                    "{e} / {divisor}"
+                );
+                assert_eq!(
+                    count(at_most),
+                    means.iter().filter(|&&m| m <= e).count(),
+                    "{e} / {divisor}"
+                );
+            }
         }
     }
 

@@ -78,21 +78,21 @@ impl SizeShared {
         }
     }
 
-    /// The means of the resamples of each pair's differences `b − a` (in their unit scale,
-    /// [`Resamples::scaled_means`]), the resample table read once for all the pairs.
-    pub fn resampled_means(&self, pairs: &[(&[f64], &[f64])]) -> Vec<Vec<f64>> {
+    /// The sums of the resamples of each pair's differences `b − a` (in their unit scale,
+    /// [`Resamples::scaled_sums`]), the resample table read once for all the pairs.
+    pub fn resampled_sums(&self, pairs: &[(&[f64], &[f64])]) -> Vec<Vec<f64>> {
         let differences: Vec<Vec<f64>> = pairs
             .iter()
             .map(|(a, b)| a.iter().zip(*b).map(|(x, y)| y - x).collect())
             .collect();
         let samples: Vec<&[f64]> = differences.iter().map(Vec::as_slice).collect();
-        self.resamples.scaled_means_of_each(&samples)
+        self.resamples.scaled_sums_of_each(&samples)
     }
 }
 
 /// [`paired_with`] on what comparisons of samples of `a`'s size share, which a family of them
-/// computes once; `resampled` the means of the differences' resamples when already taken
-/// ([`SizeShared::resampled_means`]).
+/// computes once; `resampled` the sums of the differences' resamples when already taken
+/// ([`SizeShared::resampled_sums`]).
 pub(super) fn paired_drawn(
     a: &[f64],
     b: &[f64],
@@ -140,8 +140,8 @@ pub(super) fn paired_drawn(
     })?;
     let wilcoxon = signed_rank(&differences, shared.null.as_ref());
     let boot = if bootstrap.resamples >= 2 {
-        let means = resampled.unwrap_or_else(|| resamples.scaled_means(&differences));
-        bca_interval_scaled(&differences, means, CONFIDENCE)
+        let sums = resampled.unwrap_or_else(|| resamples.scaled_sums(&differences));
+        bca_interval_scaled(&differences, sums, nf, CONFIDENCE)
     } else {
         None
     };

@@ -162,12 +162,12 @@ pub fn analyze_paired(
                 .zip(&ys)
                 .map(|(&(i, _), y)| (values[i].as_slice(), y.as_slice()))
                 .collect();
-            let means = shared.resampled_means(&inputs);
+            let sums = shared.resampled_sums(&inputs);
             let rows: Vec<_> = block
                 .iter()
-                .zip(inputs.iter().zip(means))
-                .map(|(&(i, j), (&(a, b), means))| {
-                    paired_drawn(a, b, &shared, Some(means))
+                .zip(inputs.iter().zip(sums))
+                .map(|(&(i, j), (&(a, b), sums))| {
+                    paired_drawn(a, b, &shared, Some(sums))
                         .map(|comparison| {
                             (groups[i].name.clone(), groups[j].name.clone(), comparison)
                         })
