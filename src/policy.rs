@@ -157,9 +157,31 @@ fn exp_of_gaps(d: &Probs, mask: ActionSet) -> Probs {
 fn weights_past_exp_fast(out: &mut Probs, d: &Probs, mask: ActionSet) {
     for (i, (o, &x)) in out.iter_mut().zip(d).enumerate() {
         if has(mask, i) && x < EXP_FAST_MIN {
-            *o = if x < EXP_UNDERFLOW { 0.0 } else { libm::exp(x) };
+            *o = exp_past_fast(x);
         }
     }
+}
+
+/// `e^x` for `x` below [`EXP_FAST_MIN`] (−∞ included): `libm`'s, or 0 past [`EXP_UNDERFLOW`],
+/// where that is `libm`'s answer.
+#[cold]
+fn exp_past_fast(x: f64) -> f64 {
+    if x < EXP_UNDERFLOW { 0.0 } else { libm::exp(x) }
+}
+
+/// `e^x` lane by lane for any `x ≤ 0`, −∞ included: [`exp_fast_lanes`] where it holds,
+/// [`exp_past_fast`] below. For softmaxes outside the learner (`teacher-fit`'s shares).
+#[inline(always)]
+pub(crate) fn exp_of_nonpositive(x: Probs) -> Probs {
+    let mut e = exp_fast_lanes(x);
+    if x.iter().any(|&v| v < EXP_FAST_MIN) {
+        for (e, &x) in e.iter_mut().zip(&x) {
+            if x < EXP_FAST_MIN {
+                *e = exp_past_fast(x);
+            }
+        }
+    }
+    e
 }
 
 /// All-ones bits on the mask's actions, zero elsewhere: `and`-ed with a weight's bits it

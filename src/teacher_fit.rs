@@ -33,6 +33,7 @@
 
 use crate::feedback::LabelValue;
 use crate::human::{DelayModel, HumanModel, Lapses};
+use crate::policy::{exp_of_nonpositive, lanes};
 use crate::record::reader::{ReadError, SessionReader};
 use crate::record::{Event, shown};
 use crate::rng::{Stream, StreamRng};
@@ -339,16 +340,27 @@ impl Params {
     }
 }
 
-/// Maximum likelihood for the mixture over candidates, from the credited steps' delays and
-/// agreement (the rule's reading; the latest candidate where the rule credited none of them).
-/// Each pass over the presses gives the log-likelihood, its gradient and Hessian (the
-/// observed information, by Louis's identity from the candidates' shares) and EM's update.
-/// After one EM step, Newton's step ([`newton_step`]) is taken where the Hessian is negative
-/// definite and the step leads somewhere no less likely; else EM's step, which never lowers
-/// the likelihood. Far from the maximum that is EM; near it Newton converges quadratically,
-/// where EM crawled linearly (hundreds of passes on a million recorded steps, as the
-/// candidates overlap). The count returned is of passes.
+/// Maximum likelihood for the mixture over candidates. Each pass over the presses gives the
+/// log-likelihood, its gradient and Hessian (the observed information, by Louis's identity
+/// from the candidates' shares) and EM's update. Newton's step ([`newton_step`]) is taken
+/// where the Hessian is negative definite and the step leads somewhere no less likely; else
+/// EM's step, which never lowers the likelihood. Far from the maximum that is EM; near it
+/// Newton converges quadratically, where EM crawled linearly (hundreds of passes on a million
+/// recorded steps, as the candidates overlap).
+///
+/// Where it starts: above [`PREFIT_MIN`] presses, at the maximum for every
+/// [`PREFIT_STRIDE`]-th press (found the same way), which lies within a few of its standard
+/// errors of the full maximum, where Newton's first step already serves; else at the credited
+/// steps' delays and agreement (the rule's reading; the latest candidate where the rule
+/// credited none), which can be far off, so EM's step comes first. From the rule's reading a
+/// million recorded steps took 21 passes, a dozen of them EM's crawl. The count returned is of
+/// passes over all the presses.
 fn fit_delay_and_correctness(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
+    if presses.len() >= PREFIT_MIN {
+        let every: Vec<Press> = presses.iter().step_by(PREFIT_STRIDE).copied().collect();
+        let (near, _) = fit_delay_and_correctness(candidates, &every);
+        return climb(candidates, presses, near, true);
+    }
     let n = presses.len() as f64;
     let (mut s1, mut s2, mut agree) = (0.0, 0.0, 0.0);
     for p in presses {
@@ -358,16 +370,33 @@ fn fit_delay_and_correctness(candidates: &[Candidate], presses: &[Press]) -> (Pa
         agree += f64::from(u8::from(c.agrees));
     }
     let mu = s1 / n;
-    let mut params = Params {
+    let reading = Params {
         mu,
         var: (s2 / n - mu * mu).max(1e-6),
         correctness: (agree / n).clamp(0.01, 0.99),
     };
+    climb(candidates, presses, reading, false)
+}
+
+/// Every how many presses the fit that gives a large fit its start takes.
+const PREFIT_STRIDE: usize = 64;
+/// The fewest presses whose fit starts from a fit to some of them: that one has at least 256.
+const PREFIT_MIN: usize = 256 * PREFIT_STRIDE;
+
+/// [`fit_delay_and_correctness`]'s climb from `params`, Newton's step tried at once where
+/// `near`, else after one EM step.
+fn climb(
+    candidates: &[Candidate],
+    presses: &[Press],
+    mut params: Params,
+    near: bool,
+) -> (Params, usize) {
     let mut at = pass(candidates, presses, params);
     let mut passes = 1;
     while passes < MAX_PASSES {
-        // From the rule's reading, which can be far off, EM's step first.
-        let newton = (passes > 1).then(|| newton_step(params, &at)).flatten();
+        let newton = (near || passes > 1)
+            .then(|| newton_step(params, &at))
+            .flatten();
         if let Some((moved, next)) = newton {
             if moved < TOLERANCE {
                 params = next;
@@ -522,6 +551,7 @@ fn for_each_press(
 ) -> f64 {
     let mut weights = [0.0; MAX_CANDIDATES];
     let (right, wrong) = (p.correctness.ln(), (1.0 - p.correctness).ln());
+    let half_precision = 0.5 / p.var;
     let mut likelihood = 0.0;
     for press in presses {
         let cs = &candidates[press.from as usize..press.to as usize];
@@ -530,16 +560,18 @@ fn for_each_press(
         let mut top = f64::NEG_INFINITY;
         for (w, c) in weights.iter_mut().zip(cs) {
             let z = c.log_delay - p.mu;
-            *w = -z * z / (2.0 * p.var) - c.log_delay + if c.agrees { right } else { wrong };
+            *w = -z * z * half_precision - c.log_delay + if c.agrees { right } else { wrong };
             top = top.max(*w);
         }
-        // `libm`'s exponential and logarithm: inlined, and the same on every machine (the
-        // system library picks its code by the processor).
-        let mut total = 0.0;
-        for w in weights.iter_mut() {
-            *w = libm::exp(*w - top);
-            total += *w;
+        // The learner's four-lane exponential and `libm`'s logarithm: the same on every
+        // machine (the system library picks its code by the processor), and the exponentials
+        // four at a time (they were a third of the fit). Lanes past the candidates are 0.
+        for four in weights.chunks_mut(4) {
+            let x = lanes(|i| four.get(i).map_or(0.0, |w| w - top));
+            let e = exp_of_nonpositive(x);
+            four.iter_mut().zip(e).for_each(|(w, e)| *w = e);
         }
+        let total: f64 = weights.iter().sum();
         likelihood += top + libm::log(total);
         weights.iter_mut().for_each(|w| *w /= total);
         f(cs, weights);
@@ -1036,6 +1068,28 @@ mod tests {
         // The person's own parameters, within what 2,000 presses can tell.
         assert!((fitted.correctness - 0.9).abs() < 0.03, "{fitted:?}");
         assert!((fitted.mu - 6.45).abs() < 0.05, "{fitted:?}");
+    }
+
+    /// Many presses start from the fit to some of them: the same maximum as the climb from
+    /// far away, in a few passes.
+    #[test]
+    fn a_large_fit_starts_near_its_maximum() {
+        let (candidates, presses) = presses(PREFIT_MIN + 1000);
+        let (fitted, passes) = fit_delay_and_correctness(&candidates, &presses);
+        let far = Params {
+            mu: 6.0,
+            var: 1.0,
+            correctness: 0.5,
+        };
+        let (climbed, climb_passes) = climb(&candidates, &presses, far, false);
+        assert!(
+            passes <= 5 && passes < climb_passes,
+            "{passes} against {climb_passes}"
+        );
+        let gap = (fitted.vector() - climbed.vector()).amax();
+        assert!(gap < 1e-8, "{fitted:?} against {climbed:?}");
+        let at = pass(&candidates, &presses, fitted);
+        assert!((at.em.vector() - fitted.vector()).amax() < 1e-9);
     }
 
     /// Poisson(1): P(0) = P(1) = e⁻¹, P(2) = e⁻¹/2, mean and variance 1.
