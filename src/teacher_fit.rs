@@ -14,8 +14,8 @@
 //!   [`MAX_CANDIDATES`] back): a press is a mixture over which candidate it judged, each
 //!   weighted by the log-normal density of its delay from that step's onset and by whether the
 //!   press agrees with the oracle's verdict on that step (`correctness`, or `1 − correctness`).
-//!   Fitted from the rule's reading (the credited step) by EM's steps far from the maximum and
-//!   Newton's near it;
+//!   Fitted from the rule's reading (the credited step), or for many presses from the fit to
+//!   some of them, by EM's steps far from the maximum and Newton's near it;
 //! - **lapses**: the mean spells of watching and of looking away, from the attention of each
 //!   step (whether its decision was made while watching) at its onset. Attention is seen only
 //!   at onsets, so a glance away between two onsets leaves no trace and spells read off the
