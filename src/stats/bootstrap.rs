@@ -511,6 +511,16 @@ mod tests {
         sorted[i] + (position - i as f64) * (sorted[j] - sorted[i])
     }
 
+    /// `got` is the `low` and `high` quantiles of `sorted`, bit for bit.
+    fn assert_sorted_quantiles(got: (f64, f64), sorted: &[f64], (low, high): (f64, f64), at: &str) {
+        let want = (sorted_quantile(sorted, low), sorted_quantile(sorted, high));
+        assert_eq!(
+            (got.0.to_bits(), got.1.to_bits()),
+            (want.0.to_bits(), want.1.to_bits()),
+            "{at}, {low}–{high}"
+        );
+    }
+
     /// Quickselect gives the order statistics a sort gives, ties and signed zeros included.
     #[test]
     fn quantile_is_the_sorted_interpolation_everywhere() {
@@ -558,16 +568,8 @@ mod tests {
                 (0.0001, 0.9),
                 (0.9, 0.2),
             ] {
-                let want = (
-                    sorted_quantile(&sorted, low),
-                    sorted_quantile(&sorted, high),
-                );
                 let got = two_quantiles(&mut values.clone(), low, high, 1.0);
-                assert_eq!(
-                    (got.0.to_bits(), got.1.to_bits()),
-                    (want.0.to_bits(), want.1.to_bits()),
-                    "n {n}, {low}–{high}"
-                );
+                assert_sorted_quantiles(got, &sorted, (low, high), &format!("n {n}"));
             }
         }
     }
@@ -615,16 +617,9 @@ mod tests {
                 let means: Vec<f64> = sums.iter().map(|s| s / divisor).collect();
                 let sorted = sorted_copy(&means);
                 for (low, high) in [(0.025, 0.975), (0.0, 1.0), (0.4, 0.45), (0.31, 0.3)] {
-                    let want = (
-                        sorted_quantile(&sorted, low),
-                        sorted_quantile(&sorted, high),
-                    );
                     let got = two_quantiles(&mut sums.clone(), low, high, divisor);
-                    assert_eq!(
-                        (got.0.to_bits(), got.1.to_bits()),
-                        (want.0.to_bits(), want.1.to_bits()),
-                        "n {n}, divisor {divisor}, {low}–{high}"
-                    );
+                    let context = format!("n {n}, divisor {divisor}");
+                    assert_sorted_quantiles(got, &sorted, (low, high), &context);
                 }
             }
         }
