@@ -92,11 +92,12 @@ impl HumanModel {
         Ok(())
     }
 
-    /// The log-normal's μ and σ from the delay's mean and standard deviation.
+    /// The log-normal's μ and σ from the delay's mean and standard deviation (`libm`'s log:
+    /// every delay is drawn from them, so they must be the same bits on every machine).
     fn log_normal(&self) -> (f64, f64) {
         let DelayModel { mean, sd } = self.delay_ms;
-        let s2 = (1.0 + (sd / mean).powi(2)).ln();
-        (mean.ln() - s2 / 2.0, s2.sqrt())
+        let s2 = libm::log(1.0 + (sd / mean).powi(2));
+        (libm::log(mean) - s2 / 2.0, s2.sqrt())
     }
 
     /// The share of this person's presses that `rule` credits to the step they judged, when
@@ -119,8 +120,8 @@ impl HumanModel {
         let (mut hit, mut total) = (0.0, 0.0);
         for i in 0..POINTS {
             let z = -6.0 + 12.0 * (f64::from(i) + 0.5) / f64::from(POINTS);
-            let weight = (-z * z / 2.0).exp();
-            let press = onset(lead) + (mu + sigma * z).exp().round() as u64;
+            let weight = libm::exp(-z * z / 2.0);
+            let press = onset(lead) + rounded_ms(libm::exp(mu + sigma * z));
             // Only the steps the rule can reach back to from the press.
             let mut timeline = Timeline::new(rule);
             let first = (press.saturating_sub(rule.horizon_ms()) as f64 / period).floor() as u64;
@@ -255,7 +256,7 @@ impl SimulatedHuman {
         } else {
             LabelValue::Good
         };
-        let delay = (self.mu + self.sigma * standard_normal(&mut self.rng)).exp();
+        let delay = crate::policy::exp(self.mu + self.sigma * standard_normal(&mut self.rng));
         let press = Press {
             at: step.start + rounded_ms(delay),
             value,
@@ -271,22 +272,165 @@ impl SimulatedHuman {
     }
 }
 
-/// Exponential with this mean.
+/// Exponential with this mean (`libm`'s log, the same on every machine).
 fn exponential(rng: &mut StreamRng, mean: f64) -> f64 {
-    -mean * (1.0 - rng.uniform()).ln()
+    -mean * libm::log(1.0 - rng.uniform())
 }
 
-/// Standard normal (Box–Muller, one of the pair).
+/// Standard normal, by inverting its distribution function at a uniform draw: one of the
+/// 2⁵² midpoints `(k + ½)/2⁵²`, so never 0 or 1 and symmetric about ½. It takes two draws,
+/// as the Box–Muller pair before it did, so the draws that follow in the stream (attention's
+/// lapses) are the ones that recordings made before hold, and those still verify.
 pub fn standard_normal(rng: &mut StreamRng) -> f64 {
-    let u = 1.0 - rng.uniform();
-    let v = rng.uniform();
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    let k = rng.next_u64() >> 12;
+    rng.next_u64();
+    inverse_normal_cdf((k as f64 + 0.5) * (1.0 / (1u64 << 52) as f64))
+}
+
+/// The standard normal's quantile at `p` in (0, 1): Wichura's algorithm AS 241 (Applied
+/// Statistics 37, 1988), relative error about 1e-16, a rational function of `p` in the middle
+/// 85% and of `√−ln p` in the tails. Plain IEEE arithmetic and `libm`'s log, where Box–Muller
+/// needs a log and a cosine at every draw: the same bits on every machine, and faster. The
+/// coefficients are written as published, to more digits than a double holds.
+#[allow(clippy::excessive_precision)]
+fn inverse_normal_cdf(p: f64) -> f64 {
+    /// `c[0] + c[1] r + … + c[7] r⁷` by Estrin's scheme: three levels of products where
+    /// Horner's rule chains seven, so the draw waits less.
+    fn poly(c: &[f64; 8], r: f64) -> f64 {
+        let r2 = r * r;
+        let low = (c[0] + c[1] * r) + r2 * (c[2] + c[3] * r);
+        let high = (c[4] + c[5] * r) + r2 * (c[6] + c[7] * r);
+        low + (r2 * r2) * high
+    }
+    const CENTRAL_NUM: [f64; 8] = [
+        3.387_132_872_796_366_608,
+        133.141_667_891_784_377_45,
+        1_971.590_950_306_551_442_7,
+        13_731.693_765_509_461_125,
+        45_921.953_931_549_871_457,
+        67_265.770_927_008_700_853,
+        33_430.575_583_588_128_105,
+        2_509.080_928_730_122_672_7,
+    ];
+    const CENTRAL_DEN: [f64; 8] = [
+        1.0,
+        42.313_330_701_600_911_252,
+        687.187_007_492_057_908_3,
+        5_394.196_021_424_751_107_7,
+        21_213.794_301_586_595_867,
+        39_307.895_800_092_710_61,
+        28_729.085_735_721_942_674,
+        5_226.495_278_852_854_561,
+    ];
+    const NEAR_NUM: [f64; 8] = [
+        1.423_437_110_749_683_577_34,
+        4.630_337_846_156_545_295_9,
+        5.769_497_221_460_691_405_5,
+        3.647_848_324_763_204_605_04,
+        1.270_458_252_452_368_382_58,
+        0.241_780_725_177_450_611_77,
+        0.022_723_844_989_269_184_583_3,
+        7.745_450_142_783_414_076_4e-4,
+    ];
+    const NEAR_DEN: [f64; 8] = [
+        1.0,
+        2.053_191_626_637_758_821_87,
+        1.676_384_830_183_803_849_4,
+        0.689_767_334_985_100_004_55,
+        0.148_103_976_427_480_074_59,
+        0.015_198_666_563_616_457_196_6,
+        5.475_938_084_995_344_946e-4,
+        1.050_750_071_644_416_843_24e-9,
+    ];
+    const FAR_NUM: [f64; 8] = [
+        6.657_904_643_501_103_777_2,
+        5.463_784_911_164_114_369_9,
+        1.784_826_539_917_291_335_8,
+        0.296_560_571_828_504_891_23,
+        0.026_532_189_526_576_123_093,
+        0.001_242_660_947_388_078_438_6,
+        2.711_555_568_743_487_578_15e-5,
+        2.010_334_399_292_288_132_65e-7,
+    ];
+    const FAR_DEN: [f64; 8] = [
+        1.0,
+        0.599_832_206_555_887_937_69,
+        0.136_929_880_922_735_805_31,
+        0.014_875_361_290_850_614_852_5,
+        7.868_691_311_456_132_591e-4,
+        1.846_318_317_510_054_681_8e-5,
+        1.421_511_758_316_445_888_7e-7,
+        2.044_263_103_389_939_785_64e-15,
+    ];
+    let q = p - 0.5;
+    if q.abs() <= 0.425 {
+        let r = 0.180_625 - q * q;
+        return q * poly(&CENTRAL_NUM, r) / poly(&CENTRAL_DEN, r);
+    }
+    let r = libm::sqrt(-libm::log(if q < 0.0 { p } else { 1.0 - p }));
+    let x = if r <= 5.0 {
+        poly(&NEAR_NUM, r - 1.6) / poly(&NEAR_DEN, r - 1.6)
+    } else {
+        poly(&FAR_NUM, r - 5.0) / poly(&FAR_DEN, r - 5.0)
+    };
+    if q < 0.0 { -x } else { x }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::rng::Stream;
+
+    #[test]
+    fn normal_quantiles_are_pythons_in_the_middle_and_both_tails() {
+        // Python 3's statistics.NormalDist().inv_cdf(p), which implements AS 241 too: the
+        // middle (|p − ½| ≤ 0.425), the near tail (√−ln p ≤ 5) and the far one; 2⁻⁵³ and
+        // 1 − 2⁻⁵³ are the extreme midpoints `standard_normal` can draw.
+        let reference: [(f64, f64); 12] = [
+            (0.5, 0.0),
+            (0.5 + f64::EPSILON, 5.565_832_849_343_535e-16),
+            (0.6, 0.253_347_103_135_799_8),
+            (0.9, 1.281_551_565_544_600_8),
+            (0.925, 1.439_531_470_938_456),
+            (0.07, -1.475_791_028_179_170_2),
+            (0.01, -2.326_347_874_040_840_8),
+            (1e-5, -4.264_890_793_922_825_6),
+            (1e-10, -6.361_340_902_404_056),
+            (0.999_999, 4.753_424_308_817_089),
+            (f64::EPSILON / 2.0, -8.209_536_151_601_386),
+            (1.0 - f64::EPSILON / 2.0, 8.209_536_151_601_386),
+        ];
+        for (p, z) in reference {
+            let ours = inverse_normal_cdf(p);
+            let apart = (ours.to_bits() as i64 - z.to_bits() as i64).unsigned_abs();
+            assert!(apart <= 2 || ours == z, "p {p}: {ours} vs Python's {z}");
+        }
+        // Symmetric at the midpoints drawn (there `1 − p` is exact), and monotone across the
+        // branches' seams.
+        let two52 = (1u64 << 52) as f64;
+        for k in [0u64, 1, 12_345, 1 << 40, 338_000_000_000_000, (1 << 51) - 1] {
+            let p = (k as f64 + 0.5) / two52;
+            assert_eq!(inverse_normal_cdf(p), -inverse_normal_cdf(1.0 - p), "{k}");
+        }
+        let mut last = f64::NEG_INFINITY;
+        for i in 1..100_000 {
+            let z = inverse_normal_cdf(f64::from(i) / 100_000.0);
+            assert!(z > last, "{i}");
+            last = z;
+        }
+    }
+
+    #[test]
+    fn a_normal_draw_takes_two_draws_as_box_muller_did() {
+        // Attention's lapses come after it in the same stream: recordings made with the
+        // Box–Muller sampler verify only if the count of draws stayed.
+        let mut a = StreamRng::new(9, 2, Stream::Human);
+        let mut b = a.clone();
+        standard_normal(&mut a);
+        b.next_u64();
+        b.next_u64();
+        assert_eq!(a.next_u64(), b.next_u64());
+    }
 
     #[test]
     fn delays_have_the_mean_and_spread_asked_for_and_lapses_their_share() {
@@ -298,7 +442,7 @@ mod tests {
         );
         let n = 40_000;
         let d: Vec<f64> = (0..n)
-            .map(|_| (h.mu + h.sigma * standard_normal(&mut h.rng)).exp())
+            .map(|_| crate::policy::exp(h.mu + h.sigma * standard_normal(&mut h.rng)))
             .collect();
         let mean = d.iter().sum::<f64>() / n as f64;
         let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64).sqrt();

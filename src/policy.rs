@@ -323,10 +323,19 @@ fn exp_fast_lanes(x: Probs) -> Probs {
     })
 }
 
-/// One lane of [`exp_fast_lanes`], for the tests.
-#[cfg(test)]
-fn exp_fast(x: f64) -> f64 {
-    exp_fast_lanes([x; 4])[0]
+/// Above this `e^x` nears `f64::MAX` (its logarithm is 709.78…), past [`exp_fast_lanes`]'s
+/// exponent arithmetic.
+const EXP_FAST_MAX: f64 = 709.0;
+
+/// `e^x` for one `x` outside the learner (the simulated human's delays): [`exp_fast_lanes`]
+/// where it holds, so the same bits on every machine; `libm`'s beyond, NaN and ±∞ included.
+#[inline]
+pub(crate) fn exp(x: f64) -> f64 {
+    if (EXP_FAST_MIN..=EXP_FAST_MAX).contains(&x) {
+        exp_fast_lanes([x; 4])[0]
+    } else {
+        libm::exp(x)
+    }
 }
 
 /// A distribution before normalisation: non-negative weights (0 outside the actions it is
@@ -538,14 +547,18 @@ mod tests {
 
     #[test]
     fn exp_fast_agrees_with_libm() {
-        assert_eq!(exp_fast(0.0), 1.0);
+        assert_eq!(exp(0.0), 1.0);
         let mut worst = 0;
         let mut x = EXP_FAST_MIN;
-        while x <= 0.0 {
-            worst = worst.max(ulps_apart(exp_fast(x), libm::exp(x)));
+        while x <= EXP_FAST_MAX + 1.0 {
+            worst = worst.max(ulps_apart(exp(x), libm::exp(x)));
             x += 0.000_731;
         }
         assert!(worst <= 1, "{worst} ulp from libm");
+        for x in [f64::NEG_INFINITY, -800.0, 709.9, 710.0, f64::INFINITY] {
+            assert_eq!(exp(x), libm::exp(x), "{x}");
+        }
+        assert!(exp(f64::NAN).is_nan());
     }
 
     #[test]
@@ -604,8 +617,8 @@ mod tests {
 
     proptest! {
         #[test]
-        fn exp_fast_is_within_one_ulp_of_libm(x in -708.0f64..=0.0) {
-            prop_assert!(ulps_apart(exp_fast(x), libm::exp(x)) <= 1);
+        fn exp_fast_is_within_one_ulp_of_libm(x in -708.0f64..=709.0) {
+            prop_assert!(ulps_apart(exp(x), libm::exp(x)) <= 1);
         }
 
 

@@ -217,7 +217,7 @@ impl Observer {
                             credited = Some(self.candidates.len() as u32);
                         }
                         self.candidates.push(Candidate {
-                            log_delay: ((pressed - w.start) as f64).ln(),
+                            log_delay: libm::log((pressed - w.start) as f64),
                             agrees: w.verdict == value,
                         });
                     }
@@ -435,11 +435,11 @@ fn newton_step(p: Params, at: &Pass) -> Option<(f64, Params)> {
     hessian[(1, 1)] += v * at.gradient[1];
     hessian[(2, 2)] += dc * (1.0 - 2.0 * c) * at.gradient[2];
     let step = (-hessian).cholesky()?.solve(&gradient);
-    let logit = (c / (1.0 - c)).ln() + step[2];
+    let logit = libm::log(c / (1.0 - c)) + step[2];
     let next = Params {
         mu: p.mu + step[0],
-        var: v * step[1].exp(),
-        correctness: 1.0 / (1.0 + (-logit).exp()),
+        var: v * libm::exp(step[1]),
+        correctness: 1.0 / (1.0 + libm::exp(-logit)),
     };
     let moved = (next.vector() - p.vector()).amax();
     (next.valid() && moved.is_finite()).then_some((moved, next))
@@ -526,7 +526,7 @@ fn pass(candidates: &[Candidate], presses: &[Press], p: Params) -> Pass {
     // EM's update: the shares' mean and variance of the log delay, and agreement.
     let (shift, spread) = (t[0] / n, t[1] / n);
     Pass {
-        likelihood: t[3] - n / 2.0 * v.ln(),
+        likelihood: t[3] - n / 2.0 * libm::log(v),
         em: Params {
             mu: mu + shift,
             var: (spread - shift * shift).max(1e-12),
@@ -550,7 +550,7 @@ fn for_each_press(
     mut f: impl FnMut(&[Candidate], &[f64]),
 ) -> f64 {
     let mut weights = [0.0; MAX_CANDIDATES];
-    let (right, wrong) = (p.correctness.ln(), (1.0 - p.correctness).ln());
+    let (right, wrong) = (libm::log(p.correctness), libm::log(1.0 - p.correctness));
     let half_precision = 0.5 / p.var;
     let mut likelihood = 0.0;
     for press in presses {
@@ -733,7 +733,7 @@ fn label_rate<'a>(episodes: impl Iterator<Item = &'a (u32, u32)>) -> f64 {
 fn delay_and_correctness(n: f64, s: [f64; 3]) -> [f64; 3] {
     let mu = s[0] / n;
     let var = (s[1] / n - mu * mu).max(0.0);
-    let mean = (mu + var / 2.0).exp();
+    let mean = libm::exp(mu + var / 2.0);
     [mean, mean * var.exp_m1().sqrt(), s[2] / n]
 }
 
@@ -833,17 +833,17 @@ fn lapse_rates(changes: &[(f64, Counts)], start: Option<(f64, f64)>) -> (f64, f6
         return (0.0, 0.0);
     }
     let log_likelihood = |x: f64, y: f64| {
-        let (a, b) = (x.exp(), y.exp());
+        let (a, b) = (libm::exp(x), libm::exp(y));
         let l = a + b;
         changes
             .iter()
             .map(|&(dt, c)| {
-                let e = (-l * dt).exp();
+                let e = libm::exp(-l * dt);
                 let term = |n: u64, p: f64| {
                     if n == 0 {
                         0.0
                     } else {
-                        n as f64 * p.max(1e-300).ln()
+                        n as f64 * libm::log(p.max(1e-300))
                     }
                 };
                 term(c[0][0], (b + a * e) / l)
@@ -854,7 +854,7 @@ fn lapse_rates(changes: &[(f64, Counts)], start: Option<(f64, f64)>) -> (f64, f6
             .sum::<f64>()
     };
     let (mut x, mut y) = match start {
-        Some((a, b)) if a > 0.0 && b > 0.0 && changes.len() > 1 => (a.ln(), b.ln()),
+        Some((a, b)) if a > 0.0 && b > 0.0 && changes.len() > 1 => (libm::log(a), libm::log(b)),
         _ => {
             let n = ww + wa + aa + aw;
             let dt = changes
@@ -864,14 +864,14 @@ fn lapse_rates(changes: &[(f64, Counts)], start: Option<(f64, f64)>) -> (f64, f6
                 / n;
             let (stay_w, stay_a) = (ww / (ww + wa), aa / (aa + aw).max(1.0));
             let e = (stay_w + stay_a - 1.0).clamp(1e-6, 1.0 - 1e-6);
-            let l = -e.ln() / dt;
+            let l = -libm::log(e) / dt;
             let away_share = ((1.0 - stay_w) / (1.0 - e)).clamp(1e-6, 1.0 - 1e-6);
-            ((away_share * l).ln(), ((1.0 - away_share) * l).ln())
+            (libm::log(away_share * l), libm::log((1.0 - away_share) * l))
         }
     };
     // One time between onsets (a constant speed): the closed form is the maximum.
     if changes.len() == 1 {
-        return (x.exp(), y.exp());
+        return (libm::exp(x), libm::exp(y));
     }
     const BOUND: f64 = 12.0;
     for _ in 0..200 {
@@ -882,7 +882,7 @@ fn lapse_rates(changes: &[(f64, Counts)], start: Option<(f64, f64)>) -> (f64, f6
             break;
         }
     }
-    (x.exp(), y.exp())
+    (libm::exp(x), libm::exp(y))
 }
 
 /// The maximum of a unimodal `f` on `[lo, hi]` (golden-section search).

@@ -5,7 +5,6 @@
 
 use crate::task::{Action, Cell};
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
 
 /// A committed step a label can refer to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -168,34 +167,57 @@ pub struct TimedStep {
 
 /// The recent steps a press can still be credited to, oldest first. The driver and
 /// `--verify` build it the same way, so both credit a press alike.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct Timeline {
-    steps: VecDeque<TimedStep>,
+    /// The steps kept are those from `first` on; the ones before it left the window and are
+    /// removed a batch at a time, so a step's push costs no shuffle and the kept steps stay
+    /// one slice for [`Timeline::credited`] to read (a simulated human credits every step).
+    steps: Vec<TimedStep>,
+    first: usize,
     horizon: u64,
+}
+
+/// Dropped steps removed at once, when this many have left the window.
+const DROPPED_BATCH: usize = 32;
+
+impl PartialEq for Timeline {
+    fn eq(&self, other: &Self) -> bool {
+        self.kept() == other.kept() && self.horizon == other.horizon
+    }
 }
 
 impl Timeline {
     /// A timeline that keeps what `rule` can reach back to.
     pub fn new(rule: CreditRule) -> Timeline {
         Timeline {
-            steps: VecDeque::new(),
+            steps: Vec::new(),
+            first: 0,
             horizon: rule.horizon_ms(),
         }
+    }
+
+    fn kept(&self) -> &[TimedStep] {
+        &self.steps[self.first..]
     }
 
     /// Add a committed step. A press is never earlier than the latest step's start (inputs are
     /// applied before the next step starts), so steps that left the screen more than the rule's
     /// horizon before it are dropped.
+    #[inline]
     pub fn push(&mut self, step: TimedStep) {
-        self.steps.push_back(step);
+        if self.first >= DROPPED_BATCH {
+            self.steps.drain(..self.first);
+            self.first = 0;
+        }
+        self.steps.push(step);
         let cutoff = step.start.saturating_sub(self.horizon);
-        while self.steps.len() > 1 && self.steps[1].start <= cutoff {
-            self.steps.pop_front();
+        while self.first + 1 < self.steps.len() && self.steps[self.first + 1].start <= cutoff {
+            self.first += 1;
         }
     }
 
     pub fn last(&self) -> Option<&TimedStep> {
-        self.steps.back()
+        self.kept().last()
     }
 
     /// The step a press at `press` ms is credited to under `rule`; `in_progress` is a push
@@ -206,35 +228,49 @@ impl Timeline {
         press: u64,
         in_progress: Option<TimedStep>,
     ) -> Option<TimedStep> {
-        let steps = self.steps.iter().copied().chain(in_progress);
         let (lo, hi) = match rule {
             CreditRule::Immediate => (press, press),
             CreditRule::DelayWindow { min_ms, max_ms } => {
                 (press.saturating_sub(max_ms), press.saturating_sub(min_ms))
             }
         };
-        credited_in(steps, lo, hi)
+        credited_in(self.kept(), in_progress, lo, hi)
     }
 }
 
 /// The step on screen for the largest part of `[lo, hi]` (ties: the later); for a window of no
-/// length, or one no step overlaps, the step on screen at `hi`. `steps` in order of start.
-fn credited_in(steps: impl Iterator<Item = TimedStep>, lo: u64, hi: u64) -> Option<TimedStep> {
-    let mut steps = steps.peekable();
+/// length, or one no step overlaps, the step on screen at `hi`. `steps` in order of start, then
+/// `in_progress` after them.
+fn credited_in(
+    steps: &[TimedStep],
+    in_progress: Option<TimedStep>,
+    lo: u64,
+    hi: u64,
+) -> Option<TimedStep> {
+    // The step on screen at `hi`: the last to start by then.
+    let at_hi = || {
+        in_progress
+            .filter(|s| s.start <= hi)
+            .or_else(|| steps.iter().rev().find(|s| s.start <= hi).copied())
+    };
+    if lo == hi {
+        return at_hi();
+    }
     let mut best: Option<(u64, TimedStep)> = None;
-    let mut at_hi = None;
-    while let Some(s) = steps.next() {
-        if s.start > hi {
-            break;
-        }
-        at_hi = Some(s);
-        let until = steps.peek().map_or(u64::MAX, |n| n.start);
+    let mut consider = |s: TimedStep, until: u64| {
         let overlap = until.min(hi).saturating_sub(s.start.max(lo));
         if overlap > 0 && best.is_none_or(|(b, _)| overlap >= b) {
             best = Some((overlap, s));
         }
+    };
+    let after = in_progress.map_or(u64::MAX, |s| s.start);
+    for (i, &s) in steps.iter().enumerate().take_while(|(_, s)| s.start <= hi) {
+        consider(s, steps.get(i + 1).map_or(after, |n| n.start));
     }
-    best.map(|(_, s)| s).or(at_hi)
+    if let Some(s) = in_progress.filter(|s| s.start <= hi) {
+        consider(s, u64::MAX);
+    }
+    best.map(|(_, s)| s).or_else(at_hi)
 }
 
 #[cfg(test)]
@@ -359,9 +395,9 @@ mod tests {
         let t = timeline(WINDOW, &[0, 500, 1000, 1500, 2500]);
         // Presses come at 2500 ms or later, so no window starts before 1500 ms: step 2 left
         // the screen then, and only steps 3 and 4 may still be credited.
-        assert_eq!(t.steps.front().unwrap().target.index, 3);
+        assert_eq!(t.kept()[0].target.index, 3);
         let t = timeline(CreditRule::Immediate, &[0, 500, 1000]);
-        assert_eq!(t.steps.len(), 1);
+        assert_eq!(t.kept().len(), 1);
     }
 
     #[test]

@@ -26,9 +26,36 @@ use crate::timing::{TimedStep, rounded_ms};
 
 use std::sync::Arc;
 
-/// When step `index` starts in virtual time, ms.
-fn virtual_ms(index: u64, step_ms: f64) -> u64 {
-    rounded_ms(index as f64 * step_ms)
+/// Virtual time: step `index` starts `index × 1000/speed` ms into the run, rounded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct VirtualPace {
+    step_ms: f64,
+    /// `step_ms` when it is a whole number of ms (the usual speeds: 0.5, 1, 2, 4, 8 steps/s),
+    /// else 0.
+    whole_ms: u64,
+}
+
+impl VirtualPace {
+    fn new(speed: f64) -> VirtualPace {
+        let step_ms = 1000.0 / speed;
+        let whole = step_ms.fract() == 0.0 && (1.0..=4_294_967_296.0).contains(&step_ms);
+        VirtualPace {
+            step_ms,
+            whole_ms: if whole { step_ms as u64 } else { 0 },
+        }
+    }
+
+    /// When step `index` starts, ms. By one integer product when steps last whole ms: the
+    /// rounded float product equals it while it is below 2⁵³, and a simulated human asks at
+    /// every step.
+    #[inline]
+    fn start_of(self, index: u64) -> u64 {
+        if self.whole_ms > 0 && index < (1 << 53) / self.whole_ms {
+            index * self.whole_ms
+        } else {
+            rounded_ms(index as f64 * self.step_ms)
+        }
+    }
 }
 
 /// Who carries out the simulated human's presses.
@@ -99,8 +126,8 @@ pub struct Session {
     restarts: u32,
     /// The simulated human teacher's state, when it teaches (boxed: most runs have none).
     human: Option<Box<SimulatedHuman>>,
-    /// Virtual time: each step lasts this long (ms), at the config's speed.
-    step_ms: f64,
+    /// Virtual time, at the config's speed.
+    pace: VirtualPace,
     /// The time given by whoever drives the session ([`Session::set_clock`]), ms; `None`: the
     /// virtual time of the step count.
     clock: Option<u64>,
@@ -164,7 +191,7 @@ impl Session {
             trail: None,
             restarts: 0,
             human,
-            step_ms: 1000.0 / config.speed,
+            pace: VirtualPace::new(config.speed),
             clock: None,
             human_presses: HumanPresses::Applied,
             diagnostics: Vec::with_capacity(config.episodes.min(1024) as usize),
@@ -294,8 +321,7 @@ impl Session {
 
     /// Now, ms: the clock given, else the virtual time of the next step.
     fn now_ms(&self) -> u64 {
-        self.clock
-            .unwrap_or_else(|| virtual_ms(self.index, self.step_ms))
+        self.clock.unwrap_or_else(|| self.pace.start_of(self.index))
     }
 
     /// The simulated human's presses made by now, each with its time (ms), in press order, for
@@ -396,9 +422,7 @@ impl Session {
         let index = self.index;
         if let Some(h) = self.human.as_deref_mut() {
             // `now_ms`, from the fields (the human is borrowed).
-            let now = self
-                .clock
-                .unwrap_or_else(|| virtual_ms(index, self.step_ms));
+            let now = self.clock.unwrap_or_else(|| self.pace.start_of(index));
             let d = &self.outcome.decision;
             let step = TimedStep {
                 target: StepRef {
@@ -450,9 +474,7 @@ impl Session {
         let h = self.human.as_deref_mut()?;
         // `now_ms` from the fields (the human is borrowed), and only when a human teaches: the
         // oracle's steps never pay for the clock.
-        let now = self
-            .clock
-            .unwrap_or_else(|| virtual_ms(self.index, self.step_ms));
+        let now = self.clock.unwrap_or_else(|| self.pace.start_of(self.index));
         let (learner, tally) = (&mut self.learner, &mut self.tally);
         match self.human_presses {
             HumanPresses::Applied => h.presses_until(now, |step, value| {
@@ -627,6 +649,46 @@ mod tests {
         let mut c = SessionConfig::new(profile.profile(), algorithm);
         c.seed = seed;
         Session::new(c).unwrap()
+    }
+
+    #[test]
+    fn virtual_time_by_integers_is_the_rounded_product() {
+        // Recorded runs hold these times, so the integer path must change none of them.
+        for speed in [
+            0.5,
+            1.0,
+            2.0,
+            3.0,
+            4.0,
+            7.0,
+            8.0,
+            1000.0,
+            0.001,
+            3e-7,
+            f64::INFINITY,
+        ] {
+            let pace = VirtualPace::new(speed);
+            let step_ms = 1000.0 / speed;
+            for index in [
+                0,
+                1,
+                2,
+                3,
+                999,
+                123_456_789,
+                1 << 40,
+                (1 << 53) / 250,
+                u64::MAX / 3,
+            ] {
+                assert_eq!(
+                    pace.start_of(index),
+                    rounded_ms(index as f64 * step_ms),
+                    "{speed}/s, step {index}"
+                );
+            }
+        }
+        assert_eq!(VirtualPace::new(2.0).whole_ms, 500);
+        assert_eq!(VirtualPace::new(3.0).whole_ms, 0);
     }
 
     #[test]

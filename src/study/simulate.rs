@@ -107,7 +107,7 @@ impl Distractor {
             && let Some(shown) = self.tasks.due(t)
         {
             let rng = self.tasks.rng();
-            let wait = ANSWER_MIN_MS - ANSWER_EXTRA_MEAN_MS * (1.0 - rng.uniform()).ln();
+            let wait = ANSWER_MIN_MS - ANSWER_EXTRA_MEAN_MS * libm::log(1.0 - rng.uniform());
             let answer = if rng.uniform() < ANSWER_ACCURACY {
                 shown.expected
             } else if rng.coin() {

@@ -162,3 +162,24 @@ fn recredit_reads_its_presses_under_another_rule() {
         "a delay of 700 ms at one step per second: some presses land on the next step"
     );
 }
+
+/// Recorded by the build before the human's delays were drawn by inversion instead of
+/// Box–Muller (`autoplay --headless --arm none --seed 5 --episodes 4`, the simulated human
+/// watching 8 s and away 4 s on average, at 2 steps/s): its lapses, which the file does not
+/// hold, are re-drawn from the human's stream between its delays, so the file verifies only
+/// while a delay takes as many draws as it did.
+#[test]
+fn a_file_recorded_before_the_delay_sampler_changed_still_verifies() {
+    let file = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/sessions/fixtures/simulated-human-lapses-1.2.jsonl");
+    let (decisions, presses) = read(&file);
+    assert!(
+        decisions.iter().any(|d| !d.situation.attending)
+            && decisions.iter().any(|d| d.situation.attending),
+        "the person looks away and back"
+    );
+    let report = verify(&file).unwrap();
+    assert_eq!(report.steps, decisions.len() as u64);
+    assert_eq!(report.inputs, presses.len() as u64);
+    assert!(!report.incomplete);
+}
