@@ -401,6 +401,52 @@ mod tests {
     }
 
     #[test]
+    fn a_long_timeline_credits_as_a_scan_of_every_step_would() {
+        // Hundreds of pushes drop steps a batch at a time; every press, with and without a
+        // push under way, must still land where a plain scan of all steps puts it.
+        let scan = |starts: &[u64], lo: u64, hi: u64| {
+            let mut best: Option<(u64, usize)> = None;
+            let mut at_hi = None;
+            for (i, &s) in starts.iter().enumerate().filter(|&(_, &s)| s <= hi) {
+                at_hi = Some(i);
+                let until = starts.get(i + 1).copied().unwrap_or(u64::MAX);
+                let overlap = until.min(hi).saturating_sub(s.max(lo));
+                if overlap > 0 && best.is_none_or(|(b, _)| overlap >= b) {
+                    best = Some((overlap, i));
+                }
+            }
+            best.map(|(_, i)| i).or(at_hi)
+        };
+        // Uneven steps of 90 to 700 ms, two of them at the same moment.
+        let mut starts = vec![0u64];
+        for k in 1..300u64 {
+            let gap = if k == 150 { 0 } else { 90 + (k * 337) % 611 };
+            starts.push(starts[k as usize - 1] + gap);
+        }
+        for rule in [WINDOW, CreditRule::Immediate] {
+            let mut t = Timeline::new(rule);
+            for (k, &start) in starts.iter().enumerate() {
+                t.push(step(k as u64, start));
+                let next = starts.get(k + 1).copied();
+                let pushing = next.map(|s| step(k as u64 + 1, s));
+                for press in [start, start + 150, start + 1_100] {
+                    let (lo, hi) = match rule {
+                        CreditRule::Immediate => (press, press),
+                        CreditRule::DelayWindow { min_ms, max_ms } => {
+                            (press.saturating_sub(max_ms), press.saturating_sub(min_ms))
+                        }
+                    };
+                    let upto = if pushing.is_some() { k + 2 } else { k + 1 };
+                    let expected = scan(&starts[..upto], lo, hi).map(|i| i as u64);
+                    let got = t.credited(rule, press, pushing).map(|s| s.target.index);
+                    assert_eq!(got, expected, "{rule}: step {k}, press {press}");
+                }
+            }
+            assert!(t.steps.len() <= t.kept().len() + DROPPED_BATCH, "{rule}");
+        }
+    }
+
+    #[test]
     fn rules_parse_and_print_and_bad_ones_are_refused() {
         for text in ["immediate", "delay-window:200-1000", "delay-window:0-0"] {
             assert_eq!(text.parse::<CreditRule>().unwrap().to_string(), text);
