@@ -9,7 +9,7 @@ use crate::label::LabelValue;
 use crate::rng::StreamRng;
 use crate::timing::{CreditRule, TimedStep, Timeline, rounded_ms};
 use serde::{Deserialize, Serialize};
-use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
 
 /// The simulated human's parameters (`teacher = { kind = "simulated-human", … }`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -170,15 +170,17 @@ struct Press {
 #[derive(Debug, Clone)]
 pub struct SimulatedHuman {
     model: HumanModel,
-    mu: f64,
-    sigma: f64,
+    delays: Arc<DelayTable>,
     rule: CreditRule,
     rng: StreamRng,
     attending: bool,
     /// When attention next changes, ms.
     next_switch: f64,
-    /// In order of press time.
-    presses: VecDeque<Press>,
+    /// The presses to come are `presses[made..]`, in order of press time; the ones before
+    /// `made` were made and go a batch at a time, as the credit timeline's steps do, so a
+    /// press costs no ring buffer's wrapping.
+    presses: Vec<Press>,
+    made: usize,
     timeline: Timeline,
 }
 
@@ -188,13 +190,13 @@ impl SimulatedHuman {
         let first = exponential(&mut rng, model.lapses.attending_s * 1000.0);
         SimulatedHuman {
             model,
-            mu,
-            sigma,
+            delays: DelayTable::shared(mu, sigma),
             rule,
             rng,
             attending: true,
             next_switch: first,
-            presses: VecDeque::new(),
+            presses: Vec::new(),
+            made: 0,
             timeline: Timeline::new(rule),
         }
     }
@@ -225,8 +227,7 @@ impl SimulatedHuman {
     /// The presses made by `now` ms, each with the step the credit rule gives it (in press
     /// order; a press no step was on screen for is dropped).
     pub fn presses_until(&mut self, now: u64, mut land: impl FnMut(TimedStep, LabelValue)) {
-        while self.presses.front().is_some_and(|p| p.at <= now) {
-            let p = self.presses.pop_front().expect("just seen");
+        while let Some(p) = self.press_made_by(now) {
             if let Some(step) = self.timeline.credited(self.rule, p.at, None) {
                 land(step, p.value);
             }
@@ -236,8 +237,7 @@ impl SimulatedHuman {
     /// The presses made by `now` ms, with their times, in press order, for someone else to
     /// credit (a driver, as it credits a person's).
     pub fn take_presses_until(&mut self, now: u64, mut press: impl FnMut(u64, LabelValue)) {
-        while self.presses.front().is_some_and(|p| p.at <= now) {
-            let p = self.presses.pop_front().expect("just seen");
+        while let Some(p) = self.press_made_by(now) {
             press(p.at, p.value);
         }
     }
@@ -256,18 +256,176 @@ impl SimulatedHuman {
         } else {
             LabelValue::Good
         };
-        let delay = crate::policy::exp(self.mu + self.sigma * standard_normal(&mut self.rng));
         let press = Press {
-            at: step.start + rounded_ms(delay),
+            at: step.start + self.delay(),
             value,
         };
+        if self.made >= 32 {
+            self.presses.drain(..self.made);
+            self.made = 0;
+        }
         // Mostly after every press to come: in press order either way.
-        match self.presses.back() {
+        match self.presses.last() {
             Some(last) if last.at > press.at => {
                 let place = self.presses.partition_point(|q| q.at <= press.at);
-                self.presses.insert(place, press);
+                self.presses.insert(place.max(self.made), press);
             }
-            _ => self.presses.push_back(press),
+            _ => self.presses.push(press),
+        }
+    }
+
+    /// The next press to come if it is made by `now` ms, taken.
+    #[inline]
+    fn press_made_by(&mut self, now: u64) -> Option<Press> {
+        let p = *self.presses.get(self.made).filter(|p| p.at <= now)?;
+        self.made += 1;
+        Some(p)
+    }
+
+    /// A reaction delay, ms: the rounded log-normal's quantile at a draw (two draws, as
+    /// [`standard_normal`] takes), read from the table.
+    fn delay(&mut self) -> u64 {
+        let k = self.rng.next_u64() >> 12;
+        self.rng.next_u64();
+        self.delays.at(k)
+    }
+}
+
+/// The reaction delay's distribution in whole milliseconds, tabled once per model: the
+/// delay at draw `k` (of 2⁵², the midpoint `u = (k + ½)/2⁵²`) is the `d` whose interval
+/// `[d − ½, d + ½)` holds the log-normal's quantile at `u`, which is where `u` falls among
+/// the log-normal's distribution function at the half-milliseconds. So a delay is two
+/// dependent loads instead of a quantile, an exponential and a rounding in a chain that held
+/// up the learner's step behind it (docs/performance.md). The table spans five standard
+/// deviations of the log each side (at most [`DelayTable::MOST_ENTRIES`] ms); the few draws
+/// beyond it (6 in 10⁷) are inverted as before.
+#[derive(Debug)]
+struct DelayTable {
+    mu: f64,
+    sigma: f64,
+    /// The delay of the first entry, ms.
+    first_ms: u64,
+    /// `starts[i]`: the first draw whose delay is `first_ms + i`; the last one ends the table.
+    starts: Vec<u64>,
+    /// For each `2^shift` draws from `b · 2^shift`, the entry the first of them falls in
+    /// (clamped to the table): a lookup starts there and moves on a step or two at most, but
+    /// in the tails, where delays are narrow and rarely drawn.
+    guide: Vec<u16>,
+    shift: u32,
+}
+
+impl DelayTable {
+    /// The most delays one table holds: 64 s at millisecond resolution.
+    const MOST_ENTRIES: u64 = 1 << 16;
+    /// How far each side the table reaches, in standard deviations of the log.
+    const REACH: f64 = 5.0;
+
+    /// The table for the log-normal (`mu`, `sigma`), built once per process and model: an
+    /// experiment's thousands of runs share it. Its contents are a function of the model
+    /// alone, so sharing changes nothing but time.
+    fn shared(mu: f64, sigma: f64) -> Arc<DelayTable> {
+        static BUILT: Mutex<Vec<Arc<DelayTable>>> = Mutex::new(Vec::new());
+        let mut built = BUILT
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let same = |t: &&Arc<DelayTable>| {
+            t.mu.to_bits() == mu.to_bits() && t.sigma.to_bits() == sigma.to_bits()
+        };
+        if let Some(t) = built.iter().find(same) {
+            return Arc::clone(t);
+        }
+        let table = Arc::new(DelayTable::new(mu, sigma));
+        // A sweep has a handful of delay models; forget the oldest past that.
+        if built.len() == 16 {
+            built.remove(0);
+        }
+        built.push(Arc::clone(&table));
+        table
+    }
+
+    fn new(mu: f64, sigma: f64) -> DelayTable {
+        const DRAWS: u64 = 1 << 52;
+        let (first_ms, last_ms) = if sigma > 0.0 {
+            let first = rounded_ms(crate::policy::exp(mu - Self::REACH * sigma));
+            let last = rounded_ms(crate::policy::exp(mu + Self::REACH * sigma));
+            (first, last.min(first + Self::MOST_ENTRIES - 1))
+        } else {
+            let only = rounded_ms(crate::policy::exp(mu));
+            (only, only)
+        };
+        // The first draw whose delay is `d` or more: the first midpoint at or above the
+        // distribution function at d − ½ (in the upper half from the complement, which
+        // `erfc` gives to full precision there).
+        let start = |d: u64| -> u64 {
+            if d == 0 {
+                return 0;
+            }
+            if sigma == 0.0 {
+                return if d <= first_ms { 0 } else { DRAWS };
+            }
+            let z = (libm::log(d as f64 - 0.5) - mu) / sigma;
+            let tail = 0.5 * libm::erfc(z.abs() * std::f64::consts::FRAC_1_SQRT_2);
+            let scaled = tail * DRAWS as f64;
+            if z <= 0.0 {
+                (scaled - 0.5).ceil().max(0.0) as u64
+            } else {
+                DRAWS - ((scaled + 0.5).floor() as u64).min(DRAWS)
+            }
+        };
+        // Rounding could in principle make two neighbours cross; never let them.
+        let mut starts: Vec<u64> = (first_ms..=last_ms + 1).map(start).collect();
+        for i in 1..starts.len() {
+            starts[i] = starts[i].max(starts[i - 1]);
+        }
+        let entries = starts.len() - 1;
+        // Two buckets or more to an entry: most lookups find their entry in the guide.
+        let bits = (entries as u64).next_power_of_two().trailing_zeros() + 1;
+        let shift = 52 - bits;
+        let mut entry = 0;
+        let guide = (0..1u64 << bits)
+            .map(|b| {
+                while entry + 1 < entries && starts[entry + 1] <= b << shift {
+                    entry += 1;
+                }
+                entry as u16
+            })
+            .collect();
+        DelayTable {
+            mu,
+            sigma,
+            first_ms,
+            starts,
+            guide,
+            shift,
+        }
+    }
+
+    /// The delay at draw `k` (below 2⁵²), ms.
+    #[inline]
+    fn at(&self, k: u64) -> u64 {
+        let entries = self.starts.len() - 1;
+        if k < self.starts[0] || k >= self.starts[entries] {
+            return self.beyond(k);
+        }
+        let mut i = usize::from(self.guide[(k >> self.shift) as usize]);
+        while self.starts[i + 1] <= k {
+            i += 1;
+        }
+        self.first_ms + i as u64
+    }
+
+    /// A delay outside the table, by inverting at the draw; kept outside it, so delays stay
+    /// monotone in the draw.
+    #[cold]
+    fn beyond(&self, k: u64) -> u64 {
+        let u = (k as f64 + 0.5) * (1.0 / (1u64 << 52) as f64);
+        let d = rounded_ms(crate::policy::exp(
+            self.mu + self.sigma * inverse_normal_cdf(u),
+        ));
+        if k < self.starts[0] {
+            d.min(self.first_ms.saturating_sub(1))
+        } else {
+            d.max(self.first_ms + (self.starts.len() - 1) as u64)
         }
     }
 }
@@ -441,9 +599,7 @@ mod tests {
             StreamRng::new(3, 0, Stream::Human),
         );
         let n = 40_000;
-        let d: Vec<f64> = (0..n)
-            .map(|_| crate::policy::exp(h.mu + h.sigma * standard_normal(&mut h.rng)))
-            .collect();
+        let d: Vec<f64> = (0..n).map(|_| h.delay() as f64).collect();
         let mean = d.iter().sum::<f64>() / n as f64;
         let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
         assert!((mean - 700.0).abs() < 10.0, "{mean}");
@@ -452,6 +608,118 @@ mod tests {
         let away = (0..200_000u64).filter(|t| !h.attending_at(t * 100)).count();
         let share = away as f64 / 200_000.0;
         assert!((share - 1.0 / 7.0).abs() < 0.03, "{share}");
+    }
+
+    #[test]
+    fn presses_come_in_press_order_and_none_is_lost_when_made_ones_are_cleared() {
+        // Steps 100 ms apart and delays of 700 ± 300 ms: presses often overtake each other.
+        let mut taken_as_made = SimulatedHuman::new(
+            HumanModel::default(),
+            CreditRule::Immediate,
+            StreamRng::new(8, 0, Stream::Human),
+        );
+        let mut taken_at_end = taken_as_made.clone();
+        let mut as_made = Vec::new();
+        for k in 0..2_000u64 {
+            let step = timed(k, k * 100);
+            for h in [&mut taken_as_made, &mut taken_at_end] {
+                h.saw(step, true, LabelValue::Good);
+            }
+            taken_as_made.take_presses_until(k * 100, |at, _| as_made.push(at));
+        }
+        taken_as_made.take_presses_until(u64::MAX, |at, _| as_made.push(at));
+        let mut at_end = Vec::new();
+        taken_at_end.take_presses_until(u64::MAX, |at, _| at_end.push(at));
+        assert!(as_made.len() > 1_000, "{}", as_made.len());
+        assert!(at_end.is_sorted());
+        assert_eq!(as_made, at_end);
+    }
+
+    /// A model's table, and its delays as inversion gives them.
+    fn table_and_inverse(mean: f64, sd: f64) -> (Arc<DelayTable>, impl Fn(u64) -> u64) {
+        let model = HumanModel {
+            delay_ms: DelayModel { mean, sd },
+            ..HumanModel::default()
+        };
+        let (mu, sigma) = model.log_normal();
+        let inverse = move |k: u64| {
+            let u = (k as f64 + 0.5) / (1u64 << 52) as f64;
+            rounded_ms(crate::policy::exp(mu + sigma * inverse_normal_cdf(u)))
+        };
+        (DelayTable::shared(mu, sigma), inverse)
+    }
+
+    #[test]
+    fn each_tabled_delay_has_the_log_normals_probability() {
+        // Python's statistics.NormalDist: the chance that the 700 ± 300 ms (and 100 ± 30)
+        // delay rounds to d ms, from the first entry of the table to its far end:
+        //   s2 = log(1 + (sd/mean)**2); n = NormalDist(log(mean) - s2/2, sqrt(s2))
+        //   n.cdf(log(d + 0.5)) - n.cdf(log(d - 0.5))
+        let reference = [
+            (700.0, 300.0, 83, 4.653_020_613_254_455e-8),
+            (700.0, 300.0, 500, 0.001_609_157_645_920_456),
+            (700.0, 300.0, 700, 0.001_358_938_868_618_819_7),
+            (700.0, 300.0, 1500, 7.739_265_688_866_404e-5),
+            (700.0, 300.0, 5000, 7.488_407_671_729_647e-10),
+            (100.0, 30.0, 40, 4.079_333_153_882_425e-4),
+            (100.0, 30.0, 95, 0.014_298_800_168_275_505),
+            (100.0, 30.0, 300, 2.353_261_876_697_487_8e-6),
+        ];
+        for (mean, sd, d, p) in reference {
+            let (table, _) = table_and_inverse(mean, sd);
+            let i = (d - table.first_ms) as usize;
+            let ours = (table.starts[i + 1] - table.starts[i]) as f64 / (1u64 << 52) as f64;
+            assert!(
+                (ours - p).abs() < 1e-15 + p * 1e-9,
+                "{mean}/{d}: {ours} vs {p}"
+            );
+        }
+    }
+
+    #[test]
+    fn tabled_delays_are_the_inverted_ones_in_the_table_and_beyond() {
+        let mut rng = StreamRng::new(4, 1, Stream::Human);
+        for (mean, sd) in [
+            (700.0, 300.0),
+            (100.0, 30.0),
+            (60_000.0, 60_000.0),
+            (250.0, 0.0),
+        ] {
+            let (table, inverse) = table_and_inverse(mean, sd);
+            // Where a draw falls well inside a delay's interval, both give it.
+            for _ in 0..200_000 {
+                let k = rng.next_u64() >> 12;
+                assert_eq!(table.at(k), inverse(k), "{mean} ± {sd} at {k}");
+            }
+            // At every edge between two delays they may differ by the one millisecond
+            // where the two ways of computing the edge (erfc there, AS 241 and exp here)
+            // round a few draws apart, of the billions in a delay's share; 2¹⁶ draws either
+            // side, they agree.
+            let entries = table.starts.len() - 1;
+            for w in table.starts.windows(3) {
+                let (low, edge, high) = (w[0], w[1], w[2]);
+                for k in [edge.saturating_sub(1), edge] {
+                    let (t, i) = (table.at(k), inverse(k));
+                    assert!(t.abs_diff(i) <= 1, "{mean} ± {sd} at {k}: {t} vs {i}");
+                }
+                for k in [edge.saturating_sub(1 << 16), edge + (1 << 16)] {
+                    if low + (1 << 16) < k && k + (1 << 16) < high {
+                        assert_eq!(table.at(k), inverse(k), "{mean} ± {sd} at {k}");
+                    }
+                }
+            }
+            // Monotone in the draw from one end of the draws to the other, across the
+            // table's ends, where inversion takes over.
+            let ends = [table.starts[0], table.starts[entries]];
+            let mut draws: Vec<u64> = (0..52)
+                .flat_map(|b| [1u64 << b, (1 << 52) - (1 << b)])
+                .collect();
+            draws.extend(ends.iter().flat_map(|&e| [e.saturating_sub(1), e, e + 1]));
+            draws.retain(|&k| k < 1 << 52);
+            draws.sort_unstable();
+            let delays: Vec<u64> = draws.iter().map(|&k| table.at(k)).collect();
+            assert!(delays.is_sorted(), "{mean} ± {sd}: {delays:?}");
+        }
     }
 
     #[test]

@@ -33,15 +33,20 @@ struct VirtualPace {
     /// `step_ms` when it is a whole number of ms (the usual speeds: 0.5, 1, 2, 4, 8 steps/s),
     /// else 0.
     whole_ms: u64,
+    /// The steps before which the integer product is the rounded float one (its value below
+    /// 2⁵³), worked out once rather than by a division at every step.
+    whole_below: u64,
 }
 
 impl VirtualPace {
     fn new(speed: f64) -> VirtualPace {
         let step_ms = 1000.0 / speed;
         let whole = step_ms.fract() == 0.0 && (1.0..=4_294_967_296.0).contains(&step_ms);
+        let whole_ms = if whole { step_ms as u64 } else { 0 };
         VirtualPace {
             step_ms,
-            whole_ms: if whole { step_ms as u64 } else { 0 },
+            whole_ms,
+            whole_below: (1u64 << 53).checked_div(whole_ms).unwrap_or(0),
         }
     }
 
@@ -50,7 +55,7 @@ impl VirtualPace {
     /// every step.
     #[inline]
     fn start_of(self, index: u64) -> u64 {
-        if self.whole_ms > 0 && index < (1 << 53) / self.whole_ms {
+        if index < self.whole_below {
             index * self.whole_ms
         } else {
             rounded_ms(index as f64 * self.step_ms)
