@@ -297,8 +297,8 @@ impl SimulatedHuman {
 /// the log-normal's distribution function at the half-milliseconds. So a delay is two
 /// dependent loads instead of a quantile, an exponential and a rounding in a chain that held
 /// up the learner's step behind it (docs/performance.md). The table spans five standard
-/// deviations of the log each side (at most [`DelayTable::MOST_ENTRIES`] ms); the few draws
-/// beyond it (6 in 10⁷) are inverted as before.
+/// deviations of the log each side (at most [`DelayTable::MOST_ENTRIES`] ms); the draws
+/// beyond it (6 in 10⁷, but more for a model wider than the cap) are inverted as before.
 #[derive(Debug)]
 struct DelayTable {
     mu: f64,
