@@ -4,14 +4,14 @@
 //! are the cost of a step; `setup` times the construction itself.
 
 use amps_lab::experiment::{ExperimentSpec, run_all};
-use amps_lab::human::HumanModel;
 use amps_lab::learner::Algorithm;
 use amps_lab::profile::ProfileName;
 use amps_lab::session::{Session, SessionConfig};
 use amps_lab::teacher::Teacher;
-use amps_lab::timing::CreditRule;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::time::{Duration, Instant};
+
+mod teachers;
 
 /// Runs cycled through, so each measurement sees the same mix of runs.
 const RUNS: u64 = 32;
@@ -82,62 +82,21 @@ fn paper_experiment(c: &mut Criterion) {
     });
 }
 
-/// A step taught by the simulated human (delays, lapses, presses through a 200–1000 ms
-/// credit window at 2 steps/s) against one taught by the oracle, per step: the target is at
-/// most 20% more. The oracle watches on the paper's schedule (11 episodes in 50) and the
-/// default human most of the time, and watched steps cost more (labels, the shaped policy);
-/// so the pair `watching/…` compares the two at equal watching and labels: the oracle always
-/// watching, and a human that never looks away, labels every step, is always right and
-/// presses within the step (100 ± 30 ms, credited immediately): what is left is the human's
-/// own cost.
-fn teachers(c: &mut Criterion) {
+/// A step taught by the simulated human against one taught by the oracle ([`teachers`]'s
+/// pairs): `oracle` / `simulated-human` for the default pair, `watching/…` like with like.
+/// The ratio itself, robust to the machine's swings, is `cargo bench --bench teacher_ratio`.
+fn teacher_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("teacher-step/paper-amps-7x7");
-    let human = Teacher::SimulatedHuman(HumanModel::default());
-    let prompt = Teacher::SimulatedHuman(HumanModel {
-        correctness: 1.0,
-        label_rate: 1.0,
-        delay_ms: amps_lab::human::DelayModel {
-            mean: 100.0,
-            sd: 30.0,
-        },
-        lapses: amps_lab::human::Lapses {
-            attending_s: 60.0,
-            away_s: 0.0,
-        },
-    });
-    let window = CreditRule::DelayWindow {
-        min_ms: 200,
-        max_ms: 1000,
-    };
-    for (name, teacher, credit, always) in [
-        ("oracle", Teacher::Oracle, window, false),
-        ("simulated-human", human, window, false),
-        (
-            "watching/oracle",
-            Teacher::Oracle,
-            CreditRule::Immediate,
-            true,
-        ),
-        (
-            "watching/simulated-human",
-            prompt,
-            CreditRule::Immediate,
-            true,
-        ),
-    ] {
-        let make = |run| {
-            let mut c = SessionConfig::new(ProfileName::Paper.profile(), Algorithm::Amps);
-            c.profile.teacher = teacher;
-            c.profile.credit = credit;
-            if always {
-                c.profile.attention = amps_lab::attention::AttentionSchedule::always();
-            }
-            c.speed = 2.0;
-            c.run = run;
-            Session::new(c).unwrap()
-        };
-        g.throughput(mean_steps(make));
-        g.bench_function(name, |b| b.iter_custom(|iters| time_runs(iters, make)));
+    for pair in teachers::pairs() {
+        for (who, teacher) in [("oracle", Teacher::Oracle), ("simulated-human", pair.human)] {
+            let name = match pair.name {
+                "default" => who.to_string(),
+                other => format!("{other}/{who}"),
+            };
+            let make = |run| teachers::session(pair, teacher, run);
+            g.throughput(mean_steps(make));
+            g.bench_function(name, |b| b.iter_custom(|iters| time_runs(iters, make)));
+        }
     }
     g.finish();
 }
@@ -152,5 +111,5 @@ fn setup(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, steps, paper_experiment, setup, teachers);
+criterion_group!(benches, steps, paper_experiment, setup, teacher_steps);
 criterion_main!(benches);
