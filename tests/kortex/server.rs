@@ -369,21 +369,7 @@ fn the_real_time_port_serves_base_cyclic_over_udp_after_a_session() {
         udp_call(&socket, uid::REFRESH_FEEDBACK, 0, 1, Vec::new(), short).is_none(),
         "nothing is answered before CreateSession"
     );
-    let info = CreateSessionInfo {
-        username: "admin".into(),
-        session_inactivity_timeout: 10000,
-        password: "admin".into(),
-        connection_inactivity_timeout: 2000,
-    };
-    let created = udp_call(
-        &socket,
-        uid::CREATE_SESSION,
-        0,
-        2,
-        info.encode_to_vec(),
-        short,
-    )
-    .expect("CreateSession is answered");
+    let created = udp_login(&socket, 2, short).expect("CreateSession is answered");
     assert_eq!(created.header.error_code, 0);
     assert_eq!(created.header.message_id, 2);
     let session = created.header.session_id;
@@ -406,6 +392,147 @@ fn the_real_time_port_serves_base_cyclic_over_udp_after_a_session() {
     let refresh = udp_call(&socket, uid::REFRESH, session, 4, Vec::new(), short)
         .expect("Refresh is answered");
     assert_eq!(refresh.header.message_id, 4);
+}
+
+/// CreateSession as admin over UDP, and its answer if one comes within `wait`.
+fn udp_login(socket: &std::net::UdpSocket, message: u16, wait: Duration) -> Option<Packet> {
+    let info = CreateSessionInfo {
+        username: "admin".into(),
+        session_inactivity_timeout: 10000,
+        password: "admin".into(),
+        connection_inactivity_timeout: 2000,
+    };
+    udp_call(
+        socket,
+        uid::CREATE_SESSION,
+        0,
+        message,
+        info.encode_to_vec(),
+        wait,
+    )
+}
+
+/// A UDP peer logged in on the real-time port: its socket and session id.
+fn udp_peer(server: &Gen3Server) -> (std::net::UdpSocket, u16) {
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.connect(server.udp_addr().unwrap()).unwrap();
+    let created = udp_login(&socket, 1, Duration::from_secs(2)).expect("CreateSession is answered");
+    assert_eq!(created.header.error_code, 0);
+    (socket, created.header.session_id)
+}
+
+/// Each peer of the real-time port keeps its own session, whichever of the port's sockets its
+/// datagrams come in on, and a peer's answers come from the port it called.
+#[test]
+fn peers_of_the_real_time_port_each_keep_their_own_session() {
+    let server = serve(ServerConfig {
+        udp: Some("127.0.0.1:0".parse().unwrap()),
+        ..ServerConfig::default()
+    });
+    let (a, session_a) = udp_peer(&server);
+    let (b, session_b) = udp_peer(&server);
+    assert_ne!(session_a, session_b);
+    let wait = Duration::from_secs(2);
+    for message in 2..40u16 {
+        for (socket, session) in [(&a, session_a), (&b, session_b)] {
+            let reply = udp_call(
+                socket,
+                uid::REFRESH_FEEDBACK,
+                session,
+                message,
+                Vec::new(),
+                wait,
+            )
+            .expect("each call is answered");
+            assert_eq!(reply.header.session_id, session);
+            assert_eq!(reply.header.message_id, message);
+            assert_eq!(reply.header.error_code, 0);
+        }
+    }
+}
+
+/// A second simulated robot on a real-time port the first holds is refused, as a plain bind is.
+#[test]
+fn a_real_time_port_in_use_by_another_server_is_refused() {
+    let first = serve(ServerConfig {
+        udp: Some("127.0.0.1:0".parse().unwrap()),
+        ..ServerConfig::default()
+    });
+    let taken = first.udp_addr().unwrap();
+    let second = Gen3Server::bind(
+        "127.0.0.1:0",
+        ServerConfig {
+            udp: Some(taken),
+            ..ServerConfig::default()
+        },
+    );
+    let err = second.expect_err("the port is taken");
+    assert_eq!(err.kind(), std::io::ErrorKind::AddrInUse, "{err}");
+    assert!(std::net::UdpSocket::bind(taken).is_err());
+}
+
+/// On Linux the thread answering the real-time port moves to the CPU the caller's datagrams
+/// come in on (where the caller waits for the answer), so an answer needs no other CPU woken.
+#[cfg(target_os = "linux")]
+#[test]
+fn the_real_time_port_answers_on_the_callers_cpu() {
+    use rustix::thread::{CpuSet, sched_getaffinity, sched_setaffinity};
+    let allowed = |tid: &str| -> String {
+        let status = std::fs::read_to_string(format!("/proc/self/task/{tid}/status")).unwrap();
+        status
+            .lines()
+            .find_map(|l| l.strip_prefix("Cpus_allowed_list:"))
+            .unwrap()
+            .trim()
+            .to_owned()
+    };
+    let answering = || -> Vec<String> {
+        let mut tids: Vec<String> = std::fs::read_dir("/proc/self/task")
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|tid| {
+                std::fs::read_to_string(format!("/proc/self/task/{tid}/comm"))
+                    .is_ok_and(|c| c.trim() == "gen3-udp")
+            })
+            .collect();
+        tids.sort();
+        tids
+    };
+    let before = answering();
+    let mine = sched_getaffinity(None).unwrap();
+    let cpus: Vec<usize> = (0..CpuSet::MAX_CPU).filter(|&c| mine.is_set(c)).collect();
+    let server = serve(ServerConfig {
+        udp: Some("127.0.0.1:0".parse().unwrap()),
+        ..ServerConfig::default()
+    });
+    // Named by the thread itself once it runs: looked for after it has answered.
+    let (socket, session) = udp_peer(&server);
+    let ours: Vec<String> = answering()
+        .into_iter()
+        .filter(|t| !before.contains(t))
+        .collect();
+    for (message, &cpu) in (2u16..).zip(cpus.iter().take(2)) {
+        let mut only = CpuSet::new();
+        only.set(cpu);
+        sched_setaffinity(None, &only).unwrap();
+        for m in 0..3 {
+            udp_call(
+                &socket,
+                uid::REFRESH_FEEDBACK,
+                session,
+                message * 10 + m,
+                Vec::new(),
+                Duration::from_secs(2),
+            )
+            .expect("answered");
+        }
+        assert!(
+            ours.iter().any(|tid| allowed(tid) == cpu.to_string()),
+            "the answering thread follows the caller to CPU {cpu}: {:?}",
+            ours.iter().map(|t| allowed(t)).collect::<Vec<_>>()
+        );
+    }
+    sched_setaffinity(None, &mine).unwrap();
 }
 
 #[test]

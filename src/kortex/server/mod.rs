@@ -29,6 +29,7 @@ mod protocol;
 mod reply;
 mod robot;
 mod stored;
+mod udp;
 mod zone;
 mod zones;
 
@@ -40,7 +41,6 @@ use crate::arm::sim::{SimArm, SimConfig};
 use login::Connection;
 use plant::Plant;
 use robot::{Outbox, Robot};
-use std::collections::BTreeMap;
 use std::io::{self, Read, Write};
 use std::net::{Shutdown, SocketAddr, TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -193,9 +193,7 @@ impl Gen3Server {
         let local_addr = listener.local_addr()?;
         let udp = config
             .udp
-            .map(|at| {
-                UdpSocket::bind(at).map_err(naming("UDP, the real-time port", &at.to_string()))
-            })
+            .map(|at| udp::listen(at).map_err(naming("UDP, the real-time port", &at.to_string())))
             .transpose()?;
         let udp_addr = udp.as_ref().map(UdpSocket::local_addr).transpose()?;
         let shared = Arc::new(Shared {
@@ -226,7 +224,7 @@ impl Gen3Server {
             threads.push(
                 thread::Builder::new()
                     .name("gen3-udp".into())
-                    .spawn(move || udp_loop(&shared, socket))?,
+                    .spawn(move || udp::udp_loop(&shared, socket))?,
             );
         }
         Ok(Gen3Server {
@@ -429,61 +427,4 @@ fn is_poll_timeout(e: &io::Error) -> bool {
         e.kind(),
         io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
     )
-}
-
-/// UDP: each datagram one frame, each peer address a connection with its own session and
-/// timers (a peer that stays silent is forgotten as a TCP connection would be closed).
-fn udp_loop(shared: &Shared, socket: UdpSocket) {
-    let socket = Arc::new(socket);
-    let mut peers: BTreeMap<SocketAddr, (Arc<Conn>, Connection)> = BTreeMap::new();
-    // The largest datagram Kinova's client sends (65535 − 20 IP − 8 UDP).
-    let mut buf = vec![0u8; 65507];
-    while !shared.shutdown.load(Ordering::Relaxed) {
-        match socket.recv_from(&mut buf) {
-            Ok((n, peer)) => match Packet::decode_frame(&buf[..n]) {
-                Ok(request) => {
-                    let (conn, state) = peers.entry(peer).or_insert_with(|| {
-                        let conn = Conn::Udp {
-                            socket: Arc::clone(&socket),
-                            peer,
-                        };
-                        (Arc::new(conn), Connection::new(&peer.to_string()))
-                    });
-                    state.heard();
-                    let mut later = Vec::new();
-                    let robot = protocol::handle(shared, conn, state, &request, &mut later)
-                        .and_then(|(reply, robot)| {
-                            let _ = conn.send(&reply);
-                            robot
-                        });
-                    shared.deliver(later);
-                    drop(robot);
-                }
-                Err(e) => tracing::debug!(%peer, "undecodable datagram dropped: {e}"),
-            },
-            Err(e) if is_poll_timeout(&e) => {}
-            Err(e) => {
-                tracing::warn!("UDP receive failed: {e}");
-                thread::sleep(READ_POLL);
-            }
-        }
-        let expired: Vec<SocketAddr> = peers
-            .iter_mut()
-            .filter_map(|(addr, (_, state))| {
-                let reason = state.expired(shared)?;
-                tracing::info!(peer = %addr, "{reason}");
-                Some(*addr)
-            })
-            .collect();
-        for addr in expired {
-            if let Some((_, mut state)) = peers.remove(&addr) {
-                let notes = state.close(shared);
-                shared.deliver(notes);
-            }
-        }
-    }
-    for (_, (_, mut state)) in peers {
-        let notes = state.close(shared);
-        shared.deliver(notes);
-    }
 }
