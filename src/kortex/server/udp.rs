@@ -171,8 +171,8 @@ fn answer(shared: &Shared, peer: &mut Peer, request: &Packet) {
 }
 
 /// The sockets with a datagram waiting, after waiting at most [`READ_POLL`] for one: the
-/// port's and the peers' own. Where peers have no sockets of their own, the port's socket,
-/// whose receive waits by itself.
+/// port's and the peers' own. Where peers have no sockets of their own (or the wait fails),
+/// the port's socket, whose receive waits by itself.
 fn readable(port: &Arc<UdpSocket>, peers: &BTreeMap<SocketAddr, Peer>) -> Vec<Arc<UdpSocket>> {
     let sockets: Vec<&Arc<UdpSocket>> = std::iter::once(port)
         .chain(peers.values().filter_map(|p| p.own.as_ref()))
@@ -185,15 +185,16 @@ fn readable(port: &Arc<UdpSocket>, peers: &BTreeMap<SocketAddr, Peer>) -> Vec<Ar
             .map(|s| PollFd::new(s.as_ref(), PollFlags::IN))
             .collect();
         let wait = Timespec::try_from(READ_POLL).ok();
-        if poll(&mut fds, wait.as_ref()).is_err() {
-            return Vec::new();
+        // Should the wait itself fail, the port's receive below waits instead of the loop
+        // spinning.
+        if poll(&mut fds, wait.as_ref()).is_ok() {
+            return sockets
+                .iter()
+                .zip(&fds)
+                .filter(|(_, fd)| !fd.revents().is_empty())
+                .map(|(s, _)| Arc::clone(s))
+                .collect();
         }
-        return sockets
-            .iter()
-            .zip(&fds)
-            .filter(|(_, fd)| !fd.revents().is_empty())
-            .map(|(s, _)| Arc::clone(s))
-            .collect();
     }
     vec![Arc::clone(port)]
 }
