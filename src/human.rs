@@ -6,7 +6,7 @@
 //! the one the credit rule assumes (docs/credit.md): the person reacts to a step's onset.
 
 use crate::label::LabelValue;
-use crate::rng::StreamRng;
+use crate::rng::{StreamRng, to_uniform};
 use crate::timing::{CreditRule, TimedStep, Timeline, rounded_ms};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
@@ -246,10 +246,19 @@ impl SimulatedHuman {
     /// began) with the oracle's verdict `truth`, and press later.
     pub fn saw(&mut self, step: TimedStep, watching: bool, truth: LabelValue) {
         self.timeline.push(step);
-        if !watching || self.rng.uniform() >= self.model.label_rate {
+        if !watching {
             return;
         }
-        let value = if self.rng.uniform() < self.model.correctness {
+        // Whether to label, whether rightly, and the delay (two draws, as [`standard_normal`]
+        // takes), looked at together and taken as far as they are used.
+        let ahead = self.rng.ahead();
+        let [label, right, delay, _] = ahead.draws;
+        if to_uniform(label) >= self.model.label_rate {
+            self.rng.take(&ahead, 1);
+            return;
+        }
+        self.rng.take(&ahead, 4);
+        let value = if to_uniform(right) < self.model.correctness {
             truth
         } else if truth == LabelValue::Good {
             LabelValue::Bad
@@ -257,7 +266,7 @@ impl SimulatedHuman {
             LabelValue::Good
         };
         let press = Press {
-            at: step.start + self.delay(),
+            at: step.start + self.delays.at(delay >> 12),
             value,
         };
         if self.made >= 32 {
@@ -280,14 +289,6 @@ impl SimulatedHuman {
         let p = *self.presses.get(self.made).filter(|p| p.at <= now)?;
         self.made += 1;
         Some(p)
-    }
-
-    /// A reaction delay, ms: the rounded log-normal's quantile at a draw (two draws, as
-    /// [`standard_normal`] takes), read from the table.
-    fn delay(&mut self) -> u64 {
-        let k = self.rng.next_u64() >> 12;
-        self.rng.next_u64();
-        self.delays.at(k)
     }
 }
 
@@ -599,7 +600,10 @@ mod tests {
             StreamRng::new(3, 0, Stream::Human),
         );
         let n = 40_000;
-        let d: Vec<f64> = (0..n).map(|_| h.delay() as f64).collect();
+        let mut draws = StreamRng::new(3, 1, Stream::Human);
+        let d: Vec<f64> = (0..n)
+            .map(|_| h.delays.at(draws.next_u64() >> 12) as f64)
+            .collect();
         let mean = d.iter().sum::<f64>() / n as f64;
         let sd = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
         assert!((mean - 700.0).abs() < 10.0, "{mean}");

@@ -61,7 +61,31 @@ impl StreamRng {
 
     /// Uniform in [0, 1) with 53 random bits.
     pub fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        to_uniform(self.next_u64())
+    }
+
+    /// The next four draws, without taking them: [`StreamRng::take`] then takes as many as
+    /// were used. The generator is a multiplicative congruential one, so the `k`-th state
+    /// ahead is the state times the multiplier's `k`-th power, and the draws come from four
+    /// independent products rather than a chain of them (a simulated human makes four draws
+    /// a labelled step, and the chain held up the learner's step behind it).
+    #[inline]
+    pub fn ahead(&self) -> Ahead {
+        let state = self.0.state();
+        let states = PCG_POWERS.map(|power| state.wrapping_mul(power));
+        Ahead {
+            draws: states.map(pcg_output),
+            states,
+        }
+    }
+
+    /// Take the first `used` (0 to 4) of the draws [`StreamRng::ahead`] looked at, as if each
+    /// had been drawn.
+    #[inline]
+    pub fn take(&mut self, ahead: &Ahead, used: usize) {
+        if let Some(k) = used.checked_sub(1) {
+            self.0 = Pcg64Mcg::new(ahead.states[k]);
+        }
     }
 
     /// A fair coin.
@@ -73,6 +97,36 @@ impl StreamRng {
     pub fn below(&mut self, n: u32) -> u32 {
         ((u128::from(self.next_u64()) * u128::from(n)) >> 64) as u32
     }
+}
+
+/// [`StreamRng::uniform`]'s map from a draw.
+#[inline]
+pub fn to_uniform(draw: u64) -> f64 {
+    (draw >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A stream's next four draws, looked at ahead ([`StreamRng::ahead`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Ahead {
+    pub draws: [u64; 4],
+    /// The stream's state after each draw.
+    states: [u128; 4],
+}
+
+/// PCG64-MCG's multiplier (`Mcg128Xsl64`, O'Neill's 128-bit MCG multiplier) and its first
+/// four powers: the generator's `k`-th state ahead is its state times `PCG_POWERS[k − 1]`.
+const PCG_MULTIPLIER: u128 = 0x2360_ED05_1FC6_5DA4_4385_DF64_9FCC_F645;
+const PCG_POWERS: [u128; 4] = {
+    let m = PCG_MULTIPLIER;
+    let m2 = m.wrapping_mul(m);
+    [m, m2, m2.wrapping_mul(m), m2.wrapping_mul(m2)]
+};
+
+/// PCG's XSL RR output of a 128-bit state, as `Mcg128Xsl64` gives it.
+#[inline]
+fn pcg_output(state: u128) -> u64 {
+    let rot = (state >> 122) as u32;
+    (((state >> 64) as u64) ^ (state as u64)).rotate_right(rot)
 }
 
 /// The streams one learning run owns.
@@ -125,6 +179,30 @@ mod tests {
         let draws = [r.next_u64(), r.next_u64()];
         assert_eq!(draws, PINNED_DRAWS);
         assert_eq!(stream_seed(7, 3, Stream::Coin), PINNED_SEED);
+    }
+
+    #[test]
+    fn draws_looked_at_ahead_are_the_streams_next_draws() {
+        // Against the crate's own generator stepped one draw at a time, taking 0 to 4 of
+        // them: recorded runs' bytes depend on every draw.
+        for used in 0..=4 {
+            let mut looked = StreamRng::new(5, 2, Stream::Human);
+            looked.next_u64();
+            let mut stepped = looked.clone();
+            let ahead = looked.ahead();
+            let draws: [u64; 4] = std::array::from_fn({
+                let mut s = stepped.clone();
+                move |_| s.next_u64()
+            });
+            assert_eq!(ahead.draws, draws);
+            looked.take(&ahead, used);
+            for _ in 0..used {
+                stepped.next_u64();
+            }
+            let after: [u64; 3] = std::array::from_fn(|_| looked.next_u64());
+            let expected: [u64; 3] = std::array::from_fn(|_| stepped.next_u64());
+            assert_eq!(after, expected, "after taking {used}");
+        }
     }
 
     #[test]

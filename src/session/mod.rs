@@ -399,7 +399,9 @@ impl Session {
         let (q_before, q_after) = self.learner.update(cell, action, next, reward);
 
         let mut labels = Labels::default();
-        if attending || self.labels_unattended {
+        // Only a teacher with a label source of its own judges here: a person's and the
+        // simulated human's labels come as presses.
+        if (attending || self.labels_unattended) && self.teacher.source().is_some() {
             let memory = self.learner.memory();
             let view = StepView {
                 cell,
