@@ -68,7 +68,7 @@ impl StreamRng {
     /// were used. The generator is a multiplicative congruential one, so the `k`-th state
     /// ahead is the state times the multiplier's `k`-th power, and the draws come from four
     /// independent products rather than a chain of them (a simulated human makes four draws
-    /// a labelled step, and the chain held up the learner's step behind it).
+    /// a labelled step; docs/performance.md row 21 gives what that saved, which is small).
     #[inline]
     pub fn ahead(&self) -> Ahead {
         let state = self.0.state();

@@ -401,7 +401,9 @@ impl Session {
         let mut labels = Labels::default();
         // Only a teacher with a label source of its own judges here: a person's and the
         // simulated human's labels come as presses.
-        if (attending || self.labels_unattended) && self.teacher.source().is_some() {
+        if (attending || self.labels_unattended)
+            && let Some(source) = self.teacher.source()
+        {
             let memory = self.learner.memory();
             let view = StepView {
                 cell,
@@ -421,9 +423,7 @@ impl Session {
                 verdicts += u32::from(v.is_verdict());
             }
             self.tally.labels += verdicts;
-            if let Some(source) = self.teacher.source() {
-                self.tally.diagnostics.count_labels(source, verdicts);
-            }
+            self.tally.diagnostics.count_labels(source, verdicts);
         }
 
         let index = self.index;
