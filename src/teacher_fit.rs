@@ -26,10 +26,11 @@
 //!
 //! Each estimate has a 95% percentile bootstrap interval from [`RESAMPLES`] resamples drawn
 //! from the named bootstrap stream (seed 0), so the output is byte-identical on every run:
-//! watched steps and labels by episode; presses, each weighted by a Poisson(1) count, with
-//! their share of each candidate held at the fitted values (one M-step per resample); the
-//! attention changes of each state and time between onsets (binomially, as drawing them one by
-//! one would), each resample refitted.
+//! watched steps and labels by episode; presses, each weighted by a Poisson(1) count, each
+//! resample one Newton step from the fit (the linear bootstrap: holding each press's shares of
+//! its candidates at the fit and solving the M-step gave intervals a quarter as wide as the
+//! estimates' spread); the attention changes of each state and time between onsets
+//! (binomially, as drawing them one by one would), each resample refitted.
 
 use crate::feedback::LabelValue;
 use crate::human::{DelayModel, HumanModel, Lapses};
@@ -274,14 +275,15 @@ impl Observer {
             .filter(|p| self.candidates[p.credited.expect("kept") as usize].agrees)
             .count() as f64
             / credited.len().max(1) as f64;
-        let (params, iterations) = fit_delay_and_correctness(&self.candidates, &placed);
+        let maximum = fit_delay_and_correctness(&self.candidates, &placed);
+        let (params, iterations) = (maximum.params, maximum.passes);
         let shares = shares(&self.candidates, &placed, params);
         let total = shares.iter().fold([0.0; 3], |mut s, x| {
             (0..3).for_each(|i| s[i] += x[i]);
             s
         });
         let values = delay_and_correctness(shares.len() as f64, total);
-        let replicates = delay_and_correctness_resampled(&shares);
+        let replicates = delay_and_correctness_resampled(&shares, &maximum);
         let with_interval = |i: usize| interval(values[i], replicates.iter().map(|r| r[i]));
         let changes: Vec<(f64, Counts)> = self
             .changes
@@ -355,10 +357,10 @@ impl Params {
 /// credited none), which can be far off, so EM's step comes first. From the rule's reading a
 /// million recorded steps took 21 passes, a dozen of them EM's crawl. The count returned is of
 /// passes over all the presses.
-fn fit_delay_and_correctness(candidates: &[Candidate], presses: &[Press]) -> (Params, usize) {
+fn fit_delay_and_correctness(candidates: &[Candidate], presses: &[Press]) -> Maximum {
     if presses.len() >= PREFIT_MIN {
         let every: Vec<Press> = presses.iter().step_by(PREFIT_STRIDE).copied().collect();
-        let (near, _) = fit_delay_and_correctness(candidates, &every);
+        let near = fit_delay_and_correctness(candidates, &every).params;
         return climb(candidates, presses, near, true);
     }
     let n = presses.len() as f64;
@@ -383,19 +385,22 @@ const PREFIT_STRIDE: usize = 64;
 /// The fewest presses whose fit starts from a fit to some of them: that one has at least 256.
 const PREFIT_MIN: usize = 256 * PREFIT_STRIDE;
 
+/// Where the likelihood's climb ended: the point, the passes over the presses it took, and the
+/// likelihood's Hessian there (the observed information, which the intervals need).
+struct Maximum {
+    params: Params,
+    passes: usize,
+    hessian: Matrix3<f64>,
+}
+
 /// [`fit_delay_and_correctness`]'s climb from `params`, Newton's step tried at once where
 /// `near`, else after one EM step.
-fn climb(
-    candidates: &[Candidate],
-    presses: &[Press],
-    mut params: Params,
-    near: bool,
-) -> (Params, usize) {
+fn climb(candidates: &[Candidate], presses: &[Press], mut params: Params, near: bool) -> Maximum {
     let mut at = pass(candidates, presses, params);
     let mut passes = 1;
     while passes < MAX_PASSES {
         let newton = (near || passes > 1)
-            .then(|| newton_step(params, &at))
+            .then(|| newton_step(params, &at.gradient, &at.hessian))
             .flatten();
         if let Some((moved, next)) = newton {
             if moved < TOLERANCE {
@@ -418,7 +423,13 @@ fn climb(
             break;
         }
     }
-    (params, passes)
+    // Where Newton's last step moved less than the tolerance, the Hessian is from just
+    // before it: the same to that tolerance.
+    Maximum {
+        params,
+        passes,
+        hessian: at.hessian,
+    }
 }
 
 /// Newton's step from `p` and how far it moves a parameter, where the Hessian there is
@@ -426,14 +437,18 @@ fn climb(
 /// nearer a quadratic than in `σ²` and `correctness` and every step lands on a valid point:
 /// the derivatives by the chain rule (`∂/∂ln σ² = σ²·∂/∂σ²`, `∂/∂logit c = c(1−c)·∂/∂c`, the
 /// second derivatives with their first-derivative terms).
-fn newton_step(p: Params, at: &Pass) -> Option<(f64, Params)> {
+fn newton_step(
+    p: Params,
+    gradient: &Vector3<f64>,
+    hessian: &Matrix3<f64>,
+) -> Option<(f64, Params)> {
     let (v, c) = (p.var, p.correctness);
     let (dv, dc) = (v, c * (1.0 - c));
     let scale = Vector3::new(1.0, dv, dc);
-    let gradient = at.gradient.component_mul(&scale);
-    let mut hessian = at.hessian.component_mul(&(scale * scale.transpose()));
-    hessian[(1, 1)] += v * at.gradient[1];
-    hessian[(2, 2)] += dc * (1.0 - 2.0 * c) * at.gradient[2];
+    let mut hessian = hessian.component_mul(&(scale * scale.transpose()));
+    hessian[(1, 1)] += v * gradient[1];
+    hessian[(2, 2)] += dc * (1.0 - 2.0 * c) * gradient[2];
+    let gradient = gradient.component_mul(&scale);
     let step = (-hessian).cholesky()?.solve(&gradient);
     let logit = libm::log(c / (1.0 - c)) + step[2];
     let next = Params {
@@ -600,14 +615,16 @@ fn resample<'a, T>(items: &'a [T], rng: &'a mut StreamRng) -> impl Iterator<Item
     (0..n).map(move |_| &items[rng.below(n) as usize])
 }
 
-/// The delay's mean and standard deviation and the correctness from each press's expected log
-/// delay, squared log delay and agreement ([`shares`]) in [`RESAMPLES`] Poisson bootstrap
-/// resamples (Hanley & MacGibbon 2006; Chamandy et al. 2012): every press weighted by its own
-/// Poisson(1) count, as drawing the presses with replacement weights them by a multinomial
-/// count that tends to it. Each resample has its own run of the bootstrap stream, so they are
-/// the same on any number of threads; a group of them reads the presses a piece at a time, so
-/// a million presses come from memory once per group, not once per resample.
-fn delay_and_correctness_resampled(presses: &[[f64; 3]]) -> Vec<[f64; 3]> {
+/// The delay's mean and standard deviation and the correctness in [`RESAMPLES`] Poisson
+/// bootstrap resamples (Hanley & MacGibbon 2006; Chamandy et al. 2012) of the presses, from
+/// each press's expected log delay, squared log delay and agreement at the maximum
+/// ([`shares`]): every press weighted by its own Poisson(1) count, as drawing the presses with
+/// replacement weights them by a multinomial count that tends to it, and the resample's
+/// estimates one Newton step from the maximum ([`resampled`]). Each resample has its own run
+/// of the bootstrap stream, so they are the same on any number of threads; a group of them
+/// reads the presses a piece at a time, so a million presses come from memory once per group,
+/// not once per resample.
+fn delay_and_correctness_resampled(presses: &[[f64; 3]], maximum: &Maximum) -> Vec<[f64; 3]> {
     const PER_GROUP: usize = 25;
     const PIECE: usize = 2048;
     let poisson = PoissonOne::new();
@@ -630,10 +647,38 @@ fn delay_and_correctness_resampled(presses: &[[f64; 3]]) -> Vec<[f64; 3]> {
                     }
                 }
             }
-            sums.into_iter()
-                .map(|s| delay_and_correctness(s[0].max(1.0), [s[1], s[2], s[3]]))
+            sums.into_iter().map(|s| resampled(maximum, s))
         })
         .collect()
+}
+
+/// A resample's estimates from its presses' weighted count and sums `[n, Σ E log delay,
+/// Σ E log delay², Σ E agreement]`: one Newton step from the maximum for the resample's score
+/// there, with the full data's observed information, so a resample moves the fit as much as
+/// its presses would (to first order; the linear bootstrap, whose spread is the sandwich
+/// variance). Solving the M-step with each press's shares of its candidates held at the fit,
+/// as this did before, moves a resample by the complete-data information instead, which
+/// exceeds the observed by what is unknown of which step a press judged: on 20 sessions at
+/// 1 step/s the delay's intervals came out about a quarter as wide as the estimate's spread
+/// from one set of sessions to the next asks for (docs/credit.md). Where the maximum's Hessian
+/// is not negative definite (a flat likelihood), the M-step still serves.
+fn resampled(maximum: &Maximum, s: [f64; 4]) -> [f64; 3] {
+    let [n, log_delay, log_delay2, agree] = s;
+    let Params {
+        mu,
+        var,
+        correctness: c,
+    } = maximum.params;
+    // The presses' summed scores (as [`pass`] adds them), from their shares' moments.
+    let score = Vector3::new(
+        (log_delay - n * mu) / var,
+        ((log_delay2 - 2.0 * mu * log_delay + mu * mu * n) / var - n) / (2.0 * var),
+        agree * (1.0 / c + 1.0 / (1.0 - c)) - n / (1.0 - c),
+    );
+    match newton_step(maximum.params, &score, &maximum.hessian) {
+        Some((_, p)) => estimates_at(p),
+        None => delay_and_correctness(n.max(1.0), [log_delay, log_delay2, agree]),
+    }
 }
 
 /// 32-bit uniform draws from a stream: each 64-bit draw's high half, then its low half.
@@ -732,9 +777,17 @@ fn label_rate<'a>(episodes: impl Iterator<Item = &'a (u32, u32)>) -> f64 {
 /// ([`shares`]).
 fn delay_and_correctness(n: f64, s: [f64; 3]) -> [f64; 3] {
     let mu = s[0] / n;
-    let var = (s[1] / n - mu * mu).max(0.0);
-    let mean = libm::exp(mu + var / 2.0);
-    [mean, mean * var.exp_m1().sqrt(), s[2] / n]
+    estimates_at(Params {
+        mu,
+        var: (s[1] / n - mu * mu).max(0.0),
+        correctness: s[2] / n,
+    })
+}
+
+/// The delay's mean and standard deviation and the correctness at `p`.
+fn estimates_at(p: Params) -> [f64; 3] {
+    let mean = libm::exp(p.mu + p.var / 2.0);
+    [mean, mean * p.var.exp_m1().sqrt(), p.correctness]
 }
 
 impl TeacherFit {
@@ -1039,7 +1092,11 @@ mod tests {
     #[test]
     fn the_fit_is_the_maximum_plain_em_climbs_to() {
         let (candidates, presses) = presses(2000);
-        let (fitted, passes) = fit_delay_and_correctness(&candidates, &presses);
+        let Maximum {
+            params: fitted,
+            passes,
+            ..
+        } = fit_delay_and_correctness(&candidates, &presses);
         assert!(passes < 30, "{passes} passes");
         // EM's fixed point: its step from the fit goes nowhere, and the slope there is flat.
         let at = pass(&candidates, &presses, fitted);
@@ -1075,13 +1132,21 @@ mod tests {
     #[test]
     fn a_large_fit_starts_near_its_maximum() {
         let (candidates, presses) = presses(PREFIT_MIN + 1000);
-        let (fitted, passes) = fit_delay_and_correctness(&candidates, &presses);
+        let Maximum {
+            params: fitted,
+            passes,
+            ..
+        } = fit_delay_and_correctness(&candidates, &presses);
         let far = Params {
             mu: 6.0,
             var: 1.0,
             correctness: 0.5,
         };
-        let (climbed, climb_passes) = climb(&candidates, &presses, far, false);
+        let Maximum {
+            params: climbed,
+            passes: climb_passes,
+            ..
+        } = climb(&candidates, &presses, far, false);
         assert!(
             passes <= 5 && passes < climb_passes,
             "{passes} against {climb_passes}"
@@ -1090,6 +1155,31 @@ mod tests {
         assert!(gap < 1e-8, "{fitted:?} against {climbed:?}");
         let at = pass(&candidates, &presses, fitted);
         assert!((at.em.vector() - fitted.vector()).amax() < 1e-9);
+    }
+
+    /// A resample that weighs every press once is the data: its score at the maximum is
+    /// flat, so its Newton step gives the fit back; weighing half the presses twice moves it.
+    #[test]
+    fn a_resample_of_the_data_itself_gives_back_the_fit() {
+        let (candidates, presses) = presses(2000);
+        let maximum = fit_delay_and_correctness(&candidates, &presses);
+        let shares = shares(&candidates, &presses, maximum.params);
+        let sums = |weight: &dyn Fn(usize) -> f64| {
+            shares.iter().enumerate().fold([0.0; 4], |s, (i, x)| {
+                let k = weight(i);
+                [s[0] + k, s[1] + k * x[0], s[2] + k * x[1], s[3] + k * x[2]]
+            })
+        };
+        let fit = estimates_at(maximum.params);
+        let itself = resampled(&maximum, sums(&|_| 1.0));
+        for (a, b) in itself.iter().zip(fit) {
+            assert!((a - b).abs() < 1e-6 * b, "{itself:?} against {fit:?}");
+        }
+        let moved = resampled(&maximum, sums(&|i| if i < 1000 { 2.0 } else { 0.0 }));
+        assert!(
+            (moved[0] - fit[0]).abs() > 1e-3,
+            "{moved:?} against {fit:?}"
+        );
     }
 
     /// Poisson(1): P(0) = P(1) = e⁻¹, P(2) = e⁻¹/2, mean and variance 1.

@@ -111,32 +111,70 @@ fn twenty_sessions_by_a_known_human_give_its_parameters_back() {
         fit.agreement_credited < fit.correctness.value - 0.05,
         "{fit:?}"
     );
-    // The interval is about the data: the true label rate is inside it. The mean delay and
-    // the correctness come out a little low (−0.8% and −0.006 over six sets of 20 sessions:
-    // 893, 890, 894, 894, 901, 888 ms; docs/credit.md), more than their intervals' half-width
-    // at this size, so for them the test bounds the bias instead.
-    let rate = fit.label_rate;
-    assert!(
-        rate.low <= KNOWN.label_rate && KNOWN.label_rate <= rate.high,
-        "{rate:?} misses {}",
-        KNOWN.label_rate
-    );
-    let low_by = |e: Estimate, truth: f64| (truth - e.value) / truth;
-    assert!(
-        (-0.01..0.02).contains(&low_by(fit.delay_mean, KNOWN.delay_ms.mean)),
-        "{:?}",
-        fit.delay_mean
-    );
-    assert!(
-        (-0.01..0.02).contains(&low_by(fit.correctness, KNOWN.correctness)),
-        "{:?}",
-        fit.correctness
-    );
+    // The intervals are about the data: the truth is inside them.
+    for (e, truth, what) in [
+        (fit.label_rate, KNOWN.label_rate, "label rate"),
+        (fit.correctness, KNOWN.correctness, "correctness"),
+        (fit.delay_mean, KNOWN.delay_ms.mean, "mean delay"),
+        (fit.delay_sd, KNOWN.delay_ms.sd, "delay sd"),
+    ] {
+        assert!(
+            e.low <= truth && truth <= e.high,
+            "{what}: {e:?} misses {truth}"
+        );
+    }
     // The teacher file is that teacher, and the same every time.
     let text = fit.teacher_toml();
     let teacher: Teacher = toml::from_str(&text).unwrap();
     assert_eq!(teacher, Teacher::SimulatedHuman(fit.model()));
     assert_eq!(observer.fit().unwrap().teacher_toml(), text);
+}
+
+/// The intervals say how far a fit can be from the truth: over 24 sets of 5 sessions by the
+/// known human, each set's 95% intervals hold the truth in most sets, and they are as wide as
+/// the estimates' spread from set to set says they must be. A bootstrap that held each press's
+/// shares of its candidates at the fit gave the delay intervals about a quarter as wide,
+/// which held its truth in 8 of these 24 sets (docs/credit.md).
+#[test]
+fn the_intervals_are_as_wide_as_the_fits_spread_from_set_to_set() {
+    const SETS: u64 = 24;
+    let fits: Vec<TeacherFit> = (0..SETS)
+        .map(|set| {
+            let mut observer = Observer::new();
+            (set * 5..set * 5 + 5).for_each(|seed| observe(&mut observer, known(seed, 50)));
+            observer.fit().unwrap()
+        })
+        .collect();
+    let truths = [
+        (KNOWN.delay_ms.mean, "mean delay"),
+        (KNOWN.delay_ms.sd, "delay sd"),
+        (KNOWN.correctness, "correctness"),
+    ];
+    for (i, (truth, what)) in truths.into_iter().enumerate() {
+        let e: Vec<Estimate> = fits
+            .iter()
+            .map(|f| [f.delay_mean, f.delay_sd, f.correctness][i])
+            .collect();
+        let covered = e
+            .iter()
+            .filter(|e| e.low <= truth && truth <= e.high)
+            .count();
+        assert!(
+            covered >= 20,
+            "{what}: {covered} of {SETS} intervals hold {truth}"
+        );
+        let n = SETS as f64;
+        let mean = e.iter().map(|e| e.value).sum::<f64>() / n;
+        let spread = (e.iter().map(|e| (e.value - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        let half_width = e.iter().map(|e| (e.high - e.low) / 2.0).sum::<f64>() / n;
+        let ratio = half_width / (1.96 * spread);
+        assert!(
+            (0.6..1.6).contains(&ratio),
+            "{what}: intervals ±{half_width:.4} on average, where the fits' spread ({spread:.4}) \
+             asks for ±{:.4}",
+            1.96 * spread
+        );
+    }
 }
 
 #[test]
