@@ -76,6 +76,9 @@ pub struct TeacherFit {
     pub iterations: usize,
     pub label_rate: Estimate,
     pub correctness: Estimate,
+    /// The correctness sits at a bound (0 or 1), where every resample does too: its interval
+    /// is then by the likelihood ratio ([`correctness_at_bound`]), not the bootstrap.
+    pub correctness_at_bound: bool,
     /// The share of labels agreeing with the oracle on the step the recorded rule credited
     /// (not an estimate of the model: where the rule misplaces presses it is lower).
     pub agreement_credited: f64,
@@ -285,6 +288,7 @@ impl Observer {
         let values = delay_and_correctness(shares.len() as f64, total);
         let replicates = delay_and_correctness_resampled(&shares, &maximum);
         let with_interval = |i: usize| interval(values[i], replicates.iter().map(|r| r[i]));
+        let at_bound = correctness_at_bound(&self.candidates, &placed, params);
         let changes: Vec<(f64, Counts)> = self
             .changes
             .iter()
@@ -312,7 +316,8 @@ impl Observer {
             unplaced: (self.presses.len() - placed.len()) as u64,
             iterations,
             label_rate,
-            correctness: with_interval(2),
+            correctness: at_bound.unwrap_or_else(|| with_interval(2)),
+            correctness_at_bound: at_bound.is_some(),
             agreement_credited,
             delay_mean: with_interval(0),
             delay_sd: with_interval(1),
@@ -615,6 +620,60 @@ fn resample<'a, T>(items: &'a [T], rng: &'a mut StreamRng) -> impl Iterator<Item
     (0..n).map(move |_| &items[rng.below(n) as usize])
 }
 
+/// The correctness's interval where the fit puts it at a bound: a teacher whose every press
+/// agrees with the oracle on one of its candidates fits to 1 (and one that never does to 0),
+/// and so does every resample, so the bootstrap's interval has no width and claims certainty
+/// that 50 presses cannot give. Instead: the correctnesses whose likelihood, the delay held at
+/// its fit, is within the likelihood ratio's 95% point of the bound's. From a bound that ratio
+/// is half the time 0 and half χ²₁ (Self & Liang 1987), so the point is χ²₁'s 90%, 2.7055.
+/// With the delay held a press's likelihood is linear in the correctness, `c·a + (1 − c)(1 − a)`
+/// with `a` its agreeing candidates' share of the delay's density, so a pass gives every `a`
+/// and the bound is found by bisection over them.
+fn correctness_at_bound(
+    candidates: &[Candidate],
+    presses: &[Press],
+    p: Params,
+) -> Option<Estimate> {
+    const NEAR: f64 = 1e-6;
+    let top = p.correctness > 1.0 - NEAR;
+    if !top && p.correctness >= NEAR {
+        return None;
+    }
+    let mut agreeing = Vec::with_capacity(presses.len());
+    let even = Params {
+        correctness: 0.5,
+        ..p
+    };
+    for_each_press(candidates, presses, even, |cs, shares| {
+        let a = cs.iter().zip(shares).filter(|(c, _)| c.agrees);
+        agreeing.push(a.map(|(_, w)| w).sum::<f64>());
+    });
+    let likelihood = |c: f64| -> f64 {
+        agreeing
+            .iter()
+            .map(|a| libm::log(c * a + (1.0 - c) * (1.0 - a)))
+            .sum()
+    };
+    const HALF_CRITICAL: f64 = 2.705_543_454_095_404 / 2.0;
+    let bound = if top { 1.0 } else { 0.0 };
+    let at_bound = likelihood(bound);
+    let (mut inside, mut outside) = (bound, 1.0 - bound);
+    for _ in 0..50 {
+        let mid = 0.5 * (inside + outside);
+        if at_bound - likelihood(mid) <= HALF_CRITICAL {
+            inside = mid;
+        } else {
+            outside = mid;
+        }
+    }
+    let (low, high) = if top { (inside, 1.0) } else { (0.0, inside) };
+    Some(Estimate {
+        value: p.correctness,
+        low,
+        high,
+    })
+}
+
 /// The delay's mean and standard deviation and the correctness in [`RESAMPLES`] Poisson
 /// bootstrap resamples (Hanley & MacGibbon 2006; Chamandy et al. 2012) of the presses, from
 /// each press's expected log delay, squared log delay and agreement at the maximum
@@ -829,7 +888,7 @@ impl TeacherFit {
              delay sd       {} ms\n\
              watching       {} s  mean spell ({} looks away seen)\n\
              looking away   {} s  mean spell ({} looks back seen)\n\
-             95% bootstrap intervals, {} resamples",
+             95% bootstrap intervals, {} resamples{}",
             crate::plural::count(self.sessions, "session"),
             self.steps,
             self.watched,
@@ -850,6 +909,11 @@ impl TeacherFit {
             e(self.away_s, 1),
             self.changes[1],
             RESAMPLES,
+            if self.correctness_at_bound {
+                "; correctness at its bound: the values a likelihood-ratio test does not reject"
+            } else {
+                ""
+            },
         )
     }
 
@@ -1023,11 +1087,16 @@ mod tests {
     /// the step judged came on screen at 0, the others every second before and after it, and
     /// a press's candidates are those on screen before it, at most 4 s back (the model).
     fn presses(n: usize) -> (Vec<Candidate>, Vec<Press>) {
+        presses_right(n, 0.9)
+    }
+
+    /// [`presses`] by a person right with probability `correctness`.
+    fn presses_right(n: usize, correctness: f64) -> (Vec<Candidate>, Vec<Press>) {
         let mut rng = StreamRng::new(7, 0, Stream::Human);
         let (mut candidates, mut presses) = (Vec::new(), Vec::new());
         for _ in 0..n {
             let press = (6.45 + 0.41 * crate::human::standard_normal(&mut rng)).exp();
-            let right = rng.uniform() < 0.9;
+            let right = rng.uniform() < correctness;
             let from = candidates.len() as u32;
             for onset in (-4..=60).map(|k| f64::from(k) * 1000.0) {
                 if onset < press && press - onset <= 4000.0 {
@@ -1180,6 +1249,32 @@ mod tests {
             (moved[0] - fit[0]).abs() > 1e-3,
             "{moved:?} against {fit:?}"
         );
+    }
+
+    /// A person never wrong fits to a correctness of 1, as does every resample; the interval
+    /// says how much less than 1 the presses allow instead, fewer presses allowing more.
+    #[test]
+    fn a_correctness_at_its_bound_has_an_interval_that_can_reach_below_it() {
+        let mut lows = Vec::new();
+        for n in [100, 2000] {
+            let (candidates, presses) = presses_right(n, 1.0);
+            let fitted = fit_delay_and_correctness(&candidates, &presses).params;
+            assert!(fitted.correctness > 1.0 - 1e-6, "{fitted:?}");
+            let e = correctness_at_bound(&candidates, &presses, fitted).expect("at its bound");
+            assert_eq!(e.high, 1.0);
+            // A binomial's one-sided bound with no failures in n is about 1 − 1.35/n by the
+            // likelihood ratio; not knowing which candidate each press judged widens it.
+            assert!(
+                e.low < 1.0 - 1.35 / n as f64 && e.low > 1.0 - 20.0 / n as f64,
+                "{n}: {e:?}"
+            );
+            lows.push(e.low);
+        }
+        assert!(lows[0] < lows[1], "{lows:?}");
+        // Inside its bounds the bootstrap serves.
+        let (candidates, presses) = presses(500);
+        let fitted = fit_delay_and_correctness(&candidates, &presses).params;
+        assert!(correctness_at_bound(&candidates, &presses, fitted).is_none());
     }
 
     /// Poisson(1): P(0) = P(1) = e⁻¹, P(2) = e⁻¹/2, mean and variance 1.

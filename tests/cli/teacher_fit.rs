@@ -113,3 +113,32 @@ fn bad_teacher_files_and_sessions_are_named() {
         .stderr(contains("1.2"));
     amps().arg("teacher-fit").assert().code(2);
 }
+
+/// The shipped teaching session's six presses all disagree with the oracle on every step they
+/// could be for: the fit puts the correctness at 0, where the bootstrap's interval would have
+/// no width, and says what six presses allow instead.
+#[test]
+fn a_correctness_at_its_bound_is_not_reported_as_certain() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("sessions/example-teach-timed-paper-amps.jsonl");
+    let out = amps()
+        .arg("teacher-fit")
+        .arg(shipped)
+        .arg("--out")
+        .arg(dir.path().join("t.toml"))
+        .assert()
+        .success()
+        .stdout(contains("6 key labels"))
+        .stdout(contains("likelihood-ratio test"))
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    let line = text.lines().find(|l| l.starts_with("correctness")).unwrap();
+    assert!(
+        line.starts_with("correctness    0.000  [0.000, 0."),
+        "{line}"
+    );
+    assert!(!line.contains("[0.000, 0.000]"), "{line}");
+}
