@@ -12,8 +12,7 @@ const RUNS: usize = 6;
 const ALGORITHMS: usize = 2;
 const CELLS: usize = 16;
 
-/// One part of 16 distinct cells (the base and 15 seeds), each a few dozen runs' work: enough
-/// that a sweep is still running when the first cell is cached, at any machine speed.
+/// One part of 16 distinct cells (the base and 15 seeds), each a few dozen runs' work.
 fn seeds_design() -> String {
     let seeds: Vec<String> = (1..CELLS).map(|s| s.to_string()).collect();
     format!(
@@ -22,6 +21,15 @@ fn seeds_design() -> String {
          factor = [{{ field = \"seed\", levels = [{}] }}]\n",
         seeds.join(", ")
     )
+}
+
+/// [`seeds_design`] with a 17th cell after the others that no test waits for: 200,000 runs of
+/// each algorithm, minutes of work however fast the machine (a sweep stops between runs, so a
+/// signal ends it in a moment). A signal sent once the first cell is cached thus always finds
+/// the sweep running, where with the 16 alone an optimised build had finished them all in
+/// 85 ms, before the signal came.
+fn endless_design() -> String {
+    seeds_design().replace(" }]\n", " }, { field = \"runs\", levels = [200000] }]\n")
 }
 
 /// The children these tests start must begin with the stop signals at their default: a test
@@ -167,7 +175,10 @@ fn assert_whole(out: &Path) {
 fn a_signal_stops_a_sweep_keeping_the_cells_done_and_a_rerun_runs_the_rest() {
     let dir = tempfile::tempdir().unwrap();
     let design = dir.path().join("seeds.toml");
-    std::fs::write(&design, seeds_design()).unwrap();
+    std::fs::write(&design, endless_design()).unwrap();
+    assert_ne!(endless_design(), seeds_design());
+    let cheap = dir.path().join("cheap.toml");
+    std::fs::write(&cheap, seeds_design()).unwrap();
     for (signal, code) in [("INT", 130), ("TERM", 143), ("HUP", 129)] {
         let out = dir.path().join(format!("out-{signal}"));
         let mut child = spawn(sweep(&design, &out));
@@ -176,21 +187,23 @@ fn a_signal_stops_a_sweep_keeping_the_cells_done_and_a_rerun_runs_the_rest() {
         let (exit, stderr) = ended(child);
         assert_eq!(exit, Some(code), "SIG{signal}: {stderr}");
         let done = cached(&out).len();
-        assert!((1..CELLS).contains(&done), "{stderr}");
-        let left = CELLS - done;
+        assert!((1..=CELLS).contains(&done), "{stderr}");
+        let left = CELLS + 1 - done;
         assert_eq!(
             stderr,
             format!(
-                "amps-lab: interrupted by SIG{signal}: {done} of {CELLS} cells done and kept in \
+                "amps-lab: interrupted by SIG{signal}: {done} of {} cells done and kept in \
                  {}; {left} not run and no tables written (the same command runs the {left} \
                  left)\n",
+                CELLS + 1,
                 out.join("cells").display()
             )
         );
         assert_whole(&out);
         assert!(!out.join("runs.csv").exists(), "no table is written");
         if signal == "INT" {
-            let rerun = sweep(&design, &out).output().unwrap();
+            // The design without its endless cell: the cells cached are read, the rest run.
+            let rerun = sweep(&cheap, &out).output().unwrap();
             let stdout = String::from_utf8_lossy(&rerun.stdout);
             assert!(
                 rerun.status.success(),
@@ -198,7 +211,7 @@ fn a_signal_stops_a_sweep_keeping_the_cells_done_and_a_rerun_runs_the_rest() {
                 String::from_utf8_lossy(&rerun.stderr)
             );
             assert!(
-                stdout.contains(&format!("{left} run now, {done} already done")),
+                stdout.contains(&format!("{} run now, {done} already done", CELLS - done)),
                 "{stdout}"
             );
             let rows = std::fs::read_to_string(out.join("runs.csv")).unwrap();
@@ -208,13 +221,16 @@ fn a_signal_stops_a_sweep_keeping_the_cells_done_and_a_rerun_runs_the_rest() {
 }
 
 /// A shell starts a background job with SIGINT ignored and `nohup` starts its command with
-/// SIGHUP ignored: the sweep keeps both ignored (it went on caching cells after each), and
-/// still stops on SIGTERM, the signal it was not told to ignore.
+/// SIGHUP ignored: the sweep keeps both ignored (the kernel discards them; it used to go on
+/// caching cells after each), and still stops on SIGTERM, the signal it was not told to
+/// ignore. Had it caught SIGINT or SIGHUP, the first would have stopped it and SIGTERM, a
+/// second signal, ended it at once without its message; had it reset them to the default,
+/// they would have killed it.
 #[test]
 fn signals_the_shell_ignored_stay_ignored() {
     let dir = tempfile::tempdir().unwrap();
     let design = dir.path().join("seeds.toml");
-    std::fs::write(&design, seeds_design()).unwrap();
+    std::fs::write(&design, endless_design()).unwrap();
     let out = dir.path().join("out");
     let mut shell = Command::new("sh");
     shell
@@ -226,13 +242,23 @@ fn signals_the_shell_ignored_stay_ignored() {
         .arg(&out)
         .args(["--threads", "1"]);
     let mut child = spawn(shell);
+    // A cell cached: the sweep set its handlers before it ran any.
     wait_for_cells(&mut child, &out, 1);
-    for signal in ["INT", "HUP"] {
-        let before = cached(&out).len();
+    let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
+    let mask = |field: &str| {
+        let hex = status.lines().find_map(|l| l.strip_prefix(field)).unwrap();
+        u64::from_str_radix(hex.trim(), 16).unwrap()
+    };
+    let (ignored, caught) = (mask("SigIgn:"), mask("SigCgt:"));
+    for (signal, number) in [("INT", 2), ("HUP", 1)] {
+        let bit = 1u64 << (number - 1);
+        assert!(
+            ignored & bit != 0 && caught & bit == 0,
+            "SIG{signal}: {status}"
+        );
         send(&child, signal);
-        // Stopped, a one-thread sweep would finish at most the cell it was in.
-        wait_for_cells(&mut child, &out, before + 2);
     }
+    assert!(caught & (1 << (15 - 1)) != 0, "SIGTERM is caught: {status}");
     send(&child, "TERM");
     let (exit, stderr) = ended(child);
     assert_eq!(exit, Some(143), "{stderr}");
