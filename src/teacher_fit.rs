@@ -89,6 +89,8 @@ pub struct TeacherFit {
     pub attending_s: Estimate,
     pub away_s: Estimate,
     pub changes: [u64; 2],
+    /// Seconds watched, from each onset the person watched to the next onset.
+    pub watched_s: f64,
 }
 
 /// Why sessions cannot be fitted.
@@ -324,6 +326,10 @@ impl Observer {
             attending_s,
             away_s,
             changes: [seen(0, 1), seen(1, 0)],
+            watched_s: changes
+                .iter()
+                .map(|(dt, c)| dt * (c[0][0] + c[0][1]) as f64)
+                .sum(),
         })
     }
 }
@@ -886,8 +892,7 @@ impl TeacherFit {
              (on the step credited: {:.3})\n\
              delay mean     {} ms  log-normal, from the step's onset\n\
              delay sd       {} ms\n\
-             watching       {} s  mean spell ({} looks away seen)\n\
-             looking away   {} s  mean spell ({} looks back seen)\n\
+             {}\n\
              95% bootstrap intervals, {} resamples{}",
             crate::plural::count(self.sessions, "session"),
             self.steps,
@@ -904,16 +909,38 @@ impl TeacherFit {
             self.agreement_credited,
             e(self.delay_mean, 0),
             e(self.delay_sd, 0),
-            e(self.attending_s, 1),
-            self.changes[0],
-            e(self.away_s, 1),
-            self.changes[1],
+            self.lapses_report(),
             RESAMPLES,
             if self.correctness_at_bound {
                 "; correctness at its bound: the values a likelihood-ratio test does not reject"
             } else {
                 ""
             },
+        )
+    }
+
+    /// The two lines on attention. A person never seen to look away has no spell lengths to
+    /// estimate (both would read 0): said so, with the shortest mean watching spell that
+    /// seeing no look away in that long allows (no event in `T` s bounds a Poisson rate by
+    /// `−ln 0.05 / T`, one-sided at 95%).
+    fn lapses_report(&self) -> String {
+        let e = |x: Estimate| format!("{:.1}  [{:.1}, {:.1}]", x.value, x.low, x.high);
+        if self.changes[0] == 0 {
+            return format!(
+                "watching       never seen to look away in {:.0} s watched: a mean spell of \
+                 {:.1} s or more (95%)\n\
+                 looking away   none seen",
+                self.watched_s,
+                self.watched_s / -libm::log(0.05),
+            );
+        }
+        format!(
+            "watching       {} s  mean spell ({} looks away seen)\n\
+             looking away   {} s  mean spell ({} looks back seen)",
+            e(self.attending_s),
+            self.changes[0],
+            e(self.away_s),
+            self.changes[1],
         )
     }
 

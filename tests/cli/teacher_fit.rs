@@ -116,7 +116,8 @@ fn bad_teacher_files_and_sessions_are_named() {
 
 /// The shipped teaching session's six presses all disagree with the oracle on every step they
 /// could be for: the fit puts the correctness at 0, where the bootstrap's interval would have
-/// no width, and says what six presses allow instead.
+/// no width, and says what six presses allow instead; its operator never looked away, which
+/// is said as such (the spells used to read 0.0 s).
 #[test]
 fn a_correctness_at_its_bound_is_not_reported_as_certain() {
     let dir = tempfile::tempdir().unwrap();
@@ -131,6 +132,9 @@ fn a_correctness_at_its_bound_is_not_reported_as_certain() {
         .success()
         .stdout(contains("6 key labels"))
         .stdout(contains("likelihood-ratio test"))
+        // Nor is a person never seen to look away said to watch for 0 s.
+        .stdout(contains("watching       never seen to look away in "))
+        .stdout(contains("looking away   none seen"))
         .get_output()
         .stdout
         .clone();
