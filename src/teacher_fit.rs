@@ -30,7 +30,10 @@
 //! resample one Newton step from the fit (the linear bootstrap: holding each press's shares of
 //! its candidates at the fit and solving the M-step gave intervals a quarter as wide as the
 //! estimates' spread); the attention changes of each state and time between onsets
-//! (binomially, as drawing them one by one would), each resample refitted.
+//! (binomially, as drawing them one by one would), each resample refitted. Two cases have no
+//! bootstrap to speak of, every resample landing on the estimate: a correctness fitted to 0
+//! or 1 gets the interval of a likelihood-ratio test ([`correctness_at_bound`]), and a person
+//! never seen to look away is said to be so, with a bound on the watching spell.
 
 use crate::feedback::LabelValue;
 use crate::human::{DelayModel, HumanModel, Lapses};
