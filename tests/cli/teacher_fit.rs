@@ -2,6 +2,7 @@
 //! teacher file once, and teach with it through `--teacher FILE.toml`.
 
 use assert_cmd::Command;
+use predicates::prelude::PredicateBooleanExt;
 use predicates::str::contains;
 use std::path::Path;
 
@@ -52,6 +53,8 @@ fn the_fitted_teacher_file_teaches_and_is_never_overwritten() {
         .stdout(contains("label rate"))
         .stdout(contains("delay mean"))
         .stdout(contains("95% bootstrap intervals"))
+        // The default person errs: its correctness is inside its bounds, by the bootstrap.
+        .stdout(contains("likelihood-ratio").not())
         .get_output()
         .stdout
         .clone();
