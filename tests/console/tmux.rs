@@ -250,7 +250,8 @@ fn autoplay_at_top_speed_reaches_the_goal_late_and_ctrl_c_quits() {
     let Some(t) = Tmux::start("autoplay", dir.path(), "autoplay --speed max --no-record") else {
         return;
     };
-    let p = t.wait_for("FINISHED", 60);
+    // Generous: a loaded machine once took over a minute for 30 episodes of a debug build.
+    let p = t.wait_for("FINISHED", 300);
     assert!(p.contains("AUTOPLAY") && p.contains("ep 50/50 done"), "{p}");
     assert!(
         p.contains("last: ep 50 score") && !p.contains("(timed out)"),
@@ -312,11 +313,15 @@ fn a_terminal_that_hangs_up_ends_the_console_and_finalises_the_session() {
 
 /// The step the replay's status bar shows (`step K/N`).
 fn replay_step(pane: &str) -> u64 {
+    shown_replay_step(pane).unwrap_or_else(|| panic!("no replay step on the screen:\n{pane}"))
+}
+
+/// The replay's step on the screen, if one is shown.
+fn shown_replay_step(pane: &str) -> Option<u64> {
     pane.lines()
         .find_map(|l| l.trim_start().strip_prefix("step "))
         .and_then(|rest| rest.split('/').next())
         .and_then(|k| k.parse().ok())
-        .unwrap_or_else(|| panic!("no replay step on the screen:\n{pane}"))
 }
 
 #[test]
@@ -349,7 +354,11 @@ fn replay_plays_steps_back_jumps_to_an_episode_and_quits() {
         "{p}"
     );
     assert!(p.contains("ended: finished") && p.contains("No arm"), "{p}");
-    t.wait_for("ep 1/3 step 5/40", 20);
+    // Step 5 or later: at 8 steps a second a step is on the screen for 125 ms, which a slow
+    // capture of the pane can miss (ep 1 runs to its 40 steps, so the pause lands in it).
+    t.poll("the replay at step 5 or later", 20, |p| {
+        shown_replay_step(p).is_some_and(|k| k >= 5)
+    });
     t.keys(&["Space"]);
     let p = t.wait_for("❚❚ paused", 30);
     let k = replay_step(&p);
