@@ -95,6 +95,17 @@ pub enum KinematicsError {
         residual_mm: f64,
         residual_deg: f64,
     },
+    #[error(
+        "({x:.4}, {y:.4}, {z:.4}) m is {distance_mm:.0} mm from the first joint, beyond the \
+         arm's {reach_mm:.0} mm reach"
+    )]
+    OutOfReach {
+        x: f64,
+        y: f64,
+        z: f64,
+        distance_mm: f64,
+        reach_mm: f64,
+    },
     #[error("the straight line to ({x:.4}, {y:.4}, {z:.4}) m passes too close to a singularity")]
     Singular { x: f64, y: f64, z: f64 },
 }
@@ -133,6 +144,32 @@ static FIXED: LazyLock<[Isometry3<f64>; 7]> = LazyLock::new(|| {
         )
     })
 });
+
+/// Joint 1's origin and the farthest the tool point can be from it: the chain's rigid pieces
+/// (each joint origin to the next, then the flange and the tool point) laid end to end. A
+/// target farther than that has no solution, so it is refused without a search (which, for a
+/// target metres out, takes hundreds of iterations from each seed to fail).
+static REACH: LazyLock<(Vector3<f64>, f64)> = LazyLock::new(|| {
+    let pts = chain_points(&HOME);
+    let reach = pts[1..].windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    (pts[1], reach)
+});
+
+/// An error if `position` is beyond any configuration's reach.
+pub fn within_reach(position: &Vector3<f64>) -> Result<(), KinematicsError> {
+    let (first_joint, reach) = *REACH;
+    let distance = (position - first_joint).norm();
+    if distance > reach {
+        return Err(KinematicsError::OutOfReach {
+            x: position.x,
+            y: position.y,
+            z: position.z,
+            distance_mm: distance * 1000.0,
+            reach_mm: reach * 1000.0,
+        });
+    }
+    Ok(())
+}
 
 fn tool_from_flange() -> Isometry3<f64> {
     Isometry3::translation(0.0, 0.0, TOOL_OFFSET)
@@ -358,6 +395,7 @@ pub fn inverse(target: &Isometry3<f64>, seed: &Joints) -> Result<Joints, Kinemat
         target.rotation.coords.as_slice(),
     )?;
     check_finite("an IK seed joint", seed)?;
+    within_reach(&target.translation.vector)?;
     let mut q = *seed;
     clamp_to_limits(&mut q);
     let mut err = Vector6::zeros();
@@ -421,6 +459,37 @@ mod chain_tests {
         let up = chain_points(&VERTICAL);
         assert!(up.iter().all(|p| p.x.hypot(p.y) < 0.02));
         assert!((up[7].z - 1.1766).abs() < 1e-3);
+    }
+
+    #[test]
+    fn no_configuration_reaches_beyond_the_reach_and_straight_up_nearly_reaches_it() {
+        let (first_joint, reach) = *REACH;
+        let mut q = [0.0; 6];
+        for k in 0..2000_u32 {
+            // A deterministic walk over the joint space.
+            for (i, qi) in q.iter_mut().enumerate() {
+                *qi = (f64::from(k) * (0.7 + 0.37 * i as f64)).sin() * 2.6;
+            }
+            let tool = chain_points(&q)[8];
+            assert!((tool - first_joint).norm() <= reach + 1e-12, "{q:?}");
+        }
+        let up = (chain_points(&VERTICAL)[8] - first_joint).norm();
+        assert!(up <= reach && up > reach - 1e-3, "{up} against {reach}");
+    }
+
+    #[test]
+    fn a_target_beyond_the_reach_is_refused_without_a_search_and_one_within_is_searched() {
+        let far = Vector3::new(2.0, 0.0, 0.4);
+        let err = inverse(&tool_down(far), &HOME).unwrap_err();
+        assert!(
+            matches!(err, KinematicsError::OutOfReach { distance_mm, .. } if distance_mm > 1800.0),
+            "{err}"
+        );
+        assert!(err.to_string().contains("beyond the arm's"), "{err}");
+        within_reach(&Vector3::new(0.5, 0.0, 0.3)).unwrap();
+        let (first_joint, reach) = *REACH;
+        within_reach(&(first_joint + Vector3::new(reach * 0.999, 0.0, 0.0))).unwrap();
+        within_reach(&(first_joint + Vector3::new(0.0, reach * 1.001, 0.0))).unwrap_err();
     }
 }
 

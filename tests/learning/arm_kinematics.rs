@@ -195,6 +195,10 @@ fn the_tool_pose_of_a_real_arm_becomes_cell_zero() {
 #[test]
 fn unreachable_and_non_finite_ik_targets_are_errors_not_nan() {
     let err = inverse_down(Vector3::new(2.0, 0.0, 0.05), &TABLE_SEED).unwrap_err();
+    assert!(matches!(err, KinematicsError::OutOfReach { distance_mm, .. } if distance_mm > 1800.0));
+    // Within reach of the first joint, but the tool cannot point down there: searched, and
+    // the best configuration found is far from it.
+    let err = inverse_down(Vector3::new(0.0, 0.0, 1.0), &TABLE_SEED).unwrap_err();
     assert!(matches!(err, KinematicsError::Unreachable { residual_mm, .. } if residual_mm > 100.0));
     let err = inverse_down(Vector3::new(f64::NAN, 0.0, 0.05), &TABLE_SEED).unwrap_err();
     assert!(matches!(err, KinematicsError::NonFinite { .. }));

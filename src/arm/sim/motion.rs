@@ -140,6 +140,7 @@ impl Planner<'_> {
         target: &Isometry3<f64>,
         speed: CartesianSpeed,
     ) -> Result<(), ArmError> {
+        kinematics::within_reach(&target.translation.vector)?;
         let start = self.tool();
         let length = (target.translation.vector - start.translation.vector).norm();
         let angle = start.rotation.angle_to(&target.rotation);
