@@ -30,10 +30,11 @@
 //! resample one Newton step from the fit (the linear bootstrap: holding each press's shares of
 //! its candidates at the fit and solving the M-step gave intervals a quarter as wide as the
 //! estimates' spread); the attention changes of each state and time between onsets
-//! (binomially, as drawing them one by one would), each resample refitted. Two cases have no
-//! bootstrap to speak of, every resample landing on the estimate: a correctness fitted to 0
-//! or 1 gets the interval of a likelihood-ratio test ([`correctness_at_bound`]), and a person
-//! never seen to look away is said to be so, with a bound on the watching spell.
+//! (binomially, as drawing them one by one would), each resample refitted. Where every
+//! resample lands on the estimate there is no bootstrap to speak of: a correctness fitted to
+//! 0 or 1, or a label rate of 1 in every episode, gets the interval of a likelihood-ratio
+//! test ([`correctness_at_bound`], [`label_rate_at_bound`]), and a spell of attention never
+//! seen to end (no look away, or no look back) is said to be so, with a bound on its mean.
 
 use crate::feedback::LabelValue;
 use crate::human::{DelayModel, HumanModel, Lapses};
@@ -78,6 +79,9 @@ pub struct TeacherFit {
     /// Passes over the presses the maximum-likelihood fit took.
     pub iterations: usize,
     pub label_rate: Estimate,
+    /// Every watched step was labelled once, in every episode, as in every resample: the label
+    /// rate's interval is then by the likelihood ratio ([`label_rate_at_bound`]).
+    pub label_rate_at_bound: bool,
     pub correctness: Estimate,
     /// The correctness sits at a bound (0 or 1), where every resample does too: its interval
     /// is then by the likelihood ratio ([`correctness_at_bound`]), not the bootstrap.
@@ -94,6 +98,8 @@ pub struct TeacherFit {
     pub changes: [u64; 2],
     /// Seconds watched, from each onset the person watched to the next onset.
     pub watched_s: f64,
+    /// Seconds looked away, likewise.
+    pub away_seen_s: f64,
 }
 
 /// Why sessions cannot be fitted.
@@ -273,6 +279,7 @@ impl Observer {
             label_rate(self.episodes.iter()),
             (0..RESAMPLES).map(|_| label_rate(resample(&self.episodes, &mut rng))),
         );
+        let rate_at_bound = label_rate_at_bound(label_rate, watched);
         let credited: Vec<&Press> = self
             .presses
             .iter()
@@ -310,6 +317,10 @@ impl Observer {
             })
             .collect();
         let seen = |from: usize, to: usize| changes.iter().map(|(_, c)| c[from][to]).sum::<u64>();
+        let time_in = |state: usize| {
+            let at_onsets = |c: &Counts| (c[state][0] + c[state][1]) as f64;
+            changes.iter().map(|(dt, c)| dt * at_onsets(c)).sum()
+        };
         let spell = |rate: f64| if rate > 0.0 { 1.0 / rate } else { 0.0 };
         let attending_s = interval(spell(rates.0), replicates.iter().map(|r| spell(r.0)));
         let away_s = interval(spell(rates.1), replicates.iter().map(|r| spell(r.1)));
@@ -320,7 +331,8 @@ impl Observer {
             labels,
             unplaced: (self.presses.len() - placed.len()) as u64,
             iterations,
-            label_rate,
+            label_rate: rate_at_bound.unwrap_or(label_rate),
+            label_rate_at_bound: rate_at_bound.is_some(),
             correctness: at_bound.unwrap_or_else(|| with_interval(2)),
             correctness_at_bound: at_bound.is_some(),
             agreement_credited,
@@ -329,10 +341,8 @@ impl Observer {
             attending_s,
             away_s,
             changes: [seen(0, 1), seen(1, 0)],
-            watched_s: changes
-                .iter()
-                .map(|(dt, c)| dt * (c[0][0] + c[0][1]) as f64)
-                .sum(),
+            watched_s: time_in(0),
+            away_seen_s: time_in(1),
         })
     }
 }
@@ -663,7 +673,6 @@ fn correctness_at_bound(
             .map(|a| libm::log(c * a + (1.0 - c) * (1.0 - a)))
             .sum()
     };
-    const HALF_CRITICAL: f64 = 2.705_543_454_095_404 / 2.0;
     let bound = if top { 1.0 } else { 0.0 };
     let at_bound = likelihood(bound);
     let (mut inside, mut outside) = (bound, 1.0 - bound);
@@ -682,6 +691,24 @@ fn correctness_at_bound(
         high,
     })
 }
+
+/// The label rate's interval where every watched step of every episode got one label: every
+/// resample's rate is then 1 too, and the bootstrap's interval has no width. Instead, the
+/// watched steps taken as that many chances to label, each taken: the rates a likelihood-ratio
+/// test does not reject from the bound, `n·ln p ≥ −2.7055/2`, as for the correctness.
+fn label_rate_at_bound(bootstrap: Estimate, watched: u64) -> Option<Estimate> {
+    (bootstrap.value == 1.0 && bootstrap.low == 1.0 && bootstrap.high == 1.0 && watched > 0).then(
+        || Estimate {
+            value: 1.0,
+            low: libm::exp(-HALF_CRITICAL / watched as f64),
+            high: 1.0,
+        },
+    )
+}
+
+/// Half of χ²₁'s 90% point: the likelihood ratio's cut for a 95% interval from a bound
+/// (Self & Liang 1987).
+const HALF_CRITICAL: f64 = 2.705_543_454_095_404 / 2.0;
 
 /// The delay's mean and standard deviation and the correctness in [`RESAMPLES`] Poisson
 /// bootstrap resamples (Hanley & MacGibbon 2006; Chamandy et al. 2012) of the presses, from
@@ -870,7 +897,8 @@ impl TeacherFit {
             },
             lapses: Lapses {
                 attending_s: round(self.attending_s.value.max(0.1), 10.0),
-                // Never seen looking away: it does not.
+                // Never seen looking away: it does not. Never seen looking back: the longest
+                // spell the fit allows (e¹² s), so it does not come back either.
                 away_s: if self.changes[0] == 0 {
                     0.0
                 } else {
@@ -914,36 +942,64 @@ impl TeacherFit {
             e(self.delay_sd, 0),
             self.lapses_report(),
             RESAMPLES,
-            if self.correctness_at_bound {
-                "; correctness at its bound: the values a likelihood-ratio test does not reject"
-            } else {
-                ""
-            },
+            self.at_bounds_note(),
         )
     }
 
-    /// The two lines on attention. A person never seen to look away has no spell lengths to
-    /// estimate (both would read 0): said so, with the shortest mean watching spell that
-    /// seeing no look away in that long allows (no event in `T` s bounds a Poisson rate by
-    /// `−ln 0.05 / T`, one-sided at 95%).
+    /// The report's last words where an estimate sits at a bound, its interval not the
+    /// bootstrap's.
+    fn at_bounds_note(&self) -> String {
+        let names: Vec<&str> = [
+            (self.label_rate_at_bound, "label rate"),
+            (self.correctness_at_bound, "correctness"),
+        ]
+        .into_iter()
+        .filter_map(|(at, name)| at.then_some(name))
+        .collect();
+        match names.len() {
+            0 => String::new(),
+            n => format!(
+                "; {} at {}: the values a likelihood-ratio test does not reject",
+                names.join(" and "),
+                if n == 1 { "its bound" } else { "their bounds" }
+            ),
+        }
+    }
+
+    /// The two lines on attention. A spell never seen to end has no length to estimate (its
+    /// maximum is unbounded, or with no look away at all both read 0): said so, with the
+    /// shortest mean spell that seeing no end in that long allows (no event in `T` s bounds a
+    /// Poisson rate by `−ln 0.05 / T`, one-sided at 95%).
     fn lapses_report(&self) -> String {
         let e = |x: Estimate| format!("{:.1}  [{:.1}, {:.1}]", x.value, x.low, x.high);
+        let never_ended = |what: &str, seconds: f64, state: &str| {
+            format!(
+                "never seen to {what} in {seconds:.0} s {state}: a mean spell of {:.1} s or more \
+                 (95%)",
+                seconds / -libm::log(0.05)
+            )
+        };
         if self.changes[0] == 0 {
             return format!(
-                "watching       never seen to look away in {:.0} s watched: a mean spell of \
-                 {:.1} s or more (95%)\n\
+                "watching       {}\n\
                  looking away   none seen",
-                self.watched_s,
-                self.watched_s / -libm::log(0.05),
+                never_ended("look away", self.watched_s, "watched"),
             );
         }
+        let away = if self.changes[1] == 0 {
+            never_ended("look back", self.away_seen_s, "away")
+        } else {
+            format!(
+                "{} s  mean spell ({} looks back seen)",
+                e(self.away_s),
+                self.changes[1]
+            )
+        };
         format!(
             "watching       {} s  mean spell ({} looks away seen)\n\
-             looking away   {} s  mean spell ({} looks back seen)",
+             looking away   {away}",
             e(self.attending_s),
             self.changes[0],
-            e(self.away_s),
-            self.changes[1],
         )
     }
 
@@ -1305,6 +1361,70 @@ mod tests {
         let (candidates, presses) = presses(500);
         let fitted = fit_delay_and_correctness(&candidates, &presses).params;
         assert!(correctness_at_bound(&candidates, &presses, fitted).is_none());
+    }
+
+    /// A label rate whose every resample is 1 gets the likelihood ratio's interval; one
+    /// whose resamples differ keeps the bootstrap's.
+    #[test]
+    fn a_label_rate_at_its_bound_has_an_interval_that_reaches_below_it() {
+        let all = Estimate {
+            value: 1.0,
+            low: 1.0,
+            high: 1.0,
+        };
+        for n in [20, 1000] {
+            let e = label_rate_at_bound(all, n).expect("at its bound");
+            // No step of n unlabelled: n·ln p ≥ −1.3528, so p ≥ 1 − 1.35/n or so.
+            let least = 1.0 - 1.352_771_727 / n as f64;
+            assert!((e.low - least).abs() < 2.0 / (n * n) as f64, "{n}: {e:?}");
+            assert_eq!((e.value, e.high), (1.0, 1.0));
+        }
+        let spread = Estimate { low: 0.98, ..all };
+        assert_eq!(label_rate_at_bound(spread, 1000), None);
+        let below = Estimate {
+            value: 0.5,
+            low: 0.5,
+            high: 0.5,
+        };
+        assert_eq!(label_rate_at_bound(below, 1000), None);
+        assert_eq!(label_rate_at_bound(all, 0), None);
+        let fit = |rate, correctness| TeacherFit {
+            label_rate_at_bound: rate,
+            correctness_at_bound: correctness,
+            ..example_fit()
+        };
+        let note = |f: TeacherFit| f.at_bounds_note();
+        assert_eq!(note(fit(false, false)), "");
+        assert!(note(fit(true, false)).starts_with("; label rate at its bound"));
+        assert!(note(fit(true, true)).starts_with("; label rate and correctness at their bounds"));
+    }
+
+    fn example_fit() -> TeacherFit {
+        let e = Estimate {
+            value: 1.0,
+            low: 1.0,
+            high: 1.0,
+        };
+        TeacherFit {
+            sessions: 1,
+            steps: 10,
+            watched: 10,
+            labels: 10,
+            unplaced: 0,
+            iterations: 1,
+            label_rate: e,
+            label_rate_at_bound: false,
+            correctness: e,
+            correctness_at_bound: false,
+            agreement_credited: 1.0,
+            delay_mean: e,
+            delay_sd: e,
+            attending_s: e,
+            away_s: e,
+            changes: [0, 0],
+            watched_s: 10.0,
+            away_seen_s: 0.0,
+        }
     }
 
     /// Poisson(1): P(0) = P(1) = e⁻¹, P(2) = e⁻¹/2, mean and variance 1.

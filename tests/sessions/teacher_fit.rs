@@ -177,6 +177,87 @@ fn the_intervals_are_as_wide_as_the_fits_spread_from_set_to_set() {
     }
 }
 
+/// `human`'s session of `episodes` episodes at one step per second, credited immediately.
+fn by(human: HumanModel, seed: u64, episodes: u32) -> SessionConfig {
+    let mut c = known(seed, episodes);
+    c.profile.teacher = Teacher::SimulatedHuman(human);
+    c.profile.credit = CreditRule::Immediate;
+    c
+}
+
+/// A person who labels every step watched, always rightly, fits to a correctness of 1 in
+/// every resample: the interval says how far below 1 that many presses allow, not
+/// `[1.000, 1.000]`. (Its label rate is not at 1: the press on the session's last step comes
+/// after the session has ended.)
+#[test]
+fn a_teacher_who_labels_every_step_rightly_is_not_reported_certain_to_be_right() {
+    let flawless = HumanModel {
+        correctness: 1.0,
+        label_rate: 1.0,
+        delay_ms: DelayModel {
+            mean: 300.0,
+            sd: 60.0,
+        },
+        lapses: Lapses {
+            attending_s: 60.0,
+            away_s: 0.0,
+        },
+    };
+    let mut observer = Observer::new();
+    observe(&mut observer, by(flawless, 3, 6));
+    let fit = observer.fit().unwrap();
+    assert!(
+        fit.correctness_at_bound && !fit.label_rate_at_bound,
+        "{fit:?}"
+    );
+    assert_eq!(fit.labels + 1, fit.watched, "{fit:?}");
+    assert!(fit.label_rate.low < fit.label_rate.value, "{fit:?}");
+    let c = fit.correctness;
+    assert!(c.high == 1.0 && c.low < 1.0 && c.low > 0.95, "{c:?}");
+    let report = fit.report();
+    assert!(
+        report.ends_with(
+            "; correctness at its bound: the values a likelihood-ratio test does not reject"
+        ),
+        "{report}"
+    );
+    assert!(!report.contains("[1.000, 1.000]"), "{report}");
+}
+
+/// A person who looked away and was not seen to look back before the recording ended: the
+/// spell away has no estimate (its likeliest length is unbounded) and is said to be so, with
+/// the least it can be, where it read as a spell of e¹² s.
+#[test]
+fn a_look_away_never_seen_to_end_is_said_to_be_so() {
+    let gone = HumanModel {
+        lapses: Lapses {
+            attending_s: 15.0,
+            away_s: 1.0e6,
+        },
+        ..KNOWN
+    };
+    let mut observer = Observer::new();
+    observe(&mut observer, by(gone, 5, 12));
+    let fit = observer.fit().unwrap();
+    assert_eq!(fit.changes, [1, 0], "{fit:?}");
+    assert!(fit.away_seen_s > 10.0, "{fit:?}");
+    let report = fit.report();
+    let line = report
+        .lines()
+        .find(|l| l.starts_with("looking away"))
+        .unwrap();
+    let least = fit.away_seen_s / -(0.05f64.ln());
+    assert_eq!(
+        line,
+        format!(
+            "looking away   never seen to look back in {:.0} s away: a mean spell of {least:.1} \
+             s or more (95%)",
+            fit.away_seen_s
+        )
+    );
+    assert!(report.contains("(1 looks away seen)"), "{report}");
+}
+
 #[test]
 fn files_it_cannot_fit_are_named() {
     let shipped = |name: &str| {
