@@ -71,8 +71,24 @@ impl Tmux {
         assert!(self.cmd(&args).status.success());
     }
 
+    /// The pane, captured until two captures running agree (four at most): one taken while
+    /// the program writes a frame shows it half drawn, part new and part old (under load, a
+    /// capture of the study's first task lacked what the rest of its frame shows). A screen
+    /// that never stands still gives its last capture.
     fn pane(&self) -> String {
-        String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "0"]).stdout).into_owned()
+        let capture = || {
+            String::from_utf8_lossy(&self.cmd(&["capture-pane", "-p", "-t", "0"]).stdout)
+                .into_owned()
+        };
+        let mut last = capture();
+        for _ in 0..3 {
+            let next = capture();
+            if next == last {
+                break;
+            }
+            last = next;
+        }
+        last
     }
 
     fn format(&self, f: &str) -> String {
@@ -608,12 +624,29 @@ fn at_an_episodes_end_the_grid_shows_the_cup_where_the_arm_releases_it_and_marks
 
 /// The number a study's distractor task shows (the grid panel's only all-digit line).
 fn task_number(pane: &str) -> u32 {
+    shown_task_number(pane).unwrap_or_else(|| panic!("no task number:\n{pane}"))
+}
+
+fn shown_task_number(pane: &str) -> Option<u32> {
     pane.lines()
         .filter_map(|l| l.split('│').nth(1))
         .map(str::trim)
         .find(|c| !c.is_empty() && c.chars().all(|ch| ch.is_ascii_digit()))
         .and_then(|c| c.parse().ok())
-        .unwrap_or_else(|| panic!("no task number:\n{pane}"))
+}
+
+/// The pane once a distractor task is up with attention off and `also` holds, its number read
+/// alike in two polls running: a capture can catch a frame half drawn (the task there and the
+/// rest of the frame not yet, or a number's first digits).
+fn task_shown(t: &Tmux, what: &str, also: impl Fn(&str) -> bool) -> String {
+    let mut last = None;
+    t.poll(what, 20, |p| {
+        let up = p.contains("A number") && p.contains("ATTENTION OFF") && also(p);
+        let number = shown_task_number(p).filter(|_| up);
+        let settled = number.is_some() && number == last;
+        last = number;
+        settled
+    })
 }
 
 #[test]
@@ -644,11 +677,9 @@ fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_anal
     seen(t.wait_for("Next: Robot A", 20));
     t.keys(&["Enter"]);
     // The task turns attention off until it is answered (the right sum: the first adds 0).
-    let p = seen(t.wait_for("A number", 20));
-    assert!(
-        p.contains("ATTENTION OFF") && p.contains("Robot A · episode 1 of 1"),
-        "{p}"
-    );
+    let p = seen(task_shown(&t, "the first task", |p| {
+        p.contains("Robot A · episode 1 of 1")
+    }));
     let first = task_number(&p);
     t.keys(&[&first.to_string(), "Enter"]);
     let p = seen(t.poll("the task answered and attention on", 20, |p| {
@@ -659,7 +690,7 @@ fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_anal
     t.keys(&["3", "Enter"]);
     seen(t.wait_for("Next: Robot B", 20));
     t.keys(&["Enter"]);
-    let p = seen(t.wait_for("A number", 20));
+    let p = seen(task_shown(&t, "the second task", |_| true));
     let second = task_number(&p);
     // The experimenter pauses: the participant's screen says so, and then goes on.
     t.keys(&["C-p"]);
@@ -668,8 +699,9 @@ fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_anal
     seen(t.wait_gone("❚❚ paused", 20));
     t.keys(&[&(first + second).to_string(), "Enter"]);
     seen(t.wait_gone("A number", 20));
-    let p = seen(t.wait_for("Question 1 of 1", 60));
-    assert!(p.contains("About Robot B"), "{p}");
+    seen(t.poll("the question about Robot B", 60, |p| {
+        p.contains("Question 1 of 1") && p.contains("About Robot B")
+    }));
     t.keys(&["5", "Enter"]);
     seen(t.wait_for("Which robot did you like best?", 20));
     t.keys(&["a", "Enter"]);
