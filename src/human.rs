@@ -6,7 +6,7 @@
 //! the one the credit rule assumes (docs/credit.md): the person reacts to a step's onset.
 
 use crate::label::LabelValue;
-use crate::rng::{StreamRng, to_uniform};
+use crate::rng::{StreamRng, uniform_threshold};
 use crate::timing::{CreditRule, TimedStep, Timeline, rounded_ms};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
@@ -173,6 +173,10 @@ pub struct SimulatedHuman {
     delays: Arc<DelayTable>,
     rule: CreditRule,
     rng: StreamRng,
+    /// `label-rate` and `correctness` as thresholds on a draw's top 53 bits
+    /// ([`uniform_threshold`]): the same tests as against the uniform, without its conversion.
+    label_below: u64,
+    right_below: u64,
     attending: bool,
     /// When attention next changes, ms.
     next_switch: f64,
@@ -193,6 +197,8 @@ impl SimulatedHuman {
             delays: DelayTable::shared(mu, sigma),
             rule,
             rng,
+            label_below: uniform_threshold(model.label_rate),
+            right_below: uniform_threshold(model.correctness),
             attending: true,
             next_switch: first,
             presses: Vec::new(),
@@ -253,12 +259,12 @@ impl SimulatedHuman {
         // takes), looked at together and taken as far as they are used.
         let ahead = self.rng.ahead();
         let [label, right, delay, _] = ahead.draws;
-        if to_uniform(label) >= self.model.label_rate {
+        if label >> 11 >= self.label_below {
             self.rng.take(&ahead, 1);
             return;
         }
         self.rng.take(&ahead, 4);
-        let value = if to_uniform(right) < self.model.correctness {
+        let value = if right >> 11 < self.right_below {
             truth
         } else if truth == LabelValue::Good {
             LabelValue::Bad
@@ -306,6 +312,9 @@ struct DelayTable {
     sigma: f64,
     /// The delay of the first entry, ms.
     first_ms: u64,
+    /// The draws the table holds, `starts`' first and last (here, so a lookup's bounds test
+    /// waits on no load from the vector).
+    held: std::ops::Range<u64>,
     /// `starts[i]`: the first draw whose delay is `first_ms + i`; the last one ends the table.
     starts: Vec<u64>,
     /// For each `2^shift` draws from `b · 2^shift`, the entry the first of them falls in
@@ -395,6 +404,7 @@ impl DelayTable {
             mu,
             sigma,
             first_ms,
+            held: starts[0]..starts[entries],
             starts,
             guide,
             shift,
@@ -404,8 +414,7 @@ impl DelayTable {
     /// The delay at draw `k` (below 2⁵²), ms.
     #[inline]
     fn at(&self, k: u64) -> u64 {
-        let entries = self.starts.len() - 1;
-        if k < self.starts[0] || k >= self.starts[entries] {
+        if !self.held.contains(&k) {
             return self.beyond(k);
         }
         let mut i = usize::from(self.guide[(k >> self.shift) as usize]);

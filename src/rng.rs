@@ -101,8 +101,16 @@ impl StreamRng {
 
 /// [`StreamRng::uniform`]'s map from a draw.
 #[inline]
-pub fn to_uniform(draw: u64) -> f64 {
+fn to_uniform(draw: u64) -> f64 {
     (draw >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// The `t` for which a draw's uniform is below `p` (in [0, 1]) exactly when `draw >> 11 < t`,
+/// so a test that runs at every step needs no conversion: the uniform is the top 53 bits
+/// times 2⁻⁵³, exactly, so it is below `p` when those bits are below `p·2⁵³` (exact too, a
+/// power of two's multiple), that is below its ceiling.
+pub fn uniform_threshold(p: f64) -> u64 {
+    (p * (1u64 << 53) as f64).ceil() as u64
 }
 
 /// A stream's next four draws, looked at ahead ([`StreamRng::ahead`]).
@@ -203,6 +211,27 @@ mod tests {
             let expected: [u64; 3] = std::array::from_fn(|_| stepped.next_u64());
             assert_eq!(after, expected, "after taking {used}");
         }
+    }
+
+    #[test]
+    fn a_threshold_on_the_draw_tests_as_the_uniform_does() {
+        // At the probabilities people set, at the edges, and at the draws either side of
+        // each threshold, where a rounding would show.
+        let mut rng = StreamRng::new(11, 0, Stream::Human);
+        let (third, under_one, tiny) = (1.0 / 3.0, 1.0 - f64::EPSILON / 2.0, f64::from_bits(1));
+        for p in [0.0, 1.0, 0.5, 0.6, 0.9, 0.1, third, under_one, tiny] {
+            let t = uniform_threshold(p);
+            let mut draws: Vec<u64> = (0..10_000).map(|_| rng.next_u64()).collect();
+            for edge in [t.saturating_sub(1), t, t + 1] {
+                let base = edge.min((1 << 53) - 1) << 11;
+                draws.extend([base, base | 0x7ff]);
+            }
+            for d in draws {
+                assert_eq!(to_uniform(d) < p, d >> 11 < t, "p {p}, draw {d:#x}");
+            }
+        }
+        assert_eq!(uniform_threshold(1.0), 1 << 53, "every draw is below 1");
+        assert_eq!(uniform_threshold(0.0), 0, "none is below 0");
     }
 
     #[test]

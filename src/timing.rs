@@ -205,6 +205,15 @@ impl Timeline {
     /// horizon before it are dropped.
     #[inline]
     pub fn push(&mut self, step: TimedStep) {
+        // A rule that reaches back to nothing (`immediate`) keeps just the latest step, in one
+        // slot overwritten: a simulated human pushes every step.
+        if self.horizon == 0 {
+            match self.steps.first_mut() {
+                Some(only) => *only = step,
+                None => self.steps.push(step),
+            }
+            return;
+        }
         if self.first >= DROPPED_BATCH {
             self.steps.drain(..self.first);
             self.first = 0;
@@ -443,6 +452,9 @@ mod tests {
                 }
             }
             assert!(t.steps.len() <= t.kept().len() + DROPPED_BATCH, "{rule}");
+            if rule == CreditRule::Immediate {
+                assert_eq!(t.steps.len(), 1, "immediate credit holds one step");
+            }
         }
     }
 
