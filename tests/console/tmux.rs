@@ -119,6 +119,15 @@ impl Tmux {
         self.poll(&format!("{text:?}"), secs, |p| p.contains(text))
     }
 
+    /// Wait until one frame shows every one of `texts`: what a test asserts of a frame is
+    /// waited for as a whole, not one string and then the rest of a capture that may be half
+    /// drawn, or a frame before the rest arrives.
+    fn wait_for_all(&self, texts: &[&str], secs: u64) -> String {
+        self.poll(&format!("{texts:?} together"), secs, |p| {
+            texts.iter().all(|t| p.contains(t))
+        })
+    }
+
     /// Wait until the pane no longer shows `text`.
     fn wait_gone(&self, text: &str, secs: u64) -> String {
         self.poll(&format!("{text:?} to go"), secs, |p| !p.contains(text))
@@ -193,12 +202,18 @@ fn teach_attention_labels_help_and_quit() {
     let Some(t) = Tmux::start("teach", dir.path(), "teach --paused") else {
         return;
     };
-    let p = t.wait_for("ATTENTION ON", 20);
-    assert!(
-        p.contains("TEACH") && p.contains("◎") && p.contains("● cup"),
-        "{p}"
+    let p = t.wait_for_all(
+        &[
+            "ATTENTION ON",
+            "TEACH",
+            "◎",
+            "● cup",
+            "labels 0",
+            "No step yet",
+            "tool x",
+        ],
+        20,
     );
-    assert!(p.contains("labels 0") && p.contains("No step yet"), "{p}");
     assert_arm_panel(&p);
 
     let joints = |p: &str| -> String {
@@ -211,15 +226,14 @@ fn teach_attention_labels_help_and_quit() {
     t.keys(&["."]);
     t.wait_for("from (0,0)", 30);
     t.wait_for("ep 1 step 1 at (0,0)", 30);
-    let p = t.wait_for("holding", 20);
-    assert_ne!(joints(&p), before, "the arm moved:\n{p}");
-    for col in ["Pr_q", "Pr_c", "AMPS", "boost", "final", "▶"] {
-        assert!(p.contains(col), "{col} missing:\n{p}");
-    }
-    assert!(
-        p.contains("0.500"),
-        "two moves from the start cell, half each:\n{p}"
+    // Two moves from the start cell, half each.
+    let p = t.wait_for_all(
+        &[
+            "holding", "Pr_q", "Pr_c", "AMPS", "boost", "final", "▶", "0.500",
+        ],
+        20,
     );
+    assert_ne!(joints(&p), before, "the arm moved:\n{p}");
     assert_arm_panel(&p);
 
     t.keys(&["+"]);
@@ -229,15 +243,10 @@ fn teach_attention_labels_help_and_quit() {
     t.keys(&["."]);
     t.wait_for("step 2 at", 30);
     t.keys(&["-"]);
-    let p = t.wait_for("labels 2", 30);
-    assert!(
-        p.contains("ATTENTION ON") && p.contains("turned ATTENTION ON"),
-        "{p}"
-    );
+    t.wait_for_all(&["labels 2", "ATTENTION ON", "turned ATTENTION ON"], 30);
 
     t.keys(&["?"]);
-    let p = t.wait_for("Keys · TEACH", 30);
-    assert!(p.contains("toggle the teacher's attention"), "{p}");
+    t.wait_for_all(&["Keys · TEACH", "toggle the teacher's attention"], 30);
     t.keys(&["?"]);
     let p = t.wait_gone("Keys · TEACH", 30);
     assert_arm_panel(&p);
@@ -267,13 +276,17 @@ fn autoplay_at_top_speed_reaches_the_goal_late_and_ctrl_c_quits() {
         return;
     };
     // Generous: a loaded machine once took over a minute for 30 episodes of a debug build.
-    let p = t.wait_for("FINISHED", 300);
-    assert!(p.contains("AUTOPLAY") && p.contains("ep 50/50 done"), "{p}");
-    assert!(
-        p.contains("last: ep 50 score") && !p.contains("(timed out)"),
-        "{p}"
+    let p = t.wait_for_all(
+        &[
+            "FINISHED",
+            "AUTOPLAY",
+            "ep 50/50 done",
+            "last: ep 50 score",
+            "speed max",
+        ],
+        300,
     );
-    assert!(p.contains("speed max"), "{p}");
+    assert!(!p.contains("(timed out)"), "{p}");
     t.keys(&["C-c"]);
     let p = t.assert_clean_exit();
     assert!(!p.contains("session recorded"), "--no-record: {p}");
@@ -362,14 +375,17 @@ fn replay_plays_steps_back_jumps_to_an_episode_and_quits() {
     let Some(t) = Tmux::start("replay", dir.path(), "replay three.jsonl --speed 8") else {
         return;
     };
-    let p = t.wait_for("▶ playing", 20);
-    assert!(
-        p.contains("REPLAY")
-            && p.contains("three.jsonl")
-            && p.contains("autoplay · paper · AMPS · seed 0"),
-        "{p}"
+    t.wait_for_all(
+        &[
+            "▶ playing",
+            "REPLAY",
+            "three.jsonl",
+            "autoplay · paper · AMPS · seed 0",
+            "ended: finished",
+            "No arm",
+        ],
+        20,
     );
-    assert!(p.contains("ended: finished") && p.contains("No arm"), "{p}");
     // Step 5 or later: at 8 steps a second a step is on the screen for 125 ms, which a slow
     // capture of the pane can miss (ep 1 runs to its 40 steps, so the pause lands in it).
     t.poll("the replay at step 5 or later", 20, |p| {
@@ -381,25 +397,29 @@ fn replay_plays_steps_back_jumps_to_an_episode_and_quits() {
     assert!(k >= 5, "{p}");
 
     t.keys(&[","]);
-    let p = t.wait_for(&format!("step {}/", k - 1), 30);
-    assert!(
-        p.contains(&format!("Decision · ep 1 step {} at", k - 1)),
-        "{p}"
+    t.wait_for_all(
+        &[
+            &format!("step {}/", k - 1),
+            &format!("Decision · ep 1 step {} at", k - 1),
+        ],
+        30,
     );
 
     t.keys(&["g", "3"]);
     t.wait_for("go to episode (1-3): 3", 30);
     t.keys(&["Enter"]);
-    let p = t.wait_for("ep 3/3 step 1/40", 30);
-    assert!(p.contains("Decision · ep 3 step 1 at (0,0)"), "{p}");
-    assert!(
-        p.contains("goal reached"),
-        "the curve shows two episodes:\n{p}"
+    // The curve shows the two episodes before.
+    t.wait_for_all(
+        &[
+            "ep 3/3 step 1/40",
+            "Decision · ep 3 step 1 at (0,0)",
+            "goal reached",
+        ],
+        30,
     );
 
     t.keys(&["End"]);
-    let p = t.wait_for("■ at the end", 30);
-    assert!(p.contains("last: ep 3 score"), "{p}");
+    t.wait_for_all(&["■ at the end", "last: ep 3 score"], 30);
 
     t.keys(&["q"]);
     let p = t.assert_clean_exit();
@@ -433,26 +453,21 @@ fn keys_during_arm_moves_are_shown_pending_then_applied() {
     t.keys(&["."]);
     t.wait_for("(this push)", 30);
     t.keys(&["a", "a", "a"]);
-    let p = t.wait_for("attention OFF ", 30);
-    assert!(p.contains("ATTENTION ON"), "not yet applied:\n{p}");
-    let p = t.wait_for("ATTENTION OFF", 30);
-    assert!(p.contains("Decision · ep 1 step 1 at (0,0)"), "{p}");
+    // Pending, and not yet applied.
+    t.wait_for_all(&["attention OFF ", "ATTENTION ON"], 30);
+    t.wait_for_all(&["ATTENTION OFF", "Decision · ep 1 step 1 at (0,0)"], 30);
     // A label during the return-and-grip lands where the screen says it will.
     t.wait_for("ep 2/50 starting", 30);
-    let p = t.wait_for("+/- → ep 1 step 1 (0,0)", 30);
-    assert!(
-        p.contains("carrying back")
-            || p.contains("releasing")
-            || p.contains("gripping")
-            || p.contains("holding"),
-        "{p}"
-    );
+    t.poll("the label's target during the return-and-grip", 30, |p| {
+        p.contains("+/- → ep 1 step 1 (0,0)")
+            && ["carrying back", "releasing", "gripping", "holding"]
+                .iter()
+                .any(|phase| p.contains(phase))
+    });
     t.keys(&["+"]);
-    let p = t.wait_for("+1 → ep 1 step 1 (0,0)", 30);
-    assert!(p.contains("labels 1") && p.contains("ATTENTION ON"), "{p}");
+    t.wait_for_all(&["+1 → ep 1 step 1 (0,0)", "labels 1", "ATTENTION ON"], 30);
     t.keys(&["u"]);
-    let p = t.wait_for("took back +1 from ep 1 step 1 (0,0)", 30);
-    assert!(p.contains("labels 0"), "{p}");
+    t.wait_for_all(&["took back +1 from ep 1 step 1 (0,0)", "labels 0"], 30);
     t.keys(&["q"]);
     t.assert_clean_exit();
     let file = session_file(dir.path());
@@ -493,8 +508,7 @@ fn flags_without_a_subcommand_start_the_console() {
     let Some(t) = Tmux::start("light", dir.path(), "--theme light --speed 2 --arm none") else {
         return;
     };
-    let p = t.wait_for("TEACH", 20);
-    assert!(p.contains("speed 2/s"), "{p}");
+    t.wait_for_all(&["TEACH", "speed 2/s"], 20);
     t.keys(&["C-c"]);
     t.assert_clean_exit();
 }
@@ -506,18 +520,19 @@ fn at_80_by_24_the_bars_keep_what_matters_and_too_small_pauses() {
     else {
         return;
     };
-    let p = t.wait_for("Decision · ep 1 step", 20);
-    for needle in [
-        "TEACH",
-        "ATTENTION ON",
-        "speed 8/s",
-        "running",
-        "? help",
-        "q quit",
-        "final",
-    ] {
-        assert!(p.contains(needle), "{needle:?} at 80×24:\n{p}");
-    }
+    t.wait_for_all(
+        &[
+            "Decision · ep 1 step",
+            "TEACH",
+            "ATTENTION ON",
+            "speed 8/s",
+            "running",
+            "? help",
+            "q quit",
+            "final",
+        ],
+        20,
+    );
     assert!(
         t.cmd(&["resize-window", "-t", "0", "-x", "60", "-y", "20"])
             .status
@@ -559,8 +574,8 @@ fn at_80_by_24_x_idle_claims_no_stop_o_shows_the_oracle_and_the_help_scrolls() {
     });
     // x with the arm holding still: no stop is claimed.
     t.keys(&["x"]);
-    let p = t.wait_for("nothing to stop: the arm is not moving", 30);
-    assert!(p.contains("❚❚ paused") && !p.contains("STOPPED"), "{p}");
+    let p = t.wait_for_all(&["nothing to stop: the arm is not moving", "❚❚ paused"], 30);
+    assert!(!p.contains("STOPPED"), "{p}");
     // o: the status bar says the oracle labels, beside the speed.
     t.keys(&["o"]);
     let p = t.wait_for("│ oracle", 30);
@@ -568,15 +583,12 @@ fn at_80_by_24_x_idle_claims_no_stop_o_shows_the_oracle_and_the_help_scrolls() {
     assert!(bar.contains("│ oracle"), "{p}");
     // ?: the help has single corners, scrolls with j and PgDn, and holds other keys.
     t.keys(&["?"]);
-    let p = t.wait_for("↓ j PgDn: more", 30);
-    assert!(
-        p.lines().next().unwrap_or_default().starts_with("┌ Keys"),
-        "{p}"
-    );
+    let p = t.poll("the help's first page", 30, |p| {
+        p.contains("↓ j PgDn: more") && p.lines().next().unwrap_or_default().starts_with("┌ Keys")
+    });
     assert!(!p.contains("┌┌") && !p.contains("┐┐"), "{p}");
     t.keys(&["a", "PageDown", "j", "j"]);
-    let p = t.wait_for("↑ k PgUp: back to the top", 30);
-    assert!(p.contains("Each press counts"), "{p}");
+    t.wait_for_all(&["↑ k PgUp: back to the top", "Each press counts"], 30);
     t.keys(&["Escape"]);
     // A whole frame without the help (a capture can catch one half drawn): the `a` pressed
     // under it did nothing, so attention is on with no change pending.
@@ -671,8 +683,10 @@ fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_anal
         panes.push(p.clone());
         p
     };
-    let p = seen(t.wait_for("Press Enter to begin", 30));
-    assert!(p.contains("Teach two robots to push a cup."), "{p}");
+    seen(t.wait_for_all(
+        &["Press Enter to begin", "Teach two robots to push a cup."],
+        30,
+    ));
     t.keys(&["Enter"]);
     seen(t.wait_for("Next: Robot A", 20));
     t.keys(&["Enter"]);
@@ -682,10 +696,9 @@ fn study_run_takes_a_scripted_participant_through_two_blind_conditions_then_anal
     }));
     let first = task_number(&p);
     t.keys(&[&first.to_string(), "Enter"]);
-    let p = seen(t.poll("the task answered and attention on", 20, |p| {
-        !p.contains("A number") && p.contains("ATTENTION ON")
+    seen(t.poll("the task answered and attention on", 20, |p| {
+        !p.contains("A number") && p.contains("ATTENTION ON") && p.contains("Robot A")
     }));
-    assert!(p.contains("Robot A"), "{p}");
     seen(t.wait_for("Question 1 of 1", 60));
     t.keys(&["3", "Enter"]);
     seen(t.wait_for("Next: Robot B", 20));
