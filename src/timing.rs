@@ -172,6 +172,7 @@ pub struct Timeline {
     /// The steps kept are those from `first` on; the ones before it left the window and are
     /// removed a batch at a time, so a step's push costs no shuffle and the kept steps stay
     /// one slice for [`Timeline::credited`] to read (a simulated human credits every step).
+    /// A horizon of 0 keeps one step, overwritten in place.
     steps: Vec<TimedStep>,
     first: usize,
     horizon: u64,
